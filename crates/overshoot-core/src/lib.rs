@@ -1,0 +1,18 @@
+//! # overshoot-core
+//!
+//! The headless core of Overshoot, a lab for the optomechanics of
+//! crystalline-lens overshooting. Everything the GUI shows is computed here;
+//! this crate never depends on a GUI toolkit (checked by
+//! `scripts/check-headless-core.sh`).
+//!
+//! Data flows one way through plain-data values:
+//!
+//! ```text
+//! scene ─► geometry ─► mesh ─► fsi ─► trajectory ─► optics ─► trace
+//! video ─► imaging ─► trace ─► signal (features)
+//! ```
+//!
+//! Units: SI inside the core unless a name says otherwise (`_mm`, `_deg`, ...).
+//! Frames: see `ARCHITECTURE.md` ("Frames and signs").
+
+pub mod mesh;
