@@ -1,0 +1,131 @@
+//! Triplet assembly and a compact CSR matrix (mat-vec for right-hand sides).
+
+use faer::sparse::{SparseColMat, Triplet};
+
+use super::solve::SolveError;
+
+/// Coordinate-format accumulator; duplicates are summed on conversion.
+#[derive(Clone, Debug, Default)]
+pub struct Triplets {
+    pub nrows: usize,
+    pub ncols: usize,
+    pub entries: Vec<(usize, usize, f64)>,
+}
+
+impl Triplets {
+    pub fn new(nrows: usize, ncols: usize) -> Self {
+        Self {
+            nrows,
+            ncols,
+            entries: Vec::new(),
+        }
+    }
+
+    /// Adds `v` at `(i, j)` (skips exact zeros).
+    #[inline]
+    pub fn push(&mut self, i: usize, j: usize, v: f64) {
+        if v != 0.0 {
+            self.entries.push((i, j, v));
+        }
+    }
+}
+
+/// Compressed sparse row matrix with sorted, unique column indices.
+#[derive(Clone, Debug, Default)]
+pub struct CsrMatrix {
+    pub nrows: usize,
+    pub ncols: usize,
+    pub row_ptr: Vec<usize>,
+    pub col: Vec<usize>,
+    pub val: Vec<f64>,
+}
+
+impl CsrMatrix {
+    /// Builds from triplets, summing duplicates.
+    pub fn from_triplets(t: &Triplets) -> Self {
+        let mut e = t.entries.clone();
+        e.sort_unstable_by_key(|&(i, j, _)| (i, j));
+        let mut row_ptr = vec![0usize; t.nrows + 1];
+        let mut col = Vec::with_capacity(e.len());
+        let mut val: Vec<f64> = Vec::with_capacity(e.len());
+        let mut last: Option<(usize, usize)> = None;
+        for (i, j, v) in e {
+            if last == Some((i, j)) {
+                *val.last_mut().expect("nonempty") += v;
+            } else {
+                col.push(j);
+                val.push(v);
+                row_ptr[i + 1] += 1;
+                last = Some((i, j));
+            }
+        }
+        for i in 0..t.nrows {
+            row_ptr[i + 1] += row_ptr[i];
+        }
+        Self {
+            nrows: t.nrows,
+            ncols: t.ncols,
+            row_ptr,
+            col,
+            val,
+        }
+    }
+
+    /// `y = A x`.
+    pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
+        for (i, yi) in y.iter_mut().enumerate().take(self.nrows) {
+            let mut s = 0.0;
+            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
+                s += self.val[k] * x[self.col[k]];
+            }
+            *yi = s;
+        }
+    }
+
+    /// `y += a · A x`.
+    pub fn mul_vec_add(&self, a: f64, x: &[f64], y: &mut [f64]) {
+        for (i, yi) in y.iter_mut().enumerate().take(self.nrows) {
+            let mut s = 0.0;
+            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
+                s += self.val[k] * x[self.col[k]];
+            }
+            *yi += a * s;
+        }
+    }
+
+    /// Number of stored entries.
+    pub fn nnz(&self) -> usize {
+        self.val.len()
+    }
+
+    /// Converts to faer's CSC format.
+    pub fn to_faer(&self) -> Result<SparseColMat<usize, f64>, SolveError> {
+        let mut trip = Vec::with_capacity(self.nnz());
+        for i in 0..self.nrows {
+            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
+                trip.push(Triplet::new(i, self.col[k], self.val[k]));
+            }
+        }
+        SparseColMat::try_new_from_triplets(self.nrows, self.ncols, &trip)
+            .map_err(|e| SolveError::Build(format!("{e:?}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn duplicates_are_summed_and_matvec_matches_dense() {
+        let mut t = Triplets::new(3, 3);
+        t.push(0, 0, 1.0);
+        t.push(0, 0, 2.0);
+        t.push(2, 1, -1.0);
+        t.push(1, 2, 4.0);
+        let a = CsrMatrix::from_triplets(&t);
+        assert_eq!(a.nnz(), 3);
+        let mut y = [0.0; 3];
+        a.mul_vec(&[1.0, 2.0, 3.0], &mut y);
+        assert_eq!(y, [3.0, 12.0, -2.0]);
+    }
+}
