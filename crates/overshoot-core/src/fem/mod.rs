@@ -28,7 +28,11 @@
 //! Units: whatever the mesh uses (metres in Overshoot); the FEM layer itself
 //! is unit-agnostic.
 
+// Numeric kernels index several arrays by the same basis index on purpose.
+#![allow(clippy::needless_range_loop)]
+
 pub mod element;
+pub mod local;
 pub mod quadrature;
 pub mod solve;
 pub mod space;

@@ -1,0 +1,12 @@
+//! Catalogue of verification problems with known answers, shared by
+//! tests, the `bench fsi` command and scene files:
+//!
+//! * [`spin_up`]: impulsive spin-up of a fluid disc in a rotating cylinder
+//!   against the exact Bessel series.
+//! * [`mms`]: manufactured solutions (Stokes, near-incompressible
+//!   elasticity) with observed convergence orders.
+//! * [`turek_hron`]: channel with cylinder and flag (CFD1, CFD2, FSI1).
+//! * [`eye_checks`]: rigid-body sanity checks (no rotation, glued lens).
+
+pub mod bessel;
+pub mod spin_up;

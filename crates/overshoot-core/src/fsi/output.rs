@@ -1,0 +1,152 @@
+//! Plain-data outputs of a run, and the run-control trait (progress, cancel).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use serde::{Deserialize, Serialize};
+
+/// Progress reporting and cooperative cancellation.
+pub trait RunControl {
+    /// Called after every step with the fraction done (0..=1) and time (s).
+    fn progress(&self, _fraction: f64, _t_s: f64) {}
+    /// Polled after every step; `true` stops the run with `FsiError::Cancelled`.
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// No progress output, never cancelled.
+pub struct NoControl;
+impl RunControl for NoControl {}
+
+/// A bare cancel flag (e.g. shared with the GUI).
+impl RunControl for AtomicBool {
+    fn cancelled(&self) -> bool {
+        self.load(Ordering::Relaxed)
+    }
+}
+
+/// Energy budget of one step (J per metre of depth; 2D model).
+///
+/// `residual = ΔE_kin + ΔE_el + D_visc + D_damp − W_body − W_wall + W_conv`
+/// is zero up to round-off for θ = 1/2; for θ > 1/2 it is the numerical
+/// dissipation of the scheme (≥ 0).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EnergyStep {
+    pub t_s: f64,
+    /// Kinetic energy ½ ρ|v|² (relative to the rotating frame) at the step end.
+    pub kinetic_j: f64,
+    /// Elastic energy (shear + volumetric) at the step end.
+    pub elastic_j: f64,
+    /// Viscous dissipation in the fluid during the step.
+    pub viscous_j: f64,
+    /// Kelvin–Voigt dissipation during the step.
+    pub damping_j: f64,
+    /// Work of the inertial (Euler, centrifugal, Coriolis) body forces
+    /// during the step — in the eye frame this is how the rotating wall
+    /// drives the contents.
+    pub body_work_j: f64,
+    /// Work of prescribed-velocity boundaries (from their reaction forces).
+    pub wall_work_j: f64,
+    /// Kinetic energy carried out by explicit convection.
+    pub convection_j: f64,
+    /// Closure error of the budget (see the type doc).
+    pub residual_j: f64,
+}
+
+/// Lens pose relative to the eye at one time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LensPose {
+    pub t_s: f64,
+    /// Displacement of the pivot D perpendicular to the optical axis (mm).
+    pub dec_mm: f64,
+    /// Displacement of D along the optical axis (mm).
+    pub axial_mm: f64,
+    /// Rotation of the best-fit rigid motion (deg, counter-clockwise).
+    pub tilt_deg: f64,
+}
+
+/// Displacement and velocity at a probe at one time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ProbeSample {
+    pub t_s: f64,
+    pub u_m: [f64; 2],
+    pub v_m_s: [f64; 2],
+}
+
+/// History of one probe.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ProbeHistory {
+    pub name: String,
+    pub position_m: [f64; 2],
+    pub samples: Vec<ProbeSample>,
+}
+
+/// Fluid force on a tagged boundary at one time (N per metre of depth).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ForceSample {
+    pub t_s: f64,
+    pub drag_n_per_m: f64,
+    pub lift_n_per_m: f64,
+}
+
+/// Force history on one boundary set.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ForceHistory {
+    pub boundary: String,
+    pub samples: Vec<ForceSample>,
+}
+
+/// Nodal fields at one output time (mesh vertices only, P2 values there).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FieldFrame {
+    pub t_s: f64,
+    /// Globe angle θ(t) (rad) — world_from_eye rotation.
+    pub globe_angle_rad: f64,
+    pub displacement_m: Vec<[f64; 2]>,
+    pub velocity_m_s: Vec<[f64; 2]>,
+    /// Pressure perturbation (Pa) per vertex (fluid group if present, else
+    /// the first solid group touching the vertex); total fluid pressure is
+    /// `iop_pa + this`.
+    pub pressure_pa: Vec<f64>,
+}
+
+/// Counters and timings.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunStats {
+    pub n_unknowns: usize,
+    pub n_velocity_dofs: usize,
+    pub n_pressure_dofs: usize,
+    pub steps: usize,
+    pub factorisations: usize,
+    pub assemble_s: f64,
+    pub factor_s: f64,
+    pub step_s: f64,
+    pub total_s: f64,
+}
+
+/// Everything a run produces except field frames (streamed to a sink).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FsiOutput {
+    pub energy: Vec<EnergyStep>,
+    pub probes: Vec<ProbeHistory>,
+    pub lens_pose: Vec<LensPose>,
+    pub forces: Vec<ForceHistory>,
+    pub stats: RunStats,
+}
+
+impl FsiOutput {
+    /// Largest |residual| of the energy budget relative to the largest energy level.
+    pub fn energy_closure(&self) -> f64 {
+        let scale = self
+            .energy
+            .iter()
+            .map(|e| e.kinetic_j + e.elastic_j)
+            .fold(0.0, f64::max)
+            .max(1e-300);
+        self.energy
+            .iter()
+            .map(|e| e.residual_j.abs())
+            .fold(0.0, f64::max)
+            / scale
+    }
+}

@@ -1,0 +1,311 @@
+//! Rotation profiles of the globe: angle θ(t), angular velocity ω(t) and
+//! angular acceleration α(t) about the axis perpendicular to the model plane
+//! (positive counter-clockwise, radians inside the solver).
+//!
+//! * [`RotationProfile::Trapezoidal`]: constant acceleration `a` to the peak
+//!   velocity `ω_p`, cruise, constant deceleration `d` to rest, reaching the
+//!   total angle `Θ`: ramps `t_a = ω_p/a`, `t_d = ω_p/d`, cruise
+//!   `t_c = (Θ − ω_p² (1/a + 1/d)/2)/ω_p`. If `Θ` is too small for the peak,
+//!   the profile is triangular with `ω_p = √(2Θ a d/(a + d))`. The default
+//!   (paper) is 90°, 1700 °/s, 60000 °/s² both ways: 28.33 ms ramps,
+//!   24.61 ms cruise, 81.27 ms total.
+//! * [`RotationProfile::Sampled`]: measured samples of ω (rad/s) at
+//!   increasing times, interpolated by a monotone piecewise-cubic Hermite
+//!   (PCHIP) curve, so ω is C¹ and α = ω' is continuous; θ is its exact
+//!   integral (Gauss–Legendre per interval). Built from a CSV of (t, θ) or
+//!   (t, ω) by [`RotationProfile::from_csv_str`]; angles are differentiated
+//!   by central differences first.
+//! * [`RotationProfile::Constant`]: ω fixed for all t ≥ 0 (impulsive
+//!   spin-up; α = 0 for t > 0).
+
+use serde::{Deserialize, Serialize};
+
+use super::interp::Pchip;
+
+/// How the globe rotates.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum RotationProfile {
+    /// No rotation.
+    None,
+    /// Constant angular velocity (rad/s) from t = 0.
+    Constant { omega_rad_s: f64 },
+    /// Trapezoidal velocity profile starting at `start_s`.
+    Trapezoidal {
+        angle_deg: f64,
+        peak_deg_s: f64,
+        accel_deg_s2: f64,
+        decel_deg_s2: f64,
+        start_s: f64,
+    },
+    /// Measured angular velocity samples (rad/s); ω = 0 outside the range.
+    Sampled {
+        t_s: Vec<f64>,
+        omega_rad_s: Vec<f64>,
+    },
+}
+
+impl Default for RotationProfile {
+    /// The paper's profile: 90°, 1700 °/s, ±60000 °/s².
+    fn default() -> Self {
+        Self::Trapezoidal {
+            angle_deg: 90.0,
+            peak_deg_s: 1700.0,
+            accel_deg_s2: 60000.0,
+            decel_deg_s2: 60000.0,
+            start_s: 0.0,
+        }
+    }
+}
+
+/// Errors when reading a rotation CSV.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RotationCsvError {
+    #[error("rotation CSV line {line}: expected two numbers `t, value`, got `{text}`")]
+    BadLine { line: usize, text: String },
+    #[error("rotation CSV line {line}: time {t_s} s is not after the previous one")]
+    NotIncreasing { line: usize, t_s: f64 },
+    #[error("rotation CSV needs at least 3 samples, got {0}")]
+    TooFew(usize),
+}
+
+/// What the second CSV column holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CsvQuantity {
+    /// Angle in degrees.
+    AngleDeg,
+    /// Angular velocity in degrees per second.
+    OmegaDegS,
+}
+
+/// Trapezoid timing: (t_accel, t_cruise, t_decel, peak ω) in s and rad/s.
+fn trapezoid(angle: f64, peak: f64, acc: f64, dec: f64) -> (f64, f64, f64, f64) {
+    let need = 0.5 * peak * peak * (1.0 / acc + 1.0 / dec);
+    if need <= angle {
+        (peak / acc, (angle - need) / peak, peak / dec, peak)
+    } else {
+        let wp = (2.0 * angle * acc * dec / (acc + dec)).sqrt();
+        (wp / acc, 0.0, wp / dec, wp)
+    }
+}
+
+impl RotationProfile {
+    /// Reads `t_s, theta_deg` or `t_s, omega_deg_s` lines (comments `#` and a
+    /// non-numeric header line are skipped).
+    pub fn from_csv_str(text: &str, quantity: CsvQuantity) -> Result<Self, RotationCsvError> {
+        let mut t = Vec::new();
+        let mut y = Vec::new();
+        for (k, raw) in text.lines().enumerate() {
+            let line = raw.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let parts: Vec<&str> = line
+                .split([',', ';', '\t', ' '])
+                .filter(|s| !s.is_empty())
+                .collect();
+            let nums: Option<Vec<f64>> = parts.iter().take(2).map(|s| s.parse().ok()).collect();
+            match nums {
+                Some(v) if v.len() == 2 && v.iter().all(|x| x.is_finite()) => {
+                    if let Some(&last) = t.last() {
+                        if v[0] <= last {
+                            return Err(RotationCsvError::NotIncreasing {
+                                line: k + 1,
+                                t_s: v[0],
+                            });
+                        }
+                    }
+                    t.push(v[0]);
+                    y.push(v[1].to_radians());
+                }
+                _ if t.is_empty() && parts.iter().any(|s| s.parse::<f64>().is_err()) => continue,
+                _ => {
+                    return Err(RotationCsvError::BadLine {
+                        line: k + 1,
+                        text: raw.to_string(),
+                    });
+                }
+            }
+        }
+        if t.len() < 3 {
+            return Err(RotationCsvError::TooFew(t.len()));
+        }
+        let omega = match quantity {
+            CsvQuantity::OmegaDegS => y,
+            CsvQuantity::AngleDeg => {
+                let n = t.len();
+                (0..n)
+                    .map(|i| {
+                        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                        (y[b] - y[a]) / (t[b] - t[a])
+                    })
+                    .collect()
+            }
+        };
+        Ok(Self::Sampled {
+            t_s: t,
+            omega_rad_s: omega,
+        })
+    }
+
+    /// Angular velocity ω(t) in rad/s.
+    pub fn omega_rad_s(&self, t: f64) -> f64 {
+        match self {
+            Self::None => 0.0,
+            Self::Constant { omega_rad_s } => *omega_rad_s,
+            Self::Trapezoidal {
+                angle_deg,
+                peak_deg_s,
+                accel_deg_s2,
+                decel_deg_s2,
+                start_s,
+            } => {
+                let (ta, tc, td, wp) = trapezoid(
+                    angle_deg.to_radians(),
+                    peak_deg_s.to_radians(),
+                    accel_deg_s2.to_radians(),
+                    decel_deg_s2.to_radians(),
+                );
+                let s = t - start_s;
+                if s <= 0.0 || s >= ta + tc + td {
+                    0.0
+                } else if s < ta {
+                    wp * s / ta
+                } else if s < ta + tc {
+                    wp
+                } else {
+                    wp * (ta + tc + td - s) / td
+                }
+            }
+            Self::Sampled { t_s, omega_rad_s } => Pchip::new(t_s, omega_rad_s).value(t),
+        }
+    }
+
+    /// Angular acceleration α(t) in rad/s² (one-sided at kinks of the trapezoid).
+    pub fn alpha_rad_s2(&self, t: f64) -> f64 {
+        match self {
+            Self::None | Self::Constant { .. } => 0.0,
+            Self::Trapezoidal {
+                angle_deg,
+                peak_deg_s,
+                accel_deg_s2,
+                decel_deg_s2,
+                start_s,
+            } => {
+                let (ta, tc, td, wp) = trapezoid(
+                    angle_deg.to_radians(),
+                    peak_deg_s.to_radians(),
+                    accel_deg_s2.to_radians(),
+                    decel_deg_s2.to_radians(),
+                );
+                let s = t - start_s;
+                if s <= 0.0 || s >= ta + tc + td {
+                    0.0
+                } else if s < ta {
+                    wp / ta
+                } else if s < ta + tc {
+                    0.0
+                } else {
+                    -wp / td
+                }
+            }
+            Self::Sampled { t_s, omega_rad_s } => Pchip::new(t_s, omega_rad_s).derivative(t),
+        }
+    }
+
+    /// Angle θ(t) in rad (θ(0) = 0).
+    pub fn angle_rad(&self, t: f64) -> f64 {
+        match self {
+            Self::None => 0.0,
+            Self::Constant { omega_rad_s } => omega_rad_s * t.max(0.0),
+            Self::Trapezoidal {
+                angle_deg,
+                peak_deg_s,
+                accel_deg_s2,
+                decel_deg_s2,
+                start_s,
+            } => {
+                let (ta, tc, td, wp) = trapezoid(
+                    angle_deg.to_radians(),
+                    peak_deg_s.to_radians(),
+                    accel_deg_s2.to_radians(),
+                    decel_deg_s2.to_radians(),
+                );
+                let s = (t - start_s).clamp(0.0, ta + tc + td);
+                if s < ta {
+                    0.5 * wp * s * s / ta
+                } else if s < ta + tc {
+                    0.5 * wp * ta + wp * (s - ta)
+                } else {
+                    let r = ta + tc + td - s;
+                    0.5 * wp * ta + wp * tc + 0.5 * wp * td - 0.5 * wp * r * r / td
+                }
+            }
+            Self::Sampled { t_s, omega_rad_s } => Pchip::new(t_s, omega_rad_s).integral(0.0, t),
+        }
+    }
+
+    /// Time (s) after which ω stays 0 (∞ for constant rotation).
+    pub fn end_s(&self) -> f64 {
+        match self {
+            Self::None => 0.0,
+            Self::Constant { .. } => f64::INFINITY,
+            Self::Trapezoidal {
+                angle_deg,
+                peak_deg_s,
+                accel_deg_s2,
+                decel_deg_s2,
+                start_s,
+            } => {
+                let (ta, tc, td, _) = trapezoid(
+                    angle_deg.to_radians(),
+                    peak_deg_s.to_radians(),
+                    accel_deg_s2.to_radians(),
+                    decel_deg_s2.to_radians(),
+                );
+                start_s + ta + tc + td
+            }
+            Self::Sampled { t_s, .. } => *t_s.last().unwrap_or(&0.0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_trapezoid_timing_and_angle() {
+        let p = RotationProfile::default();
+        assert!((p.end_s() - 0.081275).abs() < 1e-5, "{}", p.end_s());
+        assert!((p.angle_rad(1.0).to_degrees() - 90.0).abs() < 1e-9);
+        assert!((p.omega_rad_s(0.05).to_degrees() - 1700.0).abs() < 1e-9);
+        assert!((p.alpha_rad_s2(0.01).to_degrees() - 60000.0).abs() < 1e-6);
+        // α integrates to ω, ω to θ (midpoint check)
+        let h = 1e-7;
+        for t in [0.01, 0.04, 0.07] {
+            let dth = (p.angle_rad(t + h) - p.angle_rad(t - h)) / (2.0 * h);
+            assert!((dth - p.omega_rad_s(t)).abs() < 1e-5);
+        }
+    }
+
+    #[test]
+    fn csv_angle_profile_reproduces_the_trapezoid() {
+        let p = RotationProfile::default();
+        let mut text = String::from("t_s,theta_deg\n");
+        for k in 0..=200 {
+            let t = k as f64 * 0.0005;
+            text.push_str(&format!("{t},{}\n", p.angle_rad(t).to_degrees()));
+        }
+        let s = RotationProfile::from_csv_str(&text, CsvQuantity::AngleDeg).unwrap();
+        assert!((s.angle_rad(0.1).to_degrees() - 90.0).abs() < 0.1);
+        assert!((s.omega_rad_s(0.05) - p.omega_rad_s(0.05)).abs() < 1e-6);
+        assert!(matches!(
+            RotationProfile::from_csv_str("0,1\n0,2\n1,3\n", CsvQuantity::AngleDeg),
+            Err(RotationCsvError::NotIncreasing { line: 2, .. })
+        ));
+        assert!(matches!(
+            RotationProfile::from_csv_str("0,1\nx y z\n", CsvQuantity::AngleDeg),
+            Err(RotationCsvError::BadLine { line: 2, .. })
+        ));
+    }
+}

@@ -1,0 +1,635 @@
+//! The monolithic time stepper (θ-scheme) — see the module doc of
+//! [`fsi`](super) for the equations. One solver instance per thread; no
+//! globals.
+
+use std::time::Instant;
+
+use crate::fem::local;
+use crate::fem::space::P2Space;
+use crate::fem::{SolveError, SparseLu};
+use crate::mesh::TriMesh;
+
+use super::error::FsiError;
+use super::locate::{RigidFit, interpolate, locate};
+use super::operators::{ElemMaterial, Operators};
+use super::output::{
+    EnergyStep, FieldFrame, ForceHistory, ForceSample, FsiOutput, LensPose, ProbeHistory,
+    ProbeSample, RunControl, RunStats,
+};
+use super::params::FsiParams;
+
+/// State of the discrete system at one time level.
+#[derive(Clone, Debug)]
+pub struct FsiState {
+    pub t_s: f64,
+    pub step: usize,
+    /// Velocity relative to the rotating frame, `[x (n_v), y (n_v)]`.
+    pub v: Vec<f64>,
+    /// Previous velocity (for the explicit extrapolation).
+    pub v_prev: Vec<f64>,
+    /// Displacement `u = ∫ v dt`.
+    pub u: Vec<f64>,
+    /// Pressure unknowns at the last θ-point (perturbation from IOP).
+    pub p: Vec<f64>,
+    /// Solid pressure at the time level (`−λ div u` in weak form).
+    pub p_level: Vec<f64>,
+}
+
+struct ForceSet {
+    name: String,
+    on_body: Vec<bool>,
+    elems: Vec<usize>,
+}
+
+struct LensSetup {
+    fit: RigidFit,
+    pivot: [f64; 2],
+    axis: [f64; 2],
+}
+
+/// One simulation: operators, factorisation, state and outputs.
+pub struct FsiSolver {
+    pub params: FsiParams,
+    pub ops: Operators,
+    lu: SparseLu,
+    eta_level: f64,
+    pub state: FsiState,
+    fluid_elems: Vec<usize>,
+    force_sets: Vec<ForceSet>,
+    probes: Vec<(usize, usize, [f64; 2])>,
+    lens: Option<LensSetup>,
+    pub output: FsiOutput,
+    energy0_j: f64,
+    energy_in_j: f64,
+    n_vertices: usize,
+    last_r: Vec<f64>,
+}
+
+impl FsiSolver {
+    /// Validates, assembles and factorises with straight-sided P2 elements.
+    pub fn new(mesh: &TriMesh, params: FsiParams) -> Result<Self, FsiError> {
+        params.validate_for_mesh(mesh)?;
+        Self::with_space(mesh, params, P2Space::new(mesh))
+    }
+
+    /// As [`new`](Self::new) with a prepared P2 space (e.g. curved boundaries).
+    pub fn with_space(
+        mesh: &TriMesh,
+        params: FsiParams,
+        vspace: P2Space,
+    ) -> Result<Self, FsiError> {
+        params.validate_for_mesh(mesh)?;
+        let clock = Instant::now();
+        let ops = Operators::assemble(mesh, &params, vspace)?;
+        let assemble_s = clock.elapsed().as_secs_f64();
+        let eta_level = params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(0.0));
+        let clock = Instant::now();
+        let lu =
+            SparseLu::factor(&ops.system_matrix(params.time.dt_s, params.time.theta, eta_level))?;
+        let factor_s = clock.elapsed().as_secs_f64();
+        let n_v = ops.n_v;
+        // at rest in the inertial frame: relative velocity −Ω(0) × (x − x_c)
+        let w0 = params.rotation.omega_rad_s(0.0);
+        let c = params.rotation_centre_m;
+        let mut v = vec![0.0; 2 * n_v];
+        for (d, x) in ops.vspace.dof_coords.iter().enumerate() {
+            v[d] = w0 * (x[1] - c[1]);
+            v[n_v + d] = -w0 * (x[0] - c[0]);
+        }
+        for (i, g) in ops.dirichlet_values(0.0).collect::<Vec<_>>() {
+            v[i] = g;
+        }
+        let fluid_elems: Vec<usize> = (0..ops.elem.len())
+            .filter(|&t| matches!(ops.elem[t], ElemMaterial::Fluid { .. }))
+            .collect();
+        let mut force_sets = Vec::new();
+        for name in &params.force_boundaries {
+            let b = mesh.boundary_index(name).expect("validated");
+            let mut on_body = vec![false; n_v];
+            for d in ops.vspace.boundary_dofs(mesh, b) {
+                on_body[d] = true;
+            }
+            let elems = fluid_elems
+                .iter()
+                .copied()
+                .filter(|&t| ops.vspace.elem_dofs[t].iter().any(|&d| on_body[d]))
+                .collect();
+            force_sets.push(ForceSet {
+                name: name.clone(),
+                on_body,
+                elems,
+            });
+        }
+        let mut probes = Vec::new();
+        let mut histories = Vec::new();
+        for (k, pr) in params.probes.iter().enumerate() {
+            if let Some((t, r)) = locate(mesh, pr.position_m) {
+                probes.push((k, t, r));
+            }
+            histories.push(ProbeHistory {
+                name: pr.name.clone(),
+                position_m: pr.position_m,
+                samples: Vec::new(),
+            });
+        }
+        let lens = params.lens.as_ref().map(|l| {
+            let region = mesh.region_index(&l.region).expect("validated");
+            let n = (l.optical_axis[0].powi(2) + l.optical_axis[1].powi(2))
+                .sqrt()
+                .max(1e-300);
+            LensSetup {
+                fit: RigidFit::for_region(mesh, region),
+                pivot: l.pivot_m,
+                axis: [l.optical_axis[0] / n, l.optical_axis[1] / n],
+            }
+        });
+        let n_p = ops.n_p;
+        let output = FsiOutput {
+            probes: histories,
+            forces: force_sets
+                .iter()
+                .map(|f| ForceHistory {
+                    boundary: f.name.clone(),
+                    samples: Vec::new(),
+                })
+                .collect(),
+            stats: RunStats {
+                n_unknowns: ops.n(),
+                n_velocity_dofs: 2 * n_v,
+                n_pressure_dofs: n_p,
+                factorisations: 1,
+                assemble_s,
+                factor_s,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let mut solver = Self {
+            lu,
+            eta_level,
+            state: FsiState {
+                t_s: 0.0,
+                step: 0,
+                v_prev: v.clone(),
+                v,
+                u: vec![0.0; 2 * n_v],
+                p: vec![0.0; n_p],
+                p_level: vec![0.0; n_p],
+            },
+            fluid_elems,
+            force_sets,
+            probes,
+            lens,
+            output,
+            energy0_j: 0.0,
+            energy_in_j: 0.0,
+            n_vertices: mesh.nodes.len(),
+            last_r: Vec::new(),
+            params,
+            ops,
+        };
+        solver.energy0_j = solver.kinetic_j(&solver.state.v);
+        Ok(solver)
+    }
+
+    fn kinetic_j(&self, v: &[f64]) -> f64 {
+        let n_v = self.ops.n_v;
+        let mut mv = vec![0.0; n_v];
+        let mut e = 0.0;
+        for c in 0..2 {
+            self.ops.mass.mul_vec(&v[c * n_v..(c + 1) * n_v], &mut mv);
+            e += 0.5 * dot(&v[c * n_v..(c + 1) * n_v], &mv);
+        }
+        e
+    }
+
+    fn elastic_j(&self, u: &[f64], p_level: &[f64]) -> f64 {
+        let mut ku = vec![0.0; u.len()];
+        self.ops.stiff.mul_vec(u, &mut ku);
+        let mut pp = vec![0.0; p_level.len()];
+        self.ops.pmass.mul_vec(p_level, &mut pp);
+        0.5 * dot(u, &ku) + 0.5 * dot(p_level, &pp)
+    }
+
+    /// `∫ ρ (v·∇)v · φ` over fluid triangles.
+    fn convection(&self, v: &[f64]) -> Result<Vec<f64>, FsiError> {
+        let mut out = vec![0.0; 2 * self.ops.n_v];
+        for &t in &self.fluid_elems {
+            let qps = self.ops.qps(t)?;
+            let idx: [usize; 12] = std::array::from_fn(|l| self.ops.vidx(t, l));
+            let vl = idx.map(|i| v[i]);
+            let r = local::convection_p2(&qps, self.ops.elem[t].rho(), &vl);
+            for l in 0..12 {
+                out[idx[l]] += r[l];
+            }
+        }
+        Ok(out)
+    }
+
+    /// Advances one step Δt.
+    pub fn step(&mut self) -> Result<EnergyStep, FsiError> {
+        let clock = Instant::now();
+        let (dt, th) = (self.params.time.dt_s, self.params.time.theta);
+        let ops = &self.ops;
+        let (n_v, n_p, n) = (ops.n_v, ops.n_p, ops.n());
+        let st = &self.state;
+        let t0 = st.t_s;
+        let tth = t0 + th * dt;
+        let t1 = t0 + dt;
+        let omega = self.params.rotation.omega_rad_s(tth);
+        let alpha = self.params.rotation.alpha_rad_s2(tth);
+        let v_star: Vec<f64> = if st.step == 0 {
+            st.v.clone()
+        } else {
+            st.v.iter()
+                .zip(&st.v_prev)
+                .map(|(a, b)| a + th * (a - b))
+                .collect()
+        };
+        // damping level: refactor when C(t) leaves the tolerance band
+        let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
+        if let Some(d) = &self.params.damping {
+            if (eta - self.eta_level).abs() > d.level_tolerance * self.eta_level.max(1e-300)
+                && eta != self.eta_level
+            {
+                self.eta_level = eta;
+                let c = Instant::now();
+                self.lu.refactor(&self.ops.system_matrix(dt, th, eta))?;
+                self.output.stats.factor_s += c.elapsed().as_secs_f64();
+                self.output.stats.factorisations += 1;
+            }
+        }
+        let ops = &self.ops;
+        let st = &self.state;
+        let eta_l = self.eta_level;
+        // w = u^n + θ(1−θ)Δt v^n  (so that u^{n+θ} = w + θ²Δt v^{n+1})
+        let w: Vec<f64> =
+            st.u.iter()
+                .zip(&st.v)
+                .map(|(u, v)| u + th * (1.0 - th) * dt * v)
+                .collect();
+        let mut forces = vec![0.0; 2 * n_v]; // F_body + F_Coriolis − N − (η − η_l) D v*
+        // Euler and centrifugal: F = ρ(α y + ω² x, −α x + ω² y)
+        for i in 0..n_v {
+            forces[i] += alpha * ops.gy[i] + omega * omega * ops.gx[i];
+            forces[n_v + i] += -alpha * ops.gx[i] + omega * omega * ops.gy[i];
+        }
+        // Coriolis −2ρ Ω × v* = 2ρω (v_y, −v_x)
+        if omega != 0.0 {
+            ops.mass
+                .mul_vec_add(2.0 * omega, &v_star[n_v..], &mut forces[..n_v]);
+            ops.mass
+                .mul_vec_add(-2.0 * omega, &v_star[..n_v], &mut forces[n_v..]);
+        }
+        let body = forces.clone();
+        let conv = if self.params.convection {
+            Some(self.convection(&v_star)?)
+        } else {
+            None
+        };
+        if let Some(c) = &conv {
+            for (f, ci) in forces.iter_mut().zip(c) {
+                *f -= ci;
+            }
+        }
+        let mut damp_expl = vec![0.0; 2 * n_v];
+        if eta != eta_l {
+            ops.damp.mul_vec(&v_star, &mut damp_expl);
+            for x in &mut damp_expl {
+                *x *= eta - eta_l;
+            }
+            for (f, d) in forces.iter_mut().zip(&damp_expl) {
+                *f -= d;
+            }
+        }
+        let mut rhs = vec![0.0; n];
+        for c in 0..2 {
+            let r = c * n_v..(c + 1) * n_v;
+            ops.mass
+                .mul_vec_add(1.0 / dt, &st.v[r.clone()], &mut rhs[r]);
+        }
+        ops.visc
+            .mul_vec_add(-(1.0 - th), &st.v, &mut rhs[..2 * n_v]);
+        ops.damp
+            .mul_vec_add(-(1.0 - th) * eta_l, &st.v, &mut rhs[..2 * n_v]);
+        ops.stiff.mul_vec_add(-1.0, &w, &mut rhs[..2 * n_v]);
+        for (r, f) in rhs.iter_mut().zip(&forces) {
+            *r += f;
+        }
+        let mut bw = vec![0.0; n_p];
+        ops.div.mul_vec(&w, &mut bw);
+        for k in 0..n_p {
+            rhs[2 * n_v + k] = if ops.p_solid[k] {
+                bw[k] / (th * th * dt)
+            } else {
+                0.0
+            };
+        }
+        for (i, g) in ops.dirichlet_values(t1) {
+            rhs[i] = g;
+        }
+        if let Some(k) = ops.pinned {
+            rhs[k] = 0.0;
+        }
+        let mut x = rhs;
+        if let Err(e) = self.lu.solve_in_place(&mut x) {
+            return Err(match e {
+                SolveError::NonFinite => {
+                    self.diverged(t1, "NaN or infinity in the solution".into())
+                }
+                other => other.into(),
+            });
+        }
+        let ops = &self.ops;
+        let st = &self.state;
+        let v1 = &x[..2 * n_v];
+        let p1 = &x[2 * n_v..];
+        let vth: Vec<f64> = v1
+            .iter()
+            .zip(&st.v)
+            .map(|(a, b)| th * a + (1.0 - th) * b)
+            .collect();
+        let u1: Vec<f64> = st.u.iter().zip(&vth).map(|(u, v)| u + dt * v).collect();
+        let pl1: Vec<f64> = (0..n_p)
+            .map(|k| {
+                if ops.p_solid[k] {
+                    (p1[k] - (1.0 - th) * st.p_level[k]) / th
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        // energy budget
+        let mut av = vec![0.0; 2 * n_v];
+        ops.visc.mul_vec(&vth, &mut av);
+        let viscous_j = dt * dot(&vth, &av);
+        let mut dv = vec![0.0; 2 * n_v];
+        ops.damp.mul_vec(&vth, &mut dv);
+        let damping_j = dt * (eta_l * dot(&vth, &dv) + dot(&vth, &damp_expl));
+        let body_work_j = dt * dot(&vth, &body);
+        let convection_j = conv.as_ref().map_or(0.0, |c| dt * dot(&vth, c));
+        // full momentum residual r = LHS − RHS; nonzero only at fixed dofs
+        let mut r = vec![0.0; 2 * n_v];
+        let dvel: Vec<f64> = v1.iter().zip(&st.v).map(|(a, b)| (a - b) / dt).collect();
+        for c in 0..2 {
+            let rg = c * n_v..(c + 1) * n_v;
+            ops.mass.mul_vec_add(1.0, &dvel[rg.clone()], &mut r[rg]);
+        }
+        for i in 0..2 * n_v {
+            r[i] += av[i] + eta_l * dv[i] - forces[i];
+        }
+        let uth: Vec<f64> =
+            st.u.iter()
+                .zip(&vth)
+                .map(|(u, v)| u + th * dt * v)
+                .collect();
+        ops.stiff.mul_vec_add(1.0, &uth, &mut r);
+        // −Bᵀ p
+        for k in 0..n_p {
+            for q in ops.div.row_ptr[k]..ops.div.row_ptr[k + 1] {
+                r[ops.div.col[q]] -= ops.div.val[q] * p1[k];
+            }
+        }
+        let wall_work_j: f64 = dt
+            * ops
+                .dirichlet
+                .index
+                .iter()
+                .map(|&i| vth[i] * r[i])
+                .sum::<f64>();
+        let kinetic0 = self.kinetic_j(&st.v);
+        let elastic0 = self.elastic_j(&st.u, &st.p_level);
+        let kinetic_j = self.kinetic_j(v1);
+        let elastic_j = self.elastic_j(&u1, &pl1);
+        let residual_j = (kinetic_j - kinetic0) + (elastic_j - elastic0) + viscous_j + damping_j
+            - body_work_j
+            + convection_j
+            - wall_work_j;
+        let rec = EnergyStep {
+            t_s: t1,
+            kinetic_j,
+            elastic_j,
+            viscous_j,
+            damping_j,
+            body_work_j,
+            wall_work_j,
+            convection_j,
+            residual_j,
+        };
+        // forces on tagged boundaries (fluid traction, reaction form)
+        let mut fsamples = Vec::new();
+        for fs in &self.force_sets {
+            let f = self.fluid_force(fs, &dvel, &vth, conv.is_some().then_some(&v_star[..]), p1)?;
+            fsamples.push(ForceSample {
+                t_s: t1,
+                drag_n_per_m: f[0],
+                lift_n_per_m: f[1],
+            });
+        }
+        let new_state = FsiState {
+            t_s: t1,
+            step: st.step + 1,
+            v_prev: st.v.clone(),
+            v: v1.to_vec(),
+            u: u1,
+            p: p1.to_vec(),
+            p_level: pl1,
+        };
+        self.state = new_state;
+        self.last_r = r;
+        self.energy_in_j += rec.body_work_j.abs() + rec.wall_work_j.abs();
+        let total = kinetic_j + elastic_j;
+        if !total.is_finite()
+            || total > self.params.energy_growth_limit * (self.energy0_j + self.energy_in_j) + 1e-30
+        {
+            return Err(self.diverged(
+                t1,
+                format!(
+                    "energy {total:.3e} J/m exceeds {}× the input",
+                    self.params.energy_growth_limit
+                ),
+            ));
+        }
+        self.output.energy.push(rec);
+        for (fh, s) in self.output.forces.iter_mut().zip(fsamples) {
+            fh.samples.push(s);
+        }
+        self.output.stats.steps += 1;
+        self.output.stats.step_s += clock.elapsed().as_secs_f64();
+        Ok(rec)
+    }
+
+    /// Fluid force on the body (N/m): `F = −Σ_{i ∈ body} r_f,i` with `r_f` the
+    /// momentum residual of the fluid triangles only (no inertial body forces).
+    fn fluid_force(
+        &self,
+        fs: &ForceSet,
+        dvel: &[f64],
+        vth: &[f64],
+        v_conv: Option<&[f64]>,
+        p: &[f64],
+    ) -> Result<[f64; 2], FsiError> {
+        let ops = &self.ops;
+        let mut f = [0.0; 2];
+        for &t in &fs.elems {
+            let ElemMaterial::Fluid { rho, mu } = ops.elem[t] else {
+                continue;
+            };
+            let qps = ops.qps(t)?;
+            let idx: [usize; 12] = std::array::from_fn(|l| ops.vidx(t, l));
+            let dofs = ops.vspace.elem_dofs[t];
+            let m = local::mass_p2(&qps, rho);
+            let a = local::strain_p2(&qps, mu);
+            let b = local::div_p2p1(&qps);
+            let pd = ops.pspace.elem_dofs[t].expect("fluid has pressure");
+            let conv = v_conv.map(|v| local::convection_p2(&qps, rho, &idx.map(|i| v[i])));
+            for l in 0..12 {
+                let (c, aa) = (l / 6, l % 6);
+                if !fs.on_body[dofs[aa]] {
+                    continue;
+                }
+                let mut r = 0.0;
+                for bb in 0..6 {
+                    r += m[aa][bb] * dvel[c * ops.n_v + dofs[bb]];
+                }
+                for k in 0..12 {
+                    r += a[l][k] * vth[idx[k]];
+                }
+                for k in 0..3 {
+                    r -= b[k][l] * p[pd[k]];
+                }
+                if let Some(cv) = &conv {
+                    r += cv[l];
+                }
+                f[c] -= r;
+            }
+        }
+        Ok(f)
+    }
+
+    fn diverged(&self, t_s: f64, reason: String) -> FsiError {
+        let n_v = self.ops.n_v;
+        let v = &self.state.v;
+        let worst = (0..n_v)
+            .max_by(|&a, &b| {
+                let ma = v[a].hypot(v[n_v + a]);
+                let mb = v[b].hypot(v[n_v + b]);
+                ma.partial_cmp(&mb).unwrap_or(std::cmp::Ordering::Equal)
+            })
+            .unwrap_or(0);
+        let tri = self
+            .ops
+            .vspace
+            .elem_dofs
+            .iter()
+            .position(|d| d.contains(&worst))
+            .unwrap_or(0);
+        let region = self.ops.tri_region.get(tri).copied().unwrap_or(0);
+        FsiError::Diverged {
+            t_s,
+            step: self.state.step + 1,
+            region: self.region_name(region),
+            reason,
+        }
+    }
+
+    fn region_name(&self, r: usize) -> String {
+        self.params
+            .regions
+            .get(r)
+            .map_or_else(|| format!("#{r}"), |p| p.region.clone())
+    }
+
+    /// Records probes and lens pose at the current time.
+    pub fn record(&mut self) {
+        let n_v = self.ops.n_v;
+        let t = self.state.t_s;
+        for &(k, tri, r) in &self.probes {
+            let u = interpolate(&self.ops.vspace, &self.state.u, tri, r);
+            let v = interpolate(&self.ops.vspace, &self.state.v, tri, r);
+            self.output.probes[k].samples.push(ProbeSample {
+                t_s: t,
+                u_m: u,
+                v_m_s: v,
+            });
+        }
+        if let Some(l) = &self.lens {
+            let (phi, d) = l.fit.fit(&self.state.u, n_v, l.pivot);
+            let perp = [-l.axis[1], l.axis[0]];
+            self.output.lens_pose.push(LensPose {
+                t_s: t,
+                dec_mm: 1e3 * (d[0] * perp[0] + d[1] * perp[1]),
+                axial_mm: 1e3 * (d[0] * l.axis[0] + d[1] * l.axis[1]),
+                tilt_deg: phi.to_degrees(),
+            });
+        }
+    }
+
+    /// Vertex fields at the current time.
+    pub fn frame(&self) -> FieldFrame {
+        let n_v = self.ops.n_v;
+        let nv = self.n_vertices;
+        let st = &self.state;
+        let mut pressure = vec![f64::NAN; nv];
+        for (k, &(vtx, g)) in self.ops.pspace.dof_owner.iter().enumerate() {
+            if g == 0 || pressure[vtx].is_nan() {
+                pressure[vtx] = st.p[k];
+            }
+        }
+        for p in &mut pressure {
+            if p.is_nan() {
+                *p = 0.0;
+            }
+        }
+        FieldFrame {
+            t_s: st.t_s,
+            globe_angle_rad: self.params.rotation.angle_rad(st.t_s),
+            displacement_m: (0..nv).map(|i| [st.u[i], st.u[n_v + i]]).collect(),
+            velocity_m_s: (0..nv).map(|i| [st.v[i], st.v[n_v + i]]).collect(),
+            pressure_pa: pressure,
+        }
+    }
+
+    /// Runs to `time.end_s`, recording outputs every `output_interval_s` and
+    /// passing field frames to `sink`.
+    pub fn run(
+        &mut self,
+        control: &dyn RunControl,
+        sink: &mut dyn FnMut(&FieldFrame),
+    ) -> Result<FsiOutput, FsiError> {
+        let clock = Instant::now();
+        let tp = &self.params.time;
+        let n_steps = ((tp.end_s - self.state.t_s) / tp.dt_s).round().max(0.0) as usize;
+        let every = ((tp.output_interval_s / tp.dt_s).round() as usize).max(1);
+        if self.state.step == 0 {
+            self.record();
+            sink(&self.frame());
+        }
+        for k in 1..=n_steps {
+            self.step()?;
+            if self.state.step % every == 0 || k == n_steps {
+                self.record();
+                sink(&self.frame());
+            }
+            control.progress(k as f64 / n_steps as f64, self.state.t_s);
+            if control.cancelled() {
+                return Err(FsiError::Cancelled {
+                    t_s: self.state.t_s,
+                    step: self.state.step,
+                });
+            }
+        }
+        self.output.stats.total_s +=
+            clock.elapsed().as_secs_f64() + self.output.stats.assemble_s * 0.0;
+        Ok(self.output.clone())
+    }
+
+    /// Momentum residual of the last step (nonzero at fixed dofs only).
+    pub fn last_residual(&self) -> &[f64] {
+        &self.last_r
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}

@@ -1,0 +1,1 @@
+//! Steady solvers (placeholder).
