@@ -63,7 +63,12 @@ pub struct FsiSolver {
     energy_in_j: f64,
     n_vertices: usize,
     last_r: Vec<f64>,
+    extra_load: Option<ExtraLoad>,
 }
+
+/// Extra body force per unit volume `f(t_s, x_m, region) → [N/m³]`
+/// (manufactured solutions, gravity, ...).
+pub type ExtraLoad = Box<dyn Fn(f64, [f64; 2], usize) -> [f64; 2] + Send + Sync>;
 
 impl FsiSolver {
     /// Validates, assembles and factorises with straight-sided P2 elements.
@@ -185,6 +190,7 @@ impl FsiSolver {
             energy_in_j: 0.0,
             n_vertices: mesh.nodes.len(),
             last_r: Vec::new(),
+            extra_load: None,
             params,
             ops,
         };
@@ -280,6 +286,19 @@ impl FsiSolver {
                 .mul_vec_add(2.0 * omega, &v_star[n_v..], &mut forces[..n_v]);
             ops.mass
                 .mul_vec_add(-2.0 * omega, &v_star[..n_v], &mut forces[n_v..]);
+        }
+        if let Some(load) = &self.extra_load {
+            for t in 0..ops.elem.len() {
+                if ops.elem[t] == ElemMaterial::Rigid {
+                    continue;
+                }
+                let qps = ops.qps(t)?;
+                let region = ops.tri_region[t];
+                let r = local::load_p2(&qps, |x| load(tth, x, region));
+                for l in 0..12 {
+                    forces[ops.vidx(t, l)] += r[l];
+                }
+            }
         }
         let body = forces.clone();
         let conv = if self.params.convection {
@@ -622,6 +641,11 @@ impl FsiSolver {
         self.output.stats.total_s +=
             clock.elapsed().as_secs_f64() + self.output.stats.assemble_s * 0.0;
         Ok(self.output.clone())
+    }
+
+    /// Sets an extra body force (counted as body work in the energy budget).
+    pub fn set_extra_load(&mut self, load: ExtraLoad) {
+        self.extra_load = Some(load);
     }
 
     /// Momentum residual of the last step (nonzero at fixed dofs only).

@@ -9,4 +9,5 @@
 //! * [`eye_checks`]: rigid-body sanity checks (no rotation, glued lens).
 
 pub mod bessel;
+pub mod mms;
 pub mod spin_up;
