@@ -112,6 +112,29 @@ pub fn disc(radius_m: f64, n_rings: usize, grading: f64, kind: RegionKind) -> Tr
     rings(&radii, &counts, true, vec![region("disc", kind)], &["wall"])
 }
 
+/// [`disc`] with several regions chosen by `region_of(centroid)`.
+pub fn disc_with_regions(
+    radius_m: f64,
+    n_rings: usize,
+    grading: f64,
+    regions: Vec<RegionInfo>,
+    region_of: impl Fn([f64; 2]) -> usize,
+) -> TriMesh {
+    let mut m = disc(radius_m, n_rings, grading, RegionKind::Fluid);
+    m.regions = regions;
+    m.triangle_region = m
+        .triangles
+        .iter()
+        .map(|t| {
+            let c = t.iter().fold([0.0, 0.0], |acc, &v| {
+                [acc[0] + m.nodes[v].x / 3.0, acc[1] + m.nodes[v].y / 3.0]
+            });
+            region_of(c)
+        })
+        .collect();
+    m
+}
+
 /// Annulus `r_in ≤ r ≤ r_out` with `n_r` layers and `n_theta` nodes per ring.
 /// Boundaries: `inner`, `outer`.
 pub fn annulus(r_in_m: f64, r_out_m: f64, n_r: usize, n_theta: usize, kind: RegionKind) -> TriMesh {

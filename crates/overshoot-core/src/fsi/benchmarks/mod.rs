@@ -9,5 +9,8 @@
 //! * [`eye_checks`]: rigid-body sanity checks (no rotation, glued lens).
 
 pub mod bessel;
+pub mod channel_mesh;
+pub mod eye_checks;
 pub mod mms;
 pub mod spin_up;
+pub mod turek_hron;

@@ -1,0 +1,174 @@
+//! Turek & Hron (2006), "Proposal for numerical benchmarking of
+//! fluid–structure interaction between an elastic object and laminar
+//! incompressible flow": channel 2.5 × 0.41 m, cylinder r = 0.05 m at
+//! (0.2, 0.2), flag 0.35 × 0.02 m; ρ_f = 1000 kg/m³, ν_f = 10⁻³ m²/s;
+//! parabolic inflow of mean Ū.
+//!
+//! | case | Ū (m/s) | drag (N/m) | lift (N/m) | tip u_y (mm) |
+//! |------|---------|------------|------------|--------------|
+//! | CFD1 | 0.2     | 14.29      | 1.119      | (rigid flag) |
+//! | CFD2 | 1.0     | 136.7      | 10.53      | (rigid flag) |
+//! | FSI1 | 0.2     | 14.295     | 0.7638     | 0.8209       |
+//!
+//! FSI1 flag: ρ_s = 1000 kg/m³, ν_s = 0.4, μ_s = 0.5·10⁶ Pa (E = 1.4·10⁶ Pa).
+//! Forces act on cylinder + flag.
+
+use super::channel_mesh::{CENTRE_M, ChannelResolution, RADIUS_M, channel_mesh};
+use crate::fem::P2Space;
+use crate::fsi::error::FsiError;
+use crate::fsi::operators::Operators;
+use crate::fsi::params::{
+    BoundaryCondition, FsiParams, Material, Probe, RegionParams, TimeParams, VelocityProfile,
+};
+use crate::fsi::rotation::RotationProfile;
+use crate::fsi::steady::{solve_steady, steady_force};
+use crate::mesh::TriMesh;
+
+/// Reference values.
+pub const CFD1_DRAG: f64 = 14.29;
+pub const CFD1_LIFT: f64 = 1.119;
+pub const CFD2_DRAG: f64 = 136.7;
+pub const CFD2_LIFT: f64 = 10.53;
+pub const FSI1_TIP_UY_M: f64 = 0.8209e-3;
+pub const FSI1_DRAG: f64 = 14.295;
+pub const FSI1_LIFT: f64 = 0.7638;
+
+/// Parameters of a channel case with mean inflow `mean_m_s`.
+pub fn channel_params(mean_m_s: f64, with_bar: bool) -> FsiParams {
+    let mut regions = vec![RegionParams {
+        region: "fluid".into(),
+        material: Material::Fluid {
+            density_kg_m3: 1000.0,
+            viscosity_pa_s: 1.0,
+        },
+    }];
+    if with_bar {
+        regions.push(RegionParams {
+            region: "bar".into(),
+            material: Material::Solid {
+                young_pa: 1.4e6,
+                poisson: 0.4,
+                density_kg_m3: 1000.0,
+            },
+        });
+    }
+    let mut bcs = vec![
+        BoundaryCondition::Velocity {
+            boundary: "inlet".into(),
+            profile: VelocityProfile::Parabolic {
+                mean_m_s,
+                direction: [1.0, 0.0],
+            },
+            ramp_s: 2.0,
+        },
+        BoundaryCondition::NoSlip {
+            boundary: "walls".into(),
+        },
+        BoundaryCondition::NoSlip {
+            boundary: "cylinder".into(),
+        },
+        BoundaryCondition::TractionFree {
+            boundary: "outlet".into(),
+        },
+    ];
+    if !with_bar {
+        bcs.push(BoundaryCondition::NoSlip {
+            boundary: "bar".into(),
+        });
+    }
+    FsiParams {
+        regions,
+        rotation: RotationProfile::None,
+        iop_pa: 0.0,
+        convection: true,
+        boundary_conditions: bcs,
+        force_boundaries: vec!["cylinder".into(), "bar".into()],
+        probes: vec![Probe {
+            name: "A".into(),
+            position_m: [0.6, 0.2],
+        }],
+        time: TimeParams {
+            dt_s: 0.005,
+            end_s: 20.0,
+            output_interval_s: 0.1,
+            theta: 0.5,
+        },
+        energy_growth_limit: 1e12,
+        ..Default::default()
+    }
+}
+
+/// P2 space with the cylinder midpoints on the circle.
+pub fn curved_space(mesh: &TriMesh) -> P2Space {
+    let mut s = P2Space::new(mesh);
+    if let Some(b) = mesh.boundary_index("cylinder") {
+        s.snap_boundary_to_circle(mesh, b, CENTRE_M, RADIUS_M);
+    }
+    s
+}
+
+/// Steady CFD case: returns `(drag, lift, unknowns)`.
+pub fn steady_cfd(mean_m_s: f64, level: u32) -> Result<(f64, f64, usize), FsiError> {
+    steady_cfd_with(mean_m_s, ChannelResolution::level(level))
+}
+
+/// [`steady_cfd`] at an explicit resolution.
+pub fn steady_cfd_with(
+    mean_m_s: f64,
+    res: ChannelResolution,
+) -> Result<(f64, f64, usize), FsiError> {
+    let mesh = channel_mesh(res, false).map_err(FsiError::BadMesh)?;
+    let params = channel_params(mean_m_s, false);
+    params.validate_for_mesh(&mesh)?;
+    let ops = Operators::assemble(&mesh, &params, curved_space(&mesh))?;
+    let flow = solve_steady(&ops, true, 30, 1e-10)?;
+    let f = steady_force(&ops, &mesh, &flow, &["cylinder", "bar"], true)?;
+    Ok((f[0], f[1], ops.n()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rel(a: f64, b: f64) -> f64 {
+        (a - b).abs() / b.abs()
+    }
+
+    #[test]
+    #[ignore = "exploration of mesh resolution (prints only)"]
+    fn cfd_resolution_study() {
+        for (hb, hw, a) in [
+            (0.0015, 0.03, 8e-4),
+            (0.0015, 0.015, 2e-4),
+            (0.00075, 0.03, 8e-4),
+        ] {
+            let r = ChannelResolution {
+                h_body_m: hb,
+                h_wall_m: hw,
+                max_area_m2: a,
+            };
+            let (d, l, n) = steady_cfd_with(0.2, r).unwrap();
+            eprintln!("CFD1 hb {hb} hw {hw} a {a}: drag {d:.4} lift {l:.4} ({n} unknowns)");
+        }
+    }
+
+    /// Issue 3: CFD1 drag 14.29 and lift 1.119 within 1 %.
+    #[test]
+    #[ignore = "slow (~20 s debug, ~10 s release); CI: cargo test --release -- --ignored"]
+    fn turek_hron_cfd1() {
+        let (d, l, n) = steady_cfd_with(0.2, ChannelResolution::cfd()).unwrap();
+        eprintln!("CFD1: drag {d:.4} lift {l:.4} ({n} unknowns)");
+        assert!(rel(d, CFD1_DRAG) < 0.01, "drag {d}");
+        assert!(rel(l, CFD1_LIFT) < 0.01, "lift {l}");
+    }
+
+    /// Issue 3: CFD2 drag 136.7 and lift 10.53 within 2 %.
+    #[test]
+    #[ignore = "slow (~25 s debug); CI: cargo test --release -- --ignored"]
+    fn turek_hron_cfd2() {
+        let (d, l, n) = steady_cfd_with(1.0, ChannelResolution::cfd()).unwrap();
+        eprintln!("CFD2: drag {d:.4} lift {l:.4} ({n} unknowns)");
+        assert!(rel(d, CFD2_DRAG) < 0.02, "drag {d}");
+        assert!(rel(l, CFD2_LIFT) < 0.02, "lift {l}");
+    }
+}
