@@ -126,12 +126,61 @@ pub fn steady_cfd_with(
     Ok((f[0], f[1], ops.n()))
 }
 
+/// Outcome of the transient FSI1 run at its end.
+#[derive(Clone, Copy, Debug)]
+pub struct Fsi1Result {
+    pub tip_ux_m: f64,
+    pub tip_uy_m: f64,
+    pub drag_n_per_m: f64,
+    pub lift_n_per_m: f64,
+    pub unknowns: usize,
+    pub steps: usize,
+}
+
+/// FSI1 with the monolithic transient solver, run until `end_s` (steady state).
+pub fn fsi1(res: ChannelResolution, dt_s: f64, end_s: f64, theta: f64) -> Result<Fsi1Result, FsiError> {
+    let mesh = channel_mesh(res, true).map_err(FsiError::BadMesh)?;
+    let mut params = channel_params(0.2, true);
+    params.time = TimeParams { dt_s, end_s, output_interval_s: 0.5, theta };
+    // tip point A = (0.6, 0.2), nudged into the flag
+    params.probes = vec![Probe { name: "A".into(), position_m: [0.6 - 1e-7, 0.2] }];
+    let space = curved_space(&mesh);
+    let mut s = crate::fsi::FsiSolver::with_space(&mesh, params, space)?;
+    let out = s.run(&crate::fsi::NoControl, &mut |_| {})?;
+    let a = out.probes[0].samples.last().copied().unwrap_or_default();
+    let f = out.forces.iter().fold([0.0, 0.0], |acc, h| {
+        let l = h.samples.last().copied().unwrap_or_default();
+        [acc[0] + l.drag_n_per_m, acc[1] + l.lift_n_per_m]
+    });
+    Ok(Fsi1Result {
+        tip_ux_m: a.u_m[0],
+        tip_uy_m: a.u_m[1],
+        drag_n_per_m: f[0],
+        lift_n_per_m: f[1],
+        unknowns: out.stats.n_unknowns,
+        steps: out.stats.steps,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn rel(a: f64, b: f64) -> f64 {
         (a - b).abs() / b.abs()
+    }
+
+    /// Issue 3: FSI1 tip u_y 0.8209 mm and drag 14.295 within 5 %. On a fixed
+    /// mesh the steady fluid sees the undeformed flag, so lift stays at the
+    /// CFD1 value (≈1.12, not 0.7638): the deflected flag's geometry is what
+    /// lowers the reference lift.
+    #[test]
+    #[ignore = "slow (~3 min debug); CI: cargo test --release -- --ignored"]
+    fn turek_hron_fsi1() {
+        let r = fsi1(ChannelResolution::cfd(), 0.005, 12.0, 0.6).unwrap();
+        eprintln!("FSI1: {r:?}");
+        assert!(rel(r.tip_uy_m, FSI1_TIP_UY_M) < 0.05, "tip u_y {}", r.tip_uy_m);
+        assert!(rel(r.drag_n_per_m, FSI1_DRAG) < 0.05, "drag {}", r.drag_n_per_m);
     }
 
     #[test]
