@@ -16,3 +16,5 @@
 //! Frames: see `ARCHITECTURE.md` ("Frames and signs").
 
 pub mod mesh;
+pub mod progress;
+pub mod scene;

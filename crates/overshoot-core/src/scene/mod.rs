@@ -1,0 +1,222 @@
+//! Scene files: every parameter a user can edit, in a versioned TOML format.
+//!
+//! A scene (`format = 1`) holds the geometry of the eye, the materials, the
+//! zonules, the humors, the IOP, the rotation profile, the damping function
+//! C(t), the optics (indices, illuminator, camera) and the mesh settings.
+//! Dimensioned values are strings with their unit (`"950 kPa"`, see
+//! [`quantity`]); dimensionless ones are plain numbers.
+//!
+//! Loading validates everything and reports **all** problems, each with the
+//! file, the line, the dotted field and the allowed range: unknown keys,
+//! missing keys, wrong units, values out of their physical range, and
+//! geometry that cannot be built. [`Scene::to_toml`] writes a scene back so that
+//! load → save → load gives an identical [`Scene`].
+
+mod error;
+mod geometry;
+mod materials;
+mod mesh_settings;
+mod motion;
+mod optics;
+pub mod quantity;
+mod validate;
+
+pub use error::{Location, SceneError};
+pub use geometry::GeometryParams;
+pub use materials::{FluidMaterial, Fluids, Materials, PressureParams, SolidMaterial, Zonules};
+pub use mesh_settings::{MeshParams, MeshPreset};
+pub use motion::{DampingLaw, DampingParams, DampingPoint, RotationParams, SimulationParams};
+pub use optics::{CameraParams, Illuminator, OpticsParams};
+pub use validate::{Validator, find_line};
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The scene format this version reads and writes.
+pub const FORMAT_VERSION: i64 = 1;
+
+/// The study's porcine eye, shipped as `scenes/porcine_ex_vivo_2024.toml`.
+pub const PORCINE_EX_VIVO_2024_TOML: &str =
+    include_str!("../../../../scenes/porcine_ex_vivo_2024.toml");
+
+/// Everything a user can edit. SI values come from each [`quantity::Quantity::si`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    pub format: i64,
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub geometry: GeometryParams,
+    pub materials: Materials,
+    pub zonules: Zonules,
+    pub fluids: Fluids,
+    pub pressure: PressureParams,
+    pub rotation: RotationParams,
+    pub simulation: SimulationParams,
+    pub damping: DampingParams,
+    pub optics: OpticsParams,
+    pub camera: CameraParams,
+    pub mesh: MeshParams,
+}
+
+impl Scene {
+    /// The built-in default: the 2024 ex vivo porcine study.
+    pub fn porcine_default() -> Scene {
+        Scene::from_toml_str(
+            PORCINE_EX_VIVO_2024_TOML,
+            Path::new("scenes/porcine_ex_vivo_2024.toml"),
+        )
+        .expect("the bundled default scene is valid (checked by tests)")
+    }
+
+    /// Read and validate a scene file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Scene::from_toml_str(&text, path)
+    }
+
+    /// Parse and validate scene text; `file` is only used in messages.
+    pub fn from_toml_str(text: &str, file: &Path) -> Result<Scene, SceneError> {
+        let file_buf = file.to_path_buf();
+        // The format key is checked first so a newer file gets a clear message
+        // instead of a list of unknown keys.
+        #[derive(Deserialize)]
+        struct FormatOnly {
+            format: Option<i64>,
+        }
+        let probe: Result<FormatOnly, _> = toml::from_str(text);
+        match probe {
+            Ok(FormatOnly {
+                format: Some(found),
+            }) if found != FORMAT_VERSION => {
+                return Err(SceneError::Format {
+                    file: file_buf,
+                    found,
+                    supported: FORMAT_VERSION,
+                });
+            }
+            Ok(FormatOnly { format: None }) => {
+                return Err(SceneError::Parse {
+                    file: file_buf,
+                    line: None,
+                    message: format!("missing `format = {FORMAT_VERSION}` at the top of the scene"),
+                });
+            }
+            _ => {}
+        }
+        let scene: Scene = toml::from_str(text).map_err(|e| parse_error(&file_buf, text, &e))?;
+        scene.validate_with_source(file, Some(text))?;
+        Ok(scene)
+    }
+
+    /// Check every value's range and the consistency of related values.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        self.validate_with_source(Path::new("<scene>"), None)
+    }
+
+    fn validate_with_source(&self, file: &Path, source: Option<&str>) -> Result<(), SceneError> {
+        let mut v = Validator::new(file, source);
+        self.geometry.validate(&mut v);
+        self.materials.cornea.validate(&mut v, "materials.cornea");
+        self.materials.sclera.validate(&mut v, "materials.sclera");
+        self.materials
+            .ciliary_body
+            .validate(&mut v, "materials.ciliary_body");
+        self.materials.lens.validate(&mut v, "materials.lens");
+        self.zonules.validate(&mut v);
+        self.fluids.aqueous.validate(&mut v, "fluids.aqueous");
+        self.fluids.vitreous.validate(&mut v, "fluids.vitreous");
+        self.pressure.validate(&mut v);
+        self.rotation.validate(&mut v);
+        self.simulation.validate(&mut v);
+        self.damping.validate(&mut v);
+        self.optics.validate(&mut v);
+        self.camera.validate(&mut v);
+        self.mesh.validate(&mut v);
+        v.finish()
+    }
+
+    /// The scene as TOML text (format 1), values in the units they were given in.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self)
+            .expect("a scene always serialises: it holds only strings, numbers and tables")
+    }
+
+    /// Write the scene to `path`, atomically (temporary file, then rename),
+    /// so a failed save never destroys the previous file.
+    pub fn save(&self, path: &Path) -> Result<(), SceneError> {
+        let text = format!(
+            "# Overshoot scene (format {FORMAT_VERSION}). Dimensioned values carry their unit.\n{}",
+            self.to_toml()
+        );
+        let tmp: PathBuf = path.with_extension("toml.tmp");
+        std::fs::write(&tmp, text)
+            .and_then(|()| std::fs::rename(&tmp, path))
+            .map_err(|source| SceneError::Write {
+                path: path.to_path_buf(),
+                source,
+            })
+    }
+}
+
+fn parse_error(file: &Path, text: &str, e: &toml::de::Error) -> SceneError {
+    let line = e
+        .span()
+        .map(|span| text[..span.start.min(text.len())].matches('\n').count() + 1);
+    SceneError::Parse {
+        file: file.to_path_buf(),
+        line,
+        message: e.message().trim().to_string(),
+    }
+}
+
+/// Monotone piecewise-cubic Hermite interpolation (Fritsch–Carlson) of the
+/// points `(xs[i], ys[i])` at `x`; constant beyond the ends. `xs` increases.
+pub fn monotone_cubic(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let n = xs.len();
+    match n {
+        0 => return 0.0,
+        1 => return ys[0],
+        _ => {}
+    }
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[n - 1] {
+        return ys[n - 1];
+    }
+    let k = xs.partition_point(|&xi| xi <= x) - 1;
+    let secant = |i: usize| (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]);
+    let tangent = |i: usize| -> f64 {
+        if i == 0 {
+            return 0.0;
+        }
+        if i == n - 1 {
+            return 0.0;
+        }
+        let (d0, d1) = (secant(i - 1), secant(i));
+        if d0 * d1 <= 0.0 {
+            0.0
+        } else {
+            // Weighted harmonic mean keeps the interpolant monotone.
+            let (h0, h1) = (xs[i] - xs[i - 1], xs[i + 1] - xs[i]);
+            let (w0, w1) = (2.0 * h1 + h0, h1 + 2.0 * h0);
+            (w0 + w1) / (w0 / d0 + w1 / d1)
+        }
+    };
+    let h = xs[k + 1] - xs[k];
+    let s = (x - xs[k]) / h;
+    let (m0, m1) = (tangent(k) * h, tangent(k + 1) * h);
+    let (s2, s3) = (s * s, s * s * s);
+    (2.0 * s3 - 3.0 * s2 + 1.0) * ys[k]
+        + (s3 - 2.0 * s2 + s) * m0
+        + (-2.0 * s3 + 3.0 * s2) * ys[k + 1]
+        + (s3 - s2) * m1
+}
+
+#[cfg(test)]
+mod tests;
