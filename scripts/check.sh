@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Everything CI checks, in the order that fails fastest: formatting, the
+# headless-core rule, clippy with warnings as errors, the test suite (unit,
+# analytic and GUI tests in the test profile, which optimises the core), then
+# the slow verification tests in release mode.
+# Assumes the system packages are installed (scripts/test.sh does that first).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TERM_COLOR=${CARGO_TERM_COLOR:-never}
+
+step() { printf '\n=== %s ===\n' "$*"; }
+
+step "format"
+cargo fmt --all --check
+
+step "headless core"
+scripts/check-headless-core.sh
+
+step "clippy"
+cargo clippy --workspace --all-targets --locked -- -D warnings
+
+step "tests"
+# GUI tests render through wgpu on Mesa's software Vulkan (lavapipe); no display needed.
+cargo test --workspace --locked
+
+step "slow verification tests (release)"
+cargo test --release --locked -p overshoot-core -- --ignored
