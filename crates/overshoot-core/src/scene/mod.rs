@@ -137,7 +137,18 @@ impl Scene {
         self.optics.validate(&mut v);
         self.camera.validate(&mut v);
         self.mesh.validate(&mut v);
-        v.finish()
+        v.finish()?;
+        // Values in range may still not build an eye together (the built-in
+        // geometry is skipped when the scene imports a Gmsh mesh).
+        if self.mesh.import.is_none() {
+            if let Err(e) = crate::geometry::EyeGeometry::from_scene(self) {
+                return Err(SceneError::Inconsistent {
+                    location: Validator::new(file, source).locate(&e.field),
+                    reason: e.reason,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The scene as TOML text (format 1), values in the units they were given in.
