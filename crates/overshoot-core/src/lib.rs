@@ -17,4 +17,7 @@
 
 pub mod fem;
 pub mod fsi;
+pub mod geometry;
 pub mod mesh;
+pub mod progress;
+pub mod scene;
