@@ -22,12 +22,18 @@ struct Cli {
 enum Command {
     /// Check a scene file and print its parameters.
     Scene(commands::scene::SceneArgs),
+    /// Run the FSI solver on a benchmark case and write CSV/JSON/ParaView output.
+    Simulate(commands::simulate::SimulateArgs),
+    /// Speed figures (medians, no thresholds).
+    Bench(commands::bench_fsi::BenchArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Scene(args) => commands::scene::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
+        Command::Bench(args) => commands::bench_fsi::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,3 +1,5 @@
 //! One module per subcommand.
 
+pub mod bench_fsi;
 pub mod scene;
+pub mod simulate;

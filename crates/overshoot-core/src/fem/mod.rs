@@ -29,7 +29,8 @@
 //! is unit-agnostic.
 
 // Numeric kernels index several arrays by the same basis index on purpose.
-#![allow(clippy::needless_range_loop)]
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod element;
 pub mod local;

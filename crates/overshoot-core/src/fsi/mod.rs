@@ -61,7 +61,8 @@
 //! weight 1/λ. `F*` holds the explicit terms at `t^{n+θ}`: Euler and
 //! centrifugal forces (exact functions of time), Coriolis and convection
 //! with the extrapolated `v* = v^n + θ(v^n − v^{n−1})`, and the remainder
-//! `(η(t) − η_k) D v*` of the damping. The matrix depends only on
+//! `(η(t) − η_k) D v^n ≤ 0` of the damping (η_k ≥ η(t) keeps the split
+//! stable). The matrix depends only on
 //! `(Δt, θ, η_k)`: it is factorised once (faer sparse LU, symbolic part
 //! kept) and numerically refactorised only when C(t) leaves the band
 //! `|C − η_k| ≤ tol·η_k` (`DampingParams::level_tolerance`). For θ = ½ the
@@ -84,7 +85,8 @@
 //! forces in N/m (per metre of depth).
 
 // Numeric kernels index several arrays by the same dof index on purpose.
-#![allow(clippy::needless_range_loop)]
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod benchmarks;
 pub mod error;
@@ -96,6 +98,7 @@ pub mod params;
 pub mod rotation;
 pub mod solver;
 pub mod steady;
+pub mod vtk;
 
 pub use error::FsiError;
 pub use output::{FieldFrame, FsiOutput, NoControl, RunControl};

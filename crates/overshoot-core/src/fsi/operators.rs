@@ -312,11 +312,11 @@ impl Operators {
         }
         let mut zero = vec![false; n_v];
         for bc in &params.boundary_conditions {
-            if let BoundaryCondition::NoSlip { boundary } = bc {
-                if let Some(b) = mesh.boundary_index(boundary) {
-                    for d in self.vspace.boundary_dofs(mesh, b) {
-                        zero[d] = true;
-                    }
+            if let BoundaryCondition::NoSlip { boundary } = bc
+                && let Some(b) = mesh.boundary_index(boundary)
+            {
+                for d in self.vspace.boundary_dofs(mesh, b) {
+                    zero[d] = true;
                 }
             }
         }
@@ -388,12 +388,12 @@ impl Operators {
             return;
         }
         for (&(a, b), &(count, t)) in &edge_count {
-            if count == 1 && matches!(self.elem[t], ElemMaterial::Fluid { .. }) {
-                if let Some(m) = self.vspace.edge_dof(a, b) {
-                    if !self.dirichlet.is_fixed[m] || !self.dirichlet.is_fixed[n_v + m] {
-                        return; // free (natural) boundary fixes the pressure level
-                    }
-                }
+            if count == 1
+                && matches!(self.elem[t], ElemMaterial::Fluid { .. })
+                && let Some(m) = self.vspace.edge_dof(a, b)
+                && (!self.dirichlet.is_fixed[m] || !self.dirichlet.is_fixed[n_v + m])
+            {
+                return; // free (natural) boundary fixes the pressure level
             }
         }
         if let Some(k) = self.pspace.dof_owner.iter().position(|&(_, g)| g == 0) {

@@ -65,9 +65,10 @@ pub struct DampingParams {
     pub regions: Vec<String>,
     /// Control points `(t_s, c_pa_s)`, times strictly increasing, C ≥ 0.
     pub control_points: Vec<(f64, f64)>,
-    /// The matrix keeps a piecewise-constant level `C_k`; the remainder
-    /// `C(t) − C_k` is explicit and the matrix is refactorised when
-    /// `|C − C_k| > level_tolerance · C_k`. Default 0.1, allowed (0, 0.5].
+    /// The matrix keeps a piecewise-constant level `C_k ≥ C(t)`; the
+    /// remainder `C(t) − C_k ≤ 0` is explicit (on `v^n`), and the matrix is
+    /// refactorised with `C_k = (1 + tol/2) C(t)` when `C(t) > C_k` or
+    /// `C(t) < C_k/(1 + tol)`. Default 0.1, allowed (0, 0.5].
     pub level_tolerance: f64,
 }
 

@@ -106,13 +106,13 @@ impl RotationProfile {
             let nums: Option<Vec<f64>> = parts.iter().take(2).map(|s| s.parse().ok()).collect();
             match nums {
                 Some(v) if v.len() == 2 && v.iter().all(|x| x.is_finite()) => {
-                    if let Some(&last) = t.last() {
-                        if v[0] <= last {
-                            return Err(RotationCsvError::NotIncreasing {
-                                line: k + 1,
-                                t_s: v[0],
-                            });
-                        }
+                    if let Some(&last) = t.last()
+                        && v[0] <= last
+                    {
+                        return Err(RotationCsvError::NotIncreasing {
+                            line: k + 1,
+                            t_s: v[0],
+                        });
                     }
                     t.push(v[0]);
                     y.push(v[1].to_radians());

@@ -87,7 +87,10 @@ impl FsiSolver {
         let clock = Instant::now();
         let ops = Operators::assemble(mesh, &params, vspace)?;
         let assemble_s = clock.elapsed().as_secs_f64();
-        let eta_level = params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(0.0));
+        let eta_level = params
+            .damping
+            .as_ref()
+            .map_or(0.0, |d| d.c_pa_s(0.0) * (1.0 + 0.5 * d.level_tolerance));
         let clock = Instant::now();
         let lu =
             SparseLu::factor(&ops.system_matrix(params.time.dt_s, params.time.theta, eta_level))?;
@@ -255,12 +258,14 @@ impl FsiSolver {
         // damping level: refactor when C(t) leaves the tolerance band
         let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
         if let Some(d) = &self.params.damping {
-            if (eta - self.eta_level).abs() > d.level_tolerance * self.eta_level.max(1e-300)
-                && eta != self.eta_level
-            {
-                self.eta_level = eta;
+            // keep η_k ≥ C(t): the explicit remainder (C − η_k) D v^n is then
+            // non-positive, which keeps the IMEX split stable for stiff modes
+            // (a positive explicit part makes Crank–Nicolson unstable).
+            if eta > self.eta_level || eta < self.eta_level / (1.0 + d.level_tolerance) {
+                self.eta_level = eta * (1.0 + 0.5 * d.level_tolerance);
                 let c = Instant::now();
-                self.lu.refactor(&self.ops.system_matrix(dt, th, eta))?;
+                self.lu
+                    .refactor(&self.ops.system_matrix(dt, th, self.eta_level))?;
                 self.output.stats.factor_s += c.elapsed().as_secs_f64();
                 self.output.stats.factorisations += 1;
             }
@@ -313,7 +318,7 @@ impl FsiSolver {
         }
         let mut damp_expl = vec![0.0; 2 * n_v];
         if eta != eta_l {
-            ops.damp.mul_vec(&v_star, &mut damp_expl);
+            ops.damp.mul_vec(&st.v, &mut damp_expl);
             for x in &mut damp_expl {
                 *x *= eta - eta_l;
             }
@@ -360,6 +365,10 @@ impl FsiSolver {
             });
         }
         let ops = &self.ops;
+        // prescribed values exactly (pivoting leaves round-off at fixed dofs)
+        for (i, g) in ops.dirichlet_values(t1) {
+            x[i] = g;
+        }
         let st = &self.state;
         let v1 = &x[..2 * n_v];
         let p1 = &x[2 * n_v..];
@@ -626,7 +635,7 @@ impl FsiSolver {
         }
         for k in 1..=n_steps {
             self.step()?;
-            if self.state.step % every == 0 || k == n_steps {
+            if self.state.step.is_multiple_of(every) || k == n_steps {
                 self.record();
                 sink(&self.frame());
             }

@@ -79,8 +79,8 @@ fn sample_arc(from: f64, to: f64, h: f64, out: &mut Vec<[f64; 2]>) {
 /// Builds the mesh; with `with_bar` the flag is a solid region `bar`, else a hole.
 pub fn channel_mesh(res: ChannelResolution, with_bar: bool) -> Result<TriMesh, String> {
     let mut cdt = ConstrainedDelaunayTriangulation::<spade::Point2<f64>>::new();
-    let mut add_loop = |pts: &[[f64; 2]],
-                        cdt: &mut ConstrainedDelaunayTriangulation<spade::Point2<f64>>|
+    let add_loop = |pts: &[[f64; 2]],
+                    cdt: &mut ConstrainedDelaunayTriangulation<spade::Point2<f64>>|
      -> Result<(), String> {
         let hs: Vec<_> = pts
             .iter()

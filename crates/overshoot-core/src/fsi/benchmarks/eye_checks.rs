@@ -1,7 +1,9 @@
 //! A toy eye for rigid-body and budget checks: a disc (R = 12 mm) whose
 //! outer band r > 10.8 mm is the rigid `sclera`, a solid `lens`
 //! (circle of radius 3 mm centred 5 mm off-axis, E 1.5 MPa, ν 0.49,
-//! ρ 1100) and the fluid `vitreous` (ρ 1000, μ 0.74 mPa·s) elsewhere.
+//! ρ 1100) tied to the sclera by a horizontal solid band `zonules`
+//! (±0.6 mm, E 950 kPa, ν 0.49) through its centre, and the fluid
+//! `vitreous` (ρ 1000, μ 0.74 mPa·s) elsewhere.
 
 use crate::fem::test_meshes::{disc_with_regions, region};
 use crate::fsi::params::{
@@ -13,6 +15,8 @@ use crate::mesh::{RegionKind, TriMesh};
 pub const RADIUS_M: f64 = 12e-3;
 pub const LENS_CENTRE_M: [f64; 2] = [0.0, 5e-3];
 pub const LENS_RADIUS_M: f64 = 3e-3;
+/// Half-width of the horizontal solid band that ties the lens to the sclera.
+pub const ZONULE_HALF_WIDTH_M: f64 = 0.6e-3;
 
 /// The toy-eye mesh.
 pub fn toy_eye_mesh(n_rings: usize) -> TriMesh {
@@ -24,6 +28,7 @@ pub fn toy_eye_mesh(n_rings: usize) -> TriMesh {
             region("vitreous", RegionKind::Fluid),
             region("lens", RegionKind::Solid),
             region("sclera", RegionKind::Rigid),
+            region("zonules", RegionKind::Solid),
         ],
         |c| {
             let r = c[0].hypot(c[1]);
@@ -31,6 +36,8 @@ pub fn toy_eye_mesh(n_rings: usize) -> TriMesh {
                 2
             } else if (c[0] - LENS_CENTRE_M[0]).hypot(c[1] - LENS_CENTRE_M[1]) < LENS_RADIUS_M {
                 1
+            } else if (c[1] - LENS_CENTRE_M[1]).abs() < ZONULE_HALF_WIDTH_M {
+                3
             } else {
                 0
             }
@@ -61,6 +68,14 @@ pub fn toy_eye_params(
             RegionParams {
                 region: "sclera".into(),
                 material: Material::Rigid,
+            },
+            RegionParams {
+                region: "zonules".into(),
+                material: Material::Solid {
+                    young_pa: 950e3,
+                    poisson: 0.49,
+                    density_kg_m3: 1000.0,
+                },
             },
         ],
         rotation,

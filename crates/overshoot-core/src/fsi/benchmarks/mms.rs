@@ -131,7 +131,8 @@ pub fn errors(case: MmsCase, n: usize) -> Result<(f64, f64, f64), FsiError> {
     };
     s.set_extra_load(load);
     s.step()?;
-    let (field, exact_v): (&[f64], Box<dyn Fn([f64; 2]) -> [f64; 2]>) = match case {
+    type Exact = Box<dyn Fn([f64; 2]) -> [f64; 2]>;
+    let (field, exact_v): (&[f64], Exact) = match case {
         MmsCase::Stokes => (&s.state.v, Box::new(w)),
         MmsCase::Elasticity { lambda_pa } => (
             &s.state.u,
