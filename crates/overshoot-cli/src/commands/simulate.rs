@@ -43,6 +43,9 @@ pub struct SimulateArgs {
     /// Override the time step (s).
     #[arg(long)]
     pub dt_s: Option<f64>,
+    /// Switch on explicit convection ρ(v·∇)v (benchmarks that need it have it on).
+    #[arg(long)]
+    pub convection: bool,
     /// Write only every N-th field frame to the ParaView series (0 = none).
     #[arg(long, default_value_t = 1)]
     pub vtu_every: usize,
@@ -160,6 +163,9 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     }
     if let Some(d) = args.dt_s {
         params.time.dt_s = d;
+    }
+    if args.convection {
+        params.convection = true;
     }
     let mut solver = match space {
         Some(s) => FsiSolver::with_space(&mesh, params, s)?,

@@ -79,6 +79,20 @@
 //! the total is `iop_pa + p`. (With geometric nonlinearity, not implemented
 //! yet, the pre-stress would stiffen the solids and must be computed.)
 //!
+//! ## Verification figures (measured on the shared 2-core box, branch `fsi`)
+//!
+//! | check | result | command |
+//! |---|---|---|
+//! | Stokes MMS, P2/P1, h = 1/8…1/32 | velocity L2 order 2.92, 2.97; pressure 3.07, 3.27 (superconvergent on the structured mesh) | `cargo test -p overshoot-core --lib stokes_taylor_hood_orders -- --nocapture` |
+//! | elasticity MMS, λ/G = 10⁴ (ν ≈ 0.49995) | displacement order 2.92, 2.97; pressure 2.96, 2.60 — no locking | `… near_incompressible_elasticity_does_not_lock` |
+//! | spin-up vs Bessel series, r = 0.3/0.6/0.9 R, t = 0.02…0.1 R²/ν | worst 0.48 % (at 0.9 R, polygonal wall) | `… spin_up_matches_bessel_series` |
+//! | energy budget, toy eye, θ = ½, damping C(t) with 12 refactorisations | closure 1.9·10⁻¹² | `… energy_budget_closes_and_lens_lags` |
+//! | Turek–Hron CFD1 (49k unknowns) | drag 14.2964 (+0.04 %), lift 1.1192 (+0.02 %) | `… turek_hron_cfd1 -- --ignored` |
+//! | Turek–Hron CFD2 (49k unknowns) | drag 136.830 (+0.10 %), lift 10.570 (+0.38 %) | `… turek_hron_cfd2 -- --ignored` |
+//! | Turek–Hron FSI1 (56k unknowns, Δt 5 ms, θ 0.6, 12 s) | drag 14.283 (−0.08 %), lift 1.1187, tip u_x 0.02374 mm (+4.6 %), tip u_y 1.579 mm (+92 %: fixed mesh, see the test doc) | `… turek_hron_fsi1 -- --ignored` |
+//! | no rotation | \|u\| < 10⁻¹² m | `… no_rotation_nothing_moves` |
+//! | rigid (glued) lens | zero relative motion exactly | `… glued_lens_follows_the_globe` |
+//!
 //! ## Units
 //!
 //! SI throughout: m, s, kg, Pa; the 2D model carries energies in J/m and
