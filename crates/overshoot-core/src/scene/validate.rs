@@ -129,12 +129,11 @@ pub fn find_line(source: &str, field: &str) -> Option<usize> {
         }
         let in_table =
             current == table && (index.is_none() || Some(array_count.wrapping_sub(1)) == index);
-        if in_table {
-            if let Some((k, _)) = line.split_once('=') {
-                if k.trim() == key {
-                    return Some(i + 1);
-                }
-            }
+        if in_table
+            && let Some((k, _)) = line.split_once('=')
+            && k.trim() == key
+        {
+            return Some(i + 1);
         }
     }
     header_line
