@@ -22,12 +22,21 @@ struct Cli {
 enum Command {
     /// Check a scene file and print its parameters.
     Scene(commands::scene::SceneArgs),
+    /// Print the optical prescription derived from a scene (mm, for other optical software).
+    Optics(commands::optics::OpticsArgs),
+    /// Exact Purkinje spots, circle centres and dx_P4-P1 for one lens/globe pose.
+    Purkinje(commands::purkinje::PurkinjeArgs),
+    /// Sweep tilt and decentration and fit the plane of the study's eq. 4.
+    PurkinjePlane(commands::purkinje::PlaneArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Scene(args) => commands::scene::run(args),
+        Command::Optics(args) => commands::optics::run(args),
+        Command::Purkinje(args) => commands::purkinje::run(args),
+        Command::PurkinjePlane(args) => commands::purkinje::run_plane(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -16,5 +16,6 @@
 //! Frames: see `ARCHITECTURE.md` ("Frames and signs").
 
 pub mod mesh;
+pub mod optics;
 pub mod progress;
 pub mod scene;

@@ -1,3 +1,5 @@
 //! One module per subcommand.
 
+pub mod optics;
+pub mod purkinje;
 pub mod scene;

@@ -19,6 +19,7 @@ mod mesh_settings;
 mod motion;
 mod optics;
 pub mod quantity;
+mod render;
 mod validate;
 
 pub use error::{Location, SceneError};
@@ -27,6 +28,7 @@ pub use materials::{FluidMaterial, Fluids, Materials, PressureParams, SolidMater
 pub use mesh_settings::{MeshParams, MeshPreset};
 pub use motion::{DampingLaw, DampingParams, DampingPoint, RotationParams, SimulationParams};
 pub use optics::{CameraParams, Illuminator, OpticsParams};
+pub use render::RenderParams;
 pub use validate::{Validator, find_line};
 
 use serde::{Deserialize, Serialize};
@@ -58,6 +60,9 @@ pub struct Scene {
     pub optics: OpticsParams,
     pub camera: CameraParams,
     pub mesh: MeshParams,
+    /// Rendered camera frames; absent in a file means the defaults.
+    #[serde(default)]
+    pub render: RenderParams,
 }
 
 impl Scene {
@@ -137,6 +142,7 @@ impl Scene {
         self.optics.validate(&mut v);
         self.camera.validate(&mut v);
         self.mesh.validate(&mut v);
+        self.render.validate(&mut v);
         v.finish()
     }
 
