@@ -28,6 +28,10 @@ enum Command {
     Purkinje(commands::purkinje::PurkinjeArgs),
     /// Sweep tilt and decentration and fit the plane of the study's eq. 4.
     PurkinjePlane(commands::purkinje::PlaneArgs),
+    /// Render camera frames (PNG sequence + metadata.json) of the Purkinje pattern for a pose history.
+    PurkinjeRender(commands::purkinje::RenderArgs),
+    /// Print benchmark medians (`bench optics`).
+    Bench(commands::bench_optics::BenchArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -37,6 +41,8 @@ fn main() -> std::process::ExitCode {
         Command::Optics(args) => commands::optics::run(args),
         Command::Purkinje(args) => commands::purkinje::run(args),
         Command::PurkinjePlane(args) => commands::purkinje::run_plane(args),
+        Command::PurkinjeRender(args) => commands::purkinje::run_render(args),
+        Command::Bench(args) => commands::bench_optics::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,5 +1,6 @@
 //! One module per subcommand.
 
+pub mod bench_optics;
 pub mod optics;
 pub mod purkinje;
 pub mod scene;

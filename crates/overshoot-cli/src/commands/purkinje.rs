@@ -7,8 +7,11 @@ use clap::Args;
 use overshoot_core::optics::{
     EyePose, PlaneSweep, PurkinjeImage, SolverParams, globe_sensitivity, sweep_plane, trace_pattern,
 };
+use overshoot_core::optics::render::{PoseHistory, Renderer, output::write_sequence};
+use overshoot_core::progress::Progress;
+use overshoot_core::scene::Scene;
 use serde_json::json;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct PurkinjeArgs {
@@ -41,6 +44,26 @@ pub struct PlaneArgs {
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Args)]
+pub struct RenderArgs {
+    /// Scene file (TOML, `format = 1`).
+    pub scene: PathBuf,
+    /// Output directory for frame_00000.png… and metadata.json.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Number of frames.
+    #[arg(long, default_value_t = 64)]
+    pub frames: usize,
+    /// Pose history CSV: `t_s,tilt_deg,dec_mm,globe_deg` per line (`#` comments and a
+    /// header allowed). Without it: a demo ringing of the lens (20 Hz, 30 ms decay,
+    /// tilt 2°, decentration −0.25 mm) with the globe facing the camera.
+    #[arg(long)]
+    pub history: Option<PathBuf>,
+    /// Time of the first frame's exposure start, s.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub t0_s: f64,
 }
 
 fn check_finite(name: &str, v: f64) -> Result<()> {
@@ -159,6 +182,78 @@ pub fn run_plane(args: PlaneArgs) -> Result<()> {
     println!(
         "globe: P1 {:+.5} mm/deg, P4 {:+.5} mm/deg, P4-P1 {:+.5} mm/deg",
         globe.p1_mm_per_deg, globe.p4_mm_per_deg, globe.dx_mm_per_deg
+    );
+    Ok(())
+}
+
+/// Read `t_s,tilt_deg,dec_mm,globe_deg` lines.
+fn read_history(path: &Path) -> Result<PoseHistory> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    let (mut times, mut poses) = (Vec::new(), Vec::new());
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let numbers: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
+        match numbers {
+            Ok(v) if v.len() == 4 && v.iter().all(|x| x.is_finite()) => {
+                times.push(v[0]);
+                poses.push(EyePose::from_deg_mm(v[1], v[2], v[3]));
+            }
+            Err(_) if times.is_empty() && poses.is_empty() && i == 0 => continue, // header
+            _ => anyhow::bail!(
+                "{}:{}: expected 4 finite numbers t_s,tilt_deg,dec_mm,globe_deg, got `{line}`",
+                path.display(),
+                i + 1
+            ),
+        }
+    }
+    PoseHistory::new(times, poses).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+}
+
+/// The demo history: a damped 20 Hz ringing of the lens, sampled every 0.4 ms.
+fn demo_history() -> PoseHistory {
+    let (times, poses): (Vec<f64>, Vec<EyePose>) = (0..=625)
+        .map(|i| {
+            let t = i as f64 * 4e-4;
+            let ring = (-t / 0.03).exp() * (std::f64::consts::TAU * 20.0 * t).sin();
+            (t, EyePose::from_deg_mm(2.0 * ring, -0.25 * ring, 0.0))
+        })
+        .unzip();
+    PoseHistory::new(times, poses).expect("demo times increase")
+}
+
+pub fn run_render(args: RenderArgs) -> Result<()> {
+    check_finite("t0-s", args.t0_s)?;
+    anyhow::ensure!(args.frames >= 1, "--frames must be at least 1");
+    let scene = Scene::load(&args.scene)?;
+    let renderer = Renderer::new(&scene)?;
+    let history = match &args.history {
+        Some(path) => read_history(path)?,
+        None => demo_history(),
+    };
+    let start = std::time::Instant::now();
+    let truth = write_sequence(
+        &renderer,
+        &history,
+        args.t0_s,
+        args.frames,
+        &args.out,
+        &Progress::none(),
+    )?;
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "wrote {} frames ({}x{}, {}-bit) and metadata.json to {} in {:.2} s ({:.1} frames/s)",
+        truth.len(),
+        renderer.width,
+        renderer.height,
+        renderer.params.png_bit_depth,
+        args.out.display(),
+        secs,
+        truth.len() as f64 / secs
     );
     Ok(())
 }

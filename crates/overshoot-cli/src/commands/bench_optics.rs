@@ -1,0 +1,152 @@
+//! `overshoot-cli bench optics [scene]`: medians of the optics hot paths —
+//! one pose (P1..P4 of every LED), the plane sweep, one rendered frame.
+
+use super::optics::load_prescription;
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use overshoot_core::optics::render::raster::Frame;
+use overshoot_core::optics::render::{PoseHistory, Renderer, output::write_png};
+use overshoot_core::optics::{
+    EyePose, PlaneSweep, PurkinjeImage, SolverParams, sweep_plane, trace_pattern,
+};
+use overshoot_core::scene::Scene;
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum BenchTarget {
+    /// Ray tracer, plane sweep and renderer.
+    Optics,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// What to benchmark.
+    pub target: BenchTarget,
+    /// Scene file (default: the bundled porcine scene).
+    pub scene: Option<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+pub fn run(args: BenchArgs) -> Result<()> {
+    match args.target {
+        BenchTarget::Optics => run_optics(args),
+    }
+}
+
+fn run_optics(args: BenchArgs) -> Result<()> {
+    let (scene, rx) = match &args.scene {
+        Some(path) => load_prescription(path)?,
+        None => {
+            let s = Scene::porcine_default();
+            let rx = overshoot_core::optics::Prescription::from_scene(&s)?;
+            (s, rx)
+        }
+    };
+    let params = SolverParams::default();
+    // 1. One pose, all four images of every LED: 200 poses spread over the sweep, 
+    //    timed in batches of 20; median of the per-pose time.
+    let poses: Vec<EyePose> = (0..20)
+        .map(|i| {
+            let f = i as f64 / 19.0;
+            EyePose::from_deg_mm(-4.0 + 8.0 * f, 1.0 - 2.0 * f, 0.0)
+        })
+        .collect();
+    let mut spots = 0usize;
+    let mut per_pose = Vec::new();
+    for _ in 0..30 {
+        let t = Instant::now();
+        for pose in &poses {
+            let p = trace_pattern(&rx, pose, &PurkinjeImage::ALL, &params);
+            spots += p.images.iter().map(|i| i.spots.len()).sum::<usize>();
+        }
+        per_pose.push(t.elapsed().as_secs_f64() / poses.len() as f64);
+    }
+    let pose_us = median(per_pose) * 1e6;
+    // 2. The plane sweep (9 × 9 poses, P1 and P4).
+    let mut sweeps = Vec::new();
+    for _ in 0..7 {
+        let t = Instant::now();
+        let fit = sweep_plane(&rx, &PlaneSweep::default(), &params)?;
+        sweeps.push(t.elapsed().as_secs_f64());
+        std::hint::black_box(fit);
+    }
+    let sweep_ms = median(sweeps) * 1e3;
+    // 3. One rendered frame (render + noise + quantise), and PNG encoding apart.
+    let renderer = Renderer::new(&scene)?;
+    let history = PoseHistory::new(
+        vec![0.0, 0.1],
+        vec![EyePose::default(), EyePose::from_deg_mm(2.0, -0.3, 0.0)],
+    )?;
+    let mut frame = Frame::new(renderer.width, renderer.height);
+    let mut pixels = Vec::new();
+    let (mut render, mut encode) = (Vec::new(), Vec::new());
+    let dir = std::env::temp_dir().join(format!("overshoot-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    for k in 0..21 {
+        let t = Instant::now();
+        let truth = renderer.render_frame(&history, k, 0.0, &mut frame);
+        Renderer::quantize(&frame, renderer.params.png_bit_depth, &mut pixels);
+        render.push(t.elapsed().as_secs_f64());
+        std::hint::black_box(truth);
+        let t = Instant::now();
+        write_png(
+            &dir.join("frame.png"),
+            renderer.width,
+            renderer.height,
+            renderer.params.png_bit_depth,
+            &pixels,
+        )?;
+        encode.push(t.elapsed().as_secs_f64());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    let render_ms = median(render) * 1e3;
+    let png_ms = median(encode) * 1e3;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if args.json {
+        let out = json!({
+            "pose_all_four_images_us": pose_us,
+            "leds": rx.leds_m.len(),
+            "spots_found_per_pose": spots as f64 / (30.0 * poses.len() as f64),
+            "plane_sweep_ms": sweep_ms,
+            "plane_sweep_poses": 81,
+            "render_frame_ms": render_ms,
+            "exposure_samples": renderer.params.exposure_samples,
+            "png_write_ms": png_ms,
+            "frames_per_s_render_and_write": 1e3 / (render_ms + png_ms),
+            "available_threads": threads,
+            "profile": if cfg!(debug_assertions) { "debug" } else { "release" },
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    println!("optics bench (medians; {threads} threads available, single-threaded code)");
+    println!(
+        "  one pose, P1-P4 x {} LEDs:   {pose_us:8.1} us   (target < 50 us)",
+        rx.leds_m.len()
+    );
+    println!("  plane sweep, 81 poses:       {sweep_ms:8.2} ms   (target < 1000 ms)");
+    println!(
+        "  one rendered frame:          {render_ms:8.2} ms   (target < 20 ms; {} exposure samples)",
+        renderer.params.exposure_samples
+    );
+    println!("  PNG encode + write:          {png_ms:8.2} ms");
+    println!(
+        "  render + write:              {:8.1} frames/s (target >= 50)",
+        1e3 / (render_ms + png_ms)
+    );
+    Ok(())
+}
