@@ -57,7 +57,7 @@ fn run_optics(args: BenchArgs) -> Result<()> {
         }
     };
     let params = SolverParams::default();
-    // 1. One pose, all four images of every LED: 200 poses spread over the sweep, 
+    // 1. One pose, all four images of every LED: 200 poses spread over the sweep,
     //    timed in batches of 20; median of the per-pose time.
     let poses: Vec<EyePose> = (0..20)
         .map(|i| {

@@ -4,10 +4,10 @@
 use super::optics::load_prescription;
 use anyhow::Result;
 use clap::Args;
+use overshoot_core::optics::render::{PoseHistory, Renderer, output::write_sequence};
 use overshoot_core::optics::{
     EyePose, PlaneSweep, PurkinjeImage, SolverParams, globe_sensitivity, sweep_plane, trace_pattern,
 };
-use overshoot_core::optics::render::{PoseHistory, Renderer, output::write_sequence};
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::Scene;
 use serde_json::json;

@@ -8,10 +8,10 @@ use thiserror::Error;
 pub enum OpticsError {
     /// A scene value that cannot build the optical model.
     #[error("optics: cannot build the optical model: {field}: {reason}")]
-    InvalidGeometry { field: &'static str, reason: String },
+    InvalidGeometry { field: String, reason: String },
     /// The scene names a tilt pivot the optical model does not know.
     #[error(
-        "optics: tilt pivot '{0}' is not defined in the optical model (supported: D = anterior lens vertex, E = posterior lens vertex)"
+        "optics: tilt pivot '{0}' is not a probe point (A corneal apex, B posterior corneal apex, C lens centre, D anterior lens vertex, E posterior lens vertex)"
     )]
     UnsupportedPivot(String),
     /// A caller-supplied number is outside what the model accepts.

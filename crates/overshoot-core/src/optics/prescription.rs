@@ -1,7 +1,11 @@
 //! The optical prescription derived from a [`Scene`]: four conic surfaces,
 //! the media between them, the pivot points, the LEDs and the camera.
 //!
-//! This is the **one place** where the scene's geometry becomes optics.
+//! The surfaces come from [`crate::geometry::EyeGeometry`] (the same section the
+//! mesh is built from), so one edit of the scene changes mechanics and optics
+//! together; this module adds the media, the pivot, the LEDs and the camera.
+//! The formulas below are those of `geometry/` and are re-checked here by hand
+//! calculations in the tests.
 //!
 //! # Frame and signs
 //! Eye frame as in the scene: origin at the scleral centre, +y along the optical
@@ -32,12 +36,19 @@
 //!   front, `lens_thickness − lens_anterior_depth` for the back):
 //!   `h² − 2 R z + (1 + k) z² = 0`, i.e. `k = (2 R z − h²)/z² − 1` (the same with
 //!   magnitudes or with signed R and z).
+//! - Clear semi-diameters: anterior cornea `d/2` (the outer limbus), posterior
+//!   cornea the inner limbus (where it meets the inner scleral circle), lens
+//!   surfaces the equatorial half-diameter.
+//! - Pivots (probe points of the study, all on the axis): A anterior corneal
+//!   apex, B posterior corneal apex, C lens centre (equatorial plane), D
+//!   anterior lens vertex, E posterior lens vertex.
 //!
 //! # LEDs (world frame = eye frame at globe angle 0)
 //! LED `i` sits at `(ρ cos φᵢ, apex_y + distance, ρ sin φᵢ)` with
 //! `φᵢ = arc_start + i·arc/(n−1)` (`arc/n` for a full ring), `ρ = ring_radius`.
 
 use super::error::OpticsError;
+use crate::geometry::{ConicSurface, EyeGeometry};
 use crate::scene::Scene;
 use serde::Serialize;
 
@@ -93,7 +104,7 @@ impl Surface {
 /// A tilt pivot: the probe point about which lens tilt is applied.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Pivot {
-    /// Probe point name, `D` or `E`.
+    /// Probe point name, `A`–`E`.
     pub name: String,
     /// Position on the eye axis (y, eye frame), m.
     pub y_m: f64,
@@ -142,74 +153,31 @@ pub fn conic_sag(c: f64, k: f64, r: f64) -> Option<f64> {
     Some(c * r * r / (1.0 + arg.sqrt()))
 }
 
-/// The conic constant that makes a surface of apical radius `radius` pass
-/// through the point at sag `sag` and radial distance `half_width`:
-/// `h² − 2 R z + (1 + k) z² = 0`.
-pub fn conic_through(radius: f64, sag: f64, half_width: f64) -> f64 {
-    (2.0 * radius * sag - half_width * half_width) / (sag * sag) - 1.0
-}
-
 impl Prescription {
     /// Build the prescription from a validated scene.
     pub fn from_scene(scene: &Scene) -> Result<Prescription, OpticsError> {
-        let g = &scene.geometry;
         let o = &scene.optics;
-        let rs = g.sclera_outer_radius.si();
-        let half_chord = 0.5 * g.cornea_diameter.si();
-        let r_ca = g.cornea_anterior_radius.si();
-        let r_cp = g.cornea_posterior_radius.si();
-        if half_chord >= rs {
-            return Err(OpticsError::InvalidGeometry {
-                field: "geometry.cornea_diameter",
-                reason: "the corneal chord must be shorter than the globe diameter".into(),
-            });
-        }
-        let sag_limbus = conic_sag(1.0 / r_ca, g.cornea_anterior_conic, half_chord).ok_or(
-            OpticsError::InvalidGeometry {
-                field: "geometry.cornea_anterior_radius",
-                reason: format!(
-                    "the anterior corneal conic (R {:.3} mm, k {}) does not reach the limbus half-chord {:.3} mm",
-                    r_ca * 1e3,
-                    g.cornea_anterior_conic,
-                    half_chord * 1e3
-                ),
-            },
-        )?;
-        let apex_y = (rs * rs - half_chord * half_chord).sqrt() + sag_limbus;
-        let cornea_back_y = apex_y - g.cornea_central_thickness.si();
-        let d_y = cornea_back_y - g.anterior_chamber_depth.si();
-        let e_y = d_y - g.lens_thickness.si();
-        let equator_y = d_y - g.lens_anterior_depth.si();
-        let h_lens = 0.5 * g.lens_equatorial_diameter.si();
-        let z_front = g.lens_anterior_depth.si();
-        let z_back = g.lens_thickness.si() - g.lens_anterior_depth.si();
-        let r_la = g.lens_anterior_radius.si();
-        let r_lp = g.lens_posterior_radius.si();
-        let k_la = conic_through(r_la, z_front, h_lens);
-        let k_lp = conic_through(r_lp, z_back, h_lens);
-        // The equator must lie on the vertex branch of each conic: c(1+k)z <= 1.
-        for (field, r, k, z) in [
-            ("geometry.lens_anterior_radius", r_la, k_la, z_front),
-            ("geometry.lens_posterior_radius", r_lp, k_lp, z_back),
-        ] {
-            if (1.0 + k) * z / r > 1.0 + 1e-12 {
-                return Err(OpticsError::InvalidGeometry {
-                    field,
-                    reason: format!(
-                        "no conic of apical radius {:.3} mm reaches the equator (half-diameter {:.3} mm) at depth {:.3} mm on its vertex branch",
-                        r * 1e3,
-                        h_lens * 1e3,
-                        z * 1e3
-                    ),
-                });
-            }
-        }
-        if conic_sag(1.0 / r_cp, g.cornea_posterior_conic, half_chord).is_none() {
-            return Err(OpticsError::InvalidGeometry {
-                field: "geometry.cornea_posterior_radius",
-                reason: "the posterior corneal conic does not reach the limbus half-chord".into(),
-            });
-        }
+        let geometry =
+            EyeGeometry::from_scene(scene).map_err(|e| OpticsError::InvalidGeometry {
+                field: e.field,
+                reason: e.reason,
+            })?;
+        let cornea = geometry.cornea_surfaces();
+        let lens = geometry.lens_surfaces();
+        let probes = geometry.probes;
+        let apex_y = probes.a.y;
+        let d_y = probes.d.y;
+        let e_y = probes.e.y;
+        let equator_y = probes.c.y;
+        let from_geometry = |id: SurfaceId, c: &ConicSurface, front: f64, back: f64| Surface {
+            id,
+            vertex_y_m: c.vertex_y_m,
+            radius_m: c.radius_m,
+            conic: c.conic_constant,
+            semi_diameter_m: c.semi_diameter_m,
+            index_front: front,
+            index_back: back,
+        };
         let (n_air, n_c, n_aq, n_l, n_v) = (
             o.index_air,
             o.index_cornea,
@@ -218,44 +186,15 @@ impl Prescription {
             o.index_vitreous,
         );
         let surfaces = [
-            Surface {
-                id: SurfaceId::CorneaAnterior,
-                vertex_y_m: apex_y,
-                radius_m: r_ca,
-                conic: g.cornea_anterior_conic,
-                semi_diameter_m: half_chord,
-                index_front: n_air,
-                index_back: n_c,
-            },
-            Surface {
-                id: SurfaceId::CorneaPosterior,
-                vertex_y_m: cornea_back_y,
-                radius_m: r_cp,
-                conic: g.cornea_posterior_conic,
-                semi_diameter_m: half_chord,
-                index_front: n_c,
-                index_back: n_aq,
-            },
-            Surface {
-                id: SurfaceId::LensAnterior,
-                vertex_y_m: d_y,
-                radius_m: r_la,
-                conic: k_la,
-                semi_diameter_m: h_lens,
-                index_front: n_aq,
-                index_back: n_l,
-            },
-            Surface {
-                id: SurfaceId::LensPosterior,
-                vertex_y_m: e_y,
-                radius_m: -r_lp,
-                conic: k_lp,
-                semi_diameter_m: h_lens,
-                index_front: n_l,
-                index_back: n_v,
-            },
+            from_geometry(SurfaceId::CorneaAnterior, &cornea.anterior, n_air, n_c),
+            from_geometry(SurfaceId::CorneaPosterior, &cornea.posterior, n_c, n_aq),
+            from_geometry(SurfaceId::LensAnterior, &lens.anterior, n_aq, n_l),
+            from_geometry(SurfaceId::LensPosterior, &lens.posterior, n_l, n_v),
         ];
         let pivot_y = match o.tilt_pivot.as_str() {
+            "A" => apex_y,
+            "B" => probes.b.y,
+            "C" => equator_y,
             "D" => d_y,
             "E" => e_y,
             other => return Err(OpticsError::UnsupportedPivot(other.to_string())),
@@ -293,10 +232,7 @@ impl Prescription {
                 name: o.tilt_pivot.clone(),
                 y_m: pivot_y,
             },
-            rotation_center_m: [
-                g.rotation_center_offset_x.si(),
-                g.rotation_center_offset_y.si(),
-            ],
+            rotation_center_m: [geometry.rotation_center.x, geometry.rotation_center.y],
             leds_m,
             led_plane_y_m: led_plane_y,
             magnification: scene.camera.magnification,
@@ -371,9 +307,48 @@ mod tests {
     }
 
     #[test]
+    fn every_probe_point_can_be_the_pivot() {
+        let mut scene = Scene::porcine_default();
+        let d = default_rx();
+        for (name, y) in [
+            ("A", d.cornea_apex_y_m),
+            ("B", d.surfaces[1].vertex_y_m),
+            ("C", d.lens_equator_y_m),
+            ("E", d.point_e_y_m),
+        ] {
+            scene.optics.tilt_pivot = name.into();
+            assert_eq!(Prescription::from_scene(&scene).unwrap().pivot.y_m, y);
+        }
+    }
+
+    #[test]
+    fn surfaces_are_the_geometry_surfaces() {
+        let scene = Scene::porcine_default();
+        let g = EyeGeometry::from_scene(&scene).unwrap();
+        let p = Prescription::from_scene(&scene).unwrap();
+        let pairs = [
+            g.cornea_surfaces().anterior,
+            g.cornea_surfaces().posterior,
+            g.lens_surfaces().anterior,
+            g.lens_surfaces().posterior,
+        ];
+        for (s, c) in p.surfaces.iter().zip(pairs) {
+            assert_eq!(
+                (s.vertex_y_m, s.radius_m, s.conic, s.semi_diameter_m),
+                (
+                    c.vertex_y_m,
+                    c.radius_m,
+                    c.conic_constant,
+                    c.semi_diameter_m
+                )
+            );
+        }
+    }
+
+    #[test]
     fn unknown_pivot_is_a_typed_error() {
         let mut scene = Scene::porcine_default();
-        scene.optics.tilt_pivot = "B".into();
+        scene.optics.tilt_pivot = "X".into();
         assert!(matches!(
             Prescription::from_scene(&scene),
             Err(OpticsError::UnsupportedPivot(_))

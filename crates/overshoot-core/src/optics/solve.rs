@@ -8,10 +8,13 @@
 //! f(q) = h(q) − L = 0          (L = the LED's (x, z))
 //! ```
 //!
-//! by a safeguarded quasi-Newton iteration: a finite-difference Jacobian
-//! `J = ∂h/∂q` (forward differences of step `fd_step_m`, refreshed whenever the
-//! residual does not at least halve), the step `δ = −J⁻¹ f`, and a backtracking
-//! line search that halves `δ` until the ray traces and `|f|` decreases. The
+//! by a safeguarded quasi-Newton iteration: a Jacobian `J ≈ ∂h/∂q` (from the
+//! caller, or forward differences of step `fd_step_m`), the step `δ = −J⁻¹ f`,
+//! a backtracking line search that halves `δ` until the ray traces and `|f|`
+//! decreases, then Broyden's rank-one update
+//! `J ← J + (Δf − J Δq) Δqᵀ / (Δqᵀ Δq)` (superlinear convergence without extra
+//! traces); `J` is recomputed by finite differences when the residual does not
+//! at least quarter in a step or the line search fails. The
 //! solution `q*` is the spot centre at the eye (telecentric imaging: the spot
 //! sits where the accepted ray leaves the eye, whatever the focus).
 
@@ -22,8 +25,8 @@ use serde::Serialize;
 /// Numerical settings of the aim solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverParams {
-    /// Convergence: distance from the LED in the LED plane, m. Default 1e-10 m
-    /// (a spot error of ≈ 3e-12 m for P1 with the default 120 mm distance).
+    /// Convergence: distance from the LED in the LED plane, m. Default 1e-9 m
+    /// (a spot error of ≈ 3e-11 m for P1 with the default 120 mm distance).
     pub tolerance_m: f64,
     /// Iteration cap (Jacobian refreshes and line-search halvings included). Default 60.
     pub max_iterations: usize,
@@ -34,7 +37,7 @@ pub struct SolverParams {
 impl Default for SolverParams {
     fn default() -> Self {
         Self {
-            tolerance_m: 1e-10,
+            tolerance_m: 1e-9,
             max_iterations: 60,
             fd_step_m: 1e-7,
         }
@@ -187,6 +190,8 @@ pub fn find_spot(
         match accepted {
             Some((qn, hn, tn, fn_)) => {
                 let ratio = norm(fn_) / norm(f);
+                let dq = [qn[0] - q[0], qn[1] - q[1]];
+                let df = [fn_[0] - f[0], fn_[1] - f[1]];
                 q = qn;
                 h = hn;
                 traced = tn;
@@ -198,6 +203,15 @@ pub fn find_spot(
                     })?;
                     fresh = true;
                 } else {
+                    // Broyden: make J reproduce the secant Δf = J Δq.
+                    let dq2 = dq[0] * dq[0] + dq[1] * dq[1];
+                    if dq2 > 0.0 {
+                        for (row, dfr) in j.iter_mut().zip(df) {
+                            let r = (dfr - (row[0] * dq[0] + row[1] * dq[1])) / dq2;
+                            row[0] += r * dq[0];
+                            row[1] += r * dq[1];
+                        }
+                    }
                     fresh = false;
                 }
             }
