@@ -19,5 +19,6 @@ pub mod fem;
 pub mod fsi;
 pub mod geometry;
 pub mod mesh;
+pub mod optics;
 pub mod progress;
 pub mod scene;
