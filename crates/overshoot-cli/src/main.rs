@@ -22,12 +22,15 @@ struct Cli {
 enum Command {
     /// Check a scene file and print its parameters.
     Scene(commands::scene::SceneArgs),
+    /// Mesh a scene's eye (or import a Gmsh file) and print the statistics.
+    Mesh(commands::mesh::MeshArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Scene(args) => commands::scene::run(args),
+        Command::Mesh(args) => commands::mesh::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

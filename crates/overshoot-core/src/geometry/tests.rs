@@ -178,23 +178,3 @@ fn inconsistent_scene_fails_to_load_with_line_and_field() {
     );
     assert!(matches!(err, crate::scene::SceneError::Inconsistent { .. }));
 }
-
-#[test]
-#[ignore]
-fn debug_dump() {
-    let s: Scene = toml::from_str(crate::scene::PORCINE_EX_VIVO_2024_TOML).unwrap();
-    let lay = build::Layout::from_scene(&s).unwrap();
-    let b = build::Builder::eye(&s, &lay).unwrap();
-    for (i, c) in b.curves.iter().enumerate() {
-        let (t0, t1) = c.shape.t_range();
-        println!(
-            "{i} {:?} {:?} start {:?} p(t0) {:?} end {:?} p(t1) {:?}",
-            c.sides,
-            c.class,
-            b.points[c.start],
-            c.shape.point(t0),
-            b.points[c.end],
-            c.shape.point(t1)
-        );
-    }
-}
