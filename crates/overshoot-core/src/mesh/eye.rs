@@ -29,8 +29,8 @@
 //! The zonules dominate the element count: isotropic 25 µm elements along the
 //! 12 bands and the graded halo around them would make most of a coarse
 //! mesh, so the coarse preset meshes each band with elongated elements
-//! (3:1) on two rows: boundary nodes every 75 µm and a staggered row of fixed
-//! nodes on the band's centre line.
+//! (3:1) on two rows: boundary nodes every 75 µm and the band's centre line
+//! as an internal constraint.
 
 use super::refine::{self, Pslg, RefineParams};
 use super::size_field::SizeField;
@@ -45,9 +45,9 @@ use nalgebra::Point2;
 pub struct PresetSizes {
     /// Element size across a zonule band: `thickness / elements_across_zonule`.
     pub zonule: f64,
-    /// Element size along a zonule band (≥ `zonule`); when larger, the band is
-    /// meshed with a staggered row of nodes on its centre line, so it still
-    /// has two elements across, with elongated elements (coarse preview).
+    /// Element size along a zonule band (≥ `zonule`); when larger, the band's
+    /// centre line is meshed as an internal constraint, so it still has two
+    /// elements across, with elongated elements (coarse preview).
     pub zonule_along: f64,
     pub lens: f64,
     pub wall: f64,
@@ -142,17 +142,36 @@ pub fn generate_eye_mesh(
     let sizes = PresetSizes::for_scene(scene, preset);
     progress.check()?;
     let grid = domain.segment_grid(&g, 2.5e-4);
-    let locate = |p: Point2<f64>| grid.locate(p);
-    let distance = |p: Point2<f64>, r: f64| grid.distance(p, r);
-    let size = |p: Point2<f64>| field.at(p);
-    let mut fixed_interior = vec![g.probes.c];
+    let mut points = domain.points.clone();
+    let mut segments = domain.segments();
     if sizes.zonule_along > 1.5 * sizes.zonule {
-        fixed_interior.extend(zonule_centre_nodes(&g, &domain));
+        for line in zonule_centre_lines(&g, sizes.zonule_along) {
+            let first = points.len();
+            points.extend_from_slice(&line);
+            segments.extend((first..points.len() - 1).map(|i| [i, i + 1]));
+        }
     }
+    // Inserted points keep their distance from every constraint, centre lines included.
+    let constraints = crate::geometry::segment_grid::SegmentGrid::new(
+        segments
+            .iter()
+            .map(|&[a, b]| crate::geometry::segment_grid::GridSegment {
+                a: points[a],
+                b: points[b],
+                ids: [a, b],
+                left: None,
+                right: None,
+            })
+            .collect(),
+        2.5e-4,
+    );
+    let locate = |p: Point2<f64>| grid.locate(p);
+    let distance = |p: Point2<f64>, r: f64| constraints.distance(p, r);
+    let size = |p: Point2<f64>| field.at(p);
     let pslg = Pslg {
-        points: domain.points.clone(),
-        segments: domain.segments(),
-        fixed_interior,
+        points,
+        segments,
+        fixed_interior: vec![g.probes.c],
         locate: &locate,
         boundary_distance: &distance,
         size: &size,
@@ -170,9 +189,12 @@ pub fn generate_eye_mesh(
     Ok(mesh)
 }
 
-/// Staggered nodes on the centre line of every zonule band, between the
-/// nodes of its two long edges (see [`PresetSizes::zonule_along`]).
-fn zonule_centre_nodes(g: &EyeGeometry, domain: &PolygonalDomain) -> Vec<Point2<f64>> {
+/// Centre lines of the zonule bands, as node polylines spaced `spacing`,
+/// stopping `spacing` short of the band ends. They are meshed as internal
+/// constraints (no tag): no triangle can cross them, so every cross-section of
+/// a band meets at least two elements even when the elements are elongated
+/// (see [`PresetSizes::zonule_along`]).
+fn zonule_centre_lines(g: &EyeGeometry, spacing: f64) -> Vec<Vec<Point2<f64>>> {
     let mut out = Vec::new();
     for r in g.regions.iter().filter(|r| r.id.is_zonule()) {
         for lp in &r.loops {
@@ -191,13 +213,13 @@ fn zonule_centre_nodes(g: &EyeGeometry, domain: &PolygonalDomain) -> Vec<Point2<
             // Both edges run from the ciliary face to the lens.
             let start = Point2::from((g.points[c0.start].coords + g.points[c1.start].coords) * 0.5);
             let end = Point2::from((g.points[c0.end].coords + g.points[c1.end].coords) * 0.5);
-            let n = domain.curve_nodes[e0]
-                .len()
-                .max(domain.curve_nodes[e1].len())
-                - 1;
-            for k in 1..n.saturating_sub(1) {
-                let f = (k as f64 + 0.5) / n as f64;
-                out.push(start + (end - start) * f);
+            let n = ((end - start).norm() / spacing).ceil() as usize;
+            if n >= 3 {
+                out.push(
+                    (1..n)
+                        .map(|k| start + (end - start) * (k as f64 / n as f64))
+                        .collect(),
+                );
             }
         }
     }
