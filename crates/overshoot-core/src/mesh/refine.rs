@@ -27,7 +27,9 @@ use std::collections::VecDeque;
 
 use super::MeshError;
 
-type Cdt = ConstrainedDelaunayTriangulation<spade::Point2<f64>>;
+/// Face data: 0 unknown, `r + 1` inside region `r`, `u16::MAX` outside the domain.
+type Cdt = ConstrainedDelaunayTriangulation<spade::Point2<f64>, (), (), u16>;
+const OUTSIDE: u16 = u16::MAX;
 
 /// What the refiner needs to know about the domain.
 pub struct Pslg<'a> {
@@ -104,7 +106,6 @@ pub fn triangulate(
     params: RefineParams,
     progress: &Progress,
 ) -> Result<Triangulated, MeshError> {
-    let n_boundary = pslg.points.len();
     let mut nodes = pslg.points.clone();
     nodes.extend_from_slice(&pslg.fixed_interior);
     let n_fixed = nodes.len();
@@ -112,18 +113,17 @@ pub fn triangulate(
     progress.report(0.05, "mesh: refining");
     refine(&mut cdt, pslg, params, progress)?;
     let mut nodes: Vec<Point2<f64>> = cdt.vertices().map(|v| np(v.position())).collect();
-    let _ = n_boundary;
     for sweep in 0..params.smoothing_sweeps {
         progress.check()?;
         progress.report(
             0.6 + 0.35 * sweep as f64 / params.smoothing_sweeps.max(1) as f64,
             "mesh: smoothing",
         );
-        let tri = label(&cdt, pslg)?;
+        let tri = label(&mut cdt, pslg)?;
         smooth(&mut nodes, &tri, n_fixed, pslg);
         cdt = build_cdt(&nodes, &pslg.segments)?;
     }
-    let mut out = label(&cdt, pslg)?;
+    let mut out = label(&mut cdt, pslg)?;
     out.nodes = nodes;
     Ok(out)
 }
@@ -134,6 +134,9 @@ fn refine(
     params: RefineParams,
     progress: &Progress,
 ) -> Result<(), MeshError> {
+    // Label the initial faces by flood fill; every face created later is incident
+    // to an inserted vertex, which lies strictly inside the region it was located in.
+    label(cdt, pslg)?;
     let mut queue: VecDeque<FixedFaceHandle<InnerTag>> = cdt.fixed_inner_faces().collect();
     let mut inserted = 0usize;
     while let Some(fh) = queue.pop_front() {
@@ -143,6 +146,15 @@ fn refine(
         let face = cdt.face(fh);
         let [a, b, c] = face.positions().map(np);
         let centroid = Point2::from((a.coords + b.coords + c.coords) / 3.0);
+        let mut tag = *face.data();
+        if tag == 0 {
+            tag = (pslg.locate)(centroid).map_or(OUTSIDE, |r| r as u16 + 1);
+            *cdt.face_data_mut(fh) = tag;
+        }
+        if tag == OUTSIDE {
+            continue;
+        }
+        let face = cdt.face(fh);
         let h = (pslg.size)(centroid);
         let (cc, r) = circumcircle(a, b, c);
         let shortest = (b - a).norm().min((c - b).norm()).min((a - c).norm());
@@ -151,25 +163,27 @@ fn refine(
         if !(too_big || skinny) || !cc.x.is_finite() {
             continue;
         }
-        if (pslg.locate)(centroid).is_none() {
-            continue;
-        }
         let h_cc = (pslg.size)(cc);
-        if (pslg.locate)(cc).is_none()
-            || (pslg.boundary_distance)(cc, params.gamma * h_cc) < params.gamma * h_cc
-        {
+        if (pslg.boundary_distance)(cc, params.gamma * h_cc) < params.gamma * h_cc {
             continue;
         }
+        let Some(region) = (pslg.locate)(cc) else {
+            continue;
+        };
         let hint = face.vertices()[0].fix();
         let v = cdt
             .insert_with_hint(sp(cc), hint)
             .map_err(|e| MeshError::Triangulation(format!("{e:?}")))?;
         inserted += 1;
-        queue.extend(
-            cdt.vertex(v)
-                .out_edges()
-                .filter_map(|e| e.face().as_inner().map(|f| f.fix())),
-        );
+        let star: Vec<FixedFaceHandle<InnerTag>> = cdt
+            .vertex(v)
+            .out_edges()
+            .filter_map(|e| e.face().as_inner().map(|f| f.fix()))
+            .collect();
+        for &f in &star {
+            *cdt.face_data_mut(f) = region as u16 + 1;
+        }
+        queue.extend(star);
         if inserted % 2048 == 0 {
             progress.check()?;
             progress.report(
@@ -184,8 +198,8 @@ fn refine(
     Ok(())
 }
 
-/// Triangles of the CDT that lie inside the domain, with their region.
-fn label(cdt: &Cdt, pslg: &Pslg) -> Result<Triangulated, MeshError> {
+/// Face region by flood fill across unconstrained edges (one location per group).
+fn face_regions(cdt: &Cdt, pslg: &Pslg) -> Vec<Option<Option<usize>>> {
     let n_faces = cdt.num_all_faces();
     let mut region: Vec<Option<Option<usize>>> = vec![None; n_faces];
     let mut stack = Vec::new();
@@ -212,6 +226,19 @@ fn label(cdt: &Cdt, pslg: &Pslg) -> Result<Triangulated, MeshError> {
                 }
             }
         }
+    }
+    region
+}
+
+/// Triangles of the CDT that lie inside the domain, with their region
+/// (also stored as face data).
+fn label(cdt: &mut Cdt, pslg: &Pslg) -> Result<Triangulated, MeshError> {
+    let region = face_regions(cdt, pslg);
+    for f in cdt.fixed_inner_faces().collect::<Vec<_>>() {
+        *cdt.face_data_mut(f) = match region[f.index()] {
+            Some(Some(r)) => r as u16 + 1,
+            _ => OUTSIDE,
+        };
     }
     let mut triangles = Vec::with_capacity(cdt.num_inner_faces());
     let mut regions = Vec::with_capacity(cdt.num_inner_faces());
@@ -249,6 +276,15 @@ fn smooth(nodes: &mut [Point2<f64>], tri: &Triangulated, n_fixed: usize, pslg: &
             fill[v] += 1;
         }
     }
+    // Size at each triangle's centroid, once per sweep.
+    let tri_h: Vec<f64> = tri
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| nodes[i]);
+            (pslg.size)(Point2::from((a.coords + b.coords + c.coords) / 3.0))
+        })
+        .collect();
     let quality_floor = |a: Point2<f64>, b: Point2<f64>, c: Point2<f64>| {
         let area2 = (b - a).perp(&(c - a));
         let l2 = (b - a).norm_squared() + (c - b).norm_squared() + (a - c).norm_squared();
@@ -269,8 +305,7 @@ fn smooth(nodes: &mut [Point2<f64>], tri: &Triangulated, n_fixed: usize, pslg: &
             if !cc.x.is_finite() || area <= 0.0 {
                 continue;
             }
-            let centroid = Point2::from((a.coords + b.coords + c.coords) / 3.0);
-            let w = area / (pslg.size)(centroid).powi(2);
+            let w = area / (tri_h[k] * tri_h[k]);
             sum += cc.coords * w;
             weight += w;
         }
