@@ -32,6 +32,8 @@ enum Command {
     PurkinjeRender(commands::purkinje::RenderArgs),
     /// Print benchmark medians (`bench optics`).
     Bench(commands::bench_optics::BenchArgs),
+    /// Mesh a scene's eye (or import a Gmsh file) and print the statistics.
+    Mesh(commands::mesh::MeshArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -43,6 +45,7 @@ fn main() -> std::process::ExitCode {
         Command::PurkinjePlane(args) => commands::purkinje::run_plane(args),
         Command::PurkinjeRender(args) => commands::purkinje::run_render(args),
         Command::Bench(args) => commands::bench_optics::run(args),
+        Command::Mesh(args) => commands::mesh::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -3,4 +3,5 @@
 pub mod bench_optics;
 pub mod optics;
 pub mod purkinje;
+pub mod mesh;
 pub mod scene;
