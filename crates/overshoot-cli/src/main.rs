@@ -8,7 +8,11 @@ mod commands;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "overshoot-cli", version, about = "Overshoot: lens-overshooting lab, headless")]
+#[command(
+    name = "overshoot-cli",
+    version,
+    about = "Overshoot: lens-overshooting lab, headless"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

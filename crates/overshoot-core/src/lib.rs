@@ -15,4 +15,6 @@
 //! Units: SI inside the core unless a name says otherwise (`_mm`, `_deg`, ...).
 //! Frames: see `ARCHITECTURE.md` ("Frames and signs").
 
+pub mod imaging;
 pub mod mesh;
+pub mod signal;

@@ -1,0 +1,230 @@
+//! A folder of single-frame images (PNG, 8/16-bit TIFF, BMP), read one file
+//! per frame, in natural order of their names (`f2.png` before `f10.png`).
+//!
+//! The frame rate and calibration come from an optional sidecar in the same
+//! folder, `overshoot-video.json` or `overshoot-video.toml`:
+//!
+//! ```json
+//! { "fps": 640, "pixel_pitch_um": 10, "magnification": 0.5,
+//!   "start_time_s": 0.0, "synthetic": false, "description": "text" }
+//! ```
+//!
+//! Every key is optional; unknown keys are refused so that typos are caught.
+
+use super::error::{ImagingError, Result};
+use super::frame::Frame;
+use super::metadata::VideoMetadata;
+use super::source::FrameSource;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Sidecar file names looked for, in this order.
+pub const SIDECAR_NAMES: [&str; 2] = ["overshoot-video.json", "overshoot-video.toml"];
+
+/// Contents of the sidecar file.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sidecar {
+    /// Frame rate [frames/s].
+    pub fps: Option<f64>,
+    /// Sensor pixel pitch [µm].
+    pub pixel_pitch_um: Option<f64>,
+    /// Camera magnification.
+    pub magnification: Option<f64>,
+    /// Time of the first frame [s].
+    pub start_time_s: Option<f64>,
+    /// True for rendered (synthetic) recordings.
+    #[serde(default)]
+    pub synthetic: bool,
+    /// Free text: provenance, the command that made it.
+    pub description: Option<String>,
+}
+
+impl Sidecar {
+    /// Read the sidecar of `dir`, if there is one.
+    pub fn find(dir: &Path) -> Result<Option<Sidecar>> {
+        for name in SIDECAR_NAMES {
+            let p = dir.join(name);
+            if !p.exists() {
+                continue;
+            }
+            let text = std::fs::read_to_string(&p).map_err(|e| ImagingError::io(&p, e))?;
+            let parsed: std::result::Result<Sidecar, String> = if name.ends_with(".json") {
+                serde_json::from_str(&text).map_err(|e| {
+                    let line = e.line();
+                    format!("line {line}: {e}")
+                })
+            } else {
+                toml::from_str(&text).map_err(|e| e.to_string())
+            };
+            return parsed.map(Some).map_err(|message| ImagingError::Header {
+                path: p.clone(),
+                line: None,
+                message,
+            });
+        }
+        Ok(None)
+    }
+
+    /// Write as `overshoot-video.json` into `dir`.
+    pub fn write_json(&self, dir: &Path) -> Result<PathBuf> {
+        let p = dir.join(SIDECAR_NAMES[0]);
+        let text = serde_json::to_string_pretty(self).expect("sidecar serialises");
+        std::fs::write(&p, text).map_err(|e| ImagingError::io(&p, e))?;
+        Ok(p)
+    }
+}
+
+/// Streams the frames of a folder.
+pub struct FolderSource {
+    dir: PathBuf,
+    files: Vec<PathBuf>,
+    meta: VideoMetadata,
+}
+
+impl FolderSource {
+    /// List the frames of `dir` and read the first one for size and depth.
+    pub fn open(dir: &Path) -> Result<Self> {
+        let rd = std::fs::read_dir(dir).map_err(|e| ImagingError::io(dir, e))?;
+        let mut files = Vec::new();
+        for entry in rd {
+            let entry = entry.map_err(|e| ImagingError::io(dir, e))?;
+            let p = entry.path();
+            let ext = p
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(|e| e.to_ascii_lowercase());
+            if matches!(ext.as_deref(), Some("png" | "tif" | "tiff" | "bmp")) && p.is_file() {
+                files.push(p);
+            }
+        }
+        files.sort_by(|a, b| natural_cmp(&a.to_string_lossy(), &b.to_string_lossy()));
+        if files.is_empty() {
+            return Err(ImagingError::Empty { path: dir.into() });
+        }
+        let sidecar = Sidecar::find(dir)?.unwrap_or_default();
+        let first = decode_file(&files[0], 0)?;
+        let meta = VideoMetadata {
+            format: "folder".into(),
+            width_px: first.width_px,
+            height_px: first.height_px,
+            bit_depth: first.bit_depth,
+            frame_count: files.len(),
+            fps: sidecar.fps,
+            pixel_pitch_um: sidecar.pixel_pitch_um,
+            magnification: sidecar.magnification,
+            start_time_s: sidecar.start_time_s,
+            camera: None,
+            synthetic: sidecar.synthetic,
+        };
+        Ok(FolderSource {
+            dir: dir.into(),
+            files,
+            meta,
+        })
+    }
+
+    /// The folder read.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Path of frame `i`.
+    pub fn frame_path(&self, i: usize) -> Option<&Path> {
+        self.files.get(i).map(|p| p.as_path())
+    }
+}
+
+impl FrameSource for FolderSource {
+    fn metadata(&self) -> &VideoMetadata {
+        &self.meta
+    }
+
+    fn read_frame(&mut self, i: usize) -> Result<Frame> {
+        let path = self.files.get(i).ok_or(ImagingError::FrameOutOfRange {
+            frame: i,
+            count: self.files.len(),
+        })?;
+        let f = decode_file(path, i)?;
+        if f.width_px != self.meta.width_px
+            || f.height_px != self.meta.height_px
+            || f.bit_depth != self.meta.bit_depth
+        {
+            return Err(ImagingError::FrameMismatch {
+                path: path.clone(),
+                frame: i,
+                got_width_px: f.width_px,
+                got_height_px: f.height_px,
+                got_bits: f.bit_depth,
+                want_width_px: self.meta.width_px,
+                want_height_px: self.meta.height_px,
+                want_bits: self.meta.bit_depth,
+            });
+        }
+        Ok(f)
+    }
+}
+
+/// Decode one image file into a mono frame (colour images are converted to
+/// luma; 16-bit channels stay 16-bit).
+pub fn decode_file(path: &Path, index: usize) -> Result<Frame> {
+    let corrupt = |message: String| ImagingError::CorruptFrame {
+        path: path.into(),
+        frame: index,
+        offset: None,
+        message,
+    };
+    let reader = image::ImageReader::open(path).map_err(|e| ImagingError::io(path, e))?;
+    let reader = reader
+        .with_guessed_format()
+        .map_err(|e| ImagingError::io(path, e))?;
+    let img = reader.decode().map_err(|e| corrupt(e.to_string()))?;
+    let (w, h) = (img.width(), img.height());
+    let sixteen = matches!(
+        img.color(),
+        image::ColorType::L16
+            | image::ColorType::La16
+            | image::ColorType::Rgb16
+            | image::ColorType::Rgba16
+    );
+    if sixteen {
+        Frame::from_u16(index, w, h, 16, img.into_luma16().into_raw())
+    } else {
+        Frame::from_u8(index, w, h, img.into_luma8().into_raw())
+    }
+}
+
+/// Compare names so that runs of digits compare by value.
+pub fn natural_cmp(a: &str, b: &str) -> std::cmp::Ordering {
+    let (mut ia, mut ib) = (a.chars().peekable(), b.chars().peekable());
+    loop {
+        match (ia.peek().copied(), ib.peek().copied()) {
+            (None, None) => return std::cmp::Ordering::Equal,
+            (None, Some(_)) => return std::cmp::Ordering::Less,
+            (Some(_), None) => return std::cmp::Ordering::Greater,
+            (Some(ca), Some(cb)) if ca.is_ascii_digit() && cb.is_ascii_digit() => {
+                let take = |it: &mut std::iter::Peekable<std::str::Chars>| {
+                    let mut s = String::new();
+                    while let Some(c) = it.peek().copied().filter(|c| c.is_ascii_digit()) {
+                        s.push(c);
+                        it.next();
+                    }
+                    s
+                };
+                let (na, nb) = (take(&mut ia), take(&mut ib));
+                let (ta, tb) = (na.trim_start_matches('0'), nb.trim_start_matches('0'));
+                let ord = ta.len().cmp(&tb.len()).then_with(|| ta.cmp(tb));
+                if ord != std::cmp::Ordering::Equal {
+                    return ord;
+                }
+            }
+            (Some(ca), Some(cb)) => {
+                if ca != cb {
+                    return ca.cmp(&cb);
+                }
+                ia.next();
+                ib.next();
+            }
+        }
+    }
+}

@@ -1,0 +1,35 @@
+//! # imaging: high-speed video in, Purkinje positions out
+//!
+//! Owns video import (streamed, bounded memory), Purkinje spot detection,
+//! ring grouping and circle fitting, and the per-frame P1/P4 result.
+//!
+//! Import: every format implements [`FrameSource`] (`metadata()`,
+//! `frame_count()`, `read_frame(i)`), one frame decoded per call:
+//! a folder of PNG/TIFF/BMP frames ([`folder`]), a multi-page TIFF
+//! ([`tiff_stack`]), a Photron MRAW with CIH/CIHX header ([`mraw`]).
+//!
+//! Coordinates: pixel centres at integer (x, y), x to the right, y down, in
+//! image pixels (`_px`); millimetres at the eye (`_mm`) through
+//! [`Calibration::mm_per_px`].
+
+pub mod analyze;
+pub mod circle_fit;
+pub mod detect;
+pub mod error;
+pub mod folder;
+pub mod frame;
+pub mod metadata;
+pub mod mraw;
+pub mod rings;
+pub mod rng;
+pub mod source;
+pub mod spots;
+pub mod testrender;
+pub mod tiff_stack;
+
+pub use analyze::{AnalyzeOptions, analyze_source};
+pub use detect::{DetectParams, FrameDetection, Rejection, detect_frame};
+pub use error::{ImagingError, Result};
+pub use frame::{Frame, Pixels};
+pub use metadata::{Calibration, MetadataOverrides, VideoMetadata};
+pub use source::{FrameSource, MemorySource, open_video};

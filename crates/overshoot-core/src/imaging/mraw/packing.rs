@@ -1,0 +1,47 @@
+//! 12-bit packing: two pixels in three bytes, most significant nibble first.
+
+/// Unpack `src` (3 bytes per 2 pixels) into `dst` (`dst.len() = 2·src.len()/3`).
+pub fn unpack12(src: &[u8], dst: &mut [u16]) {
+    debug_assert_eq!(src.len() / 3 * 2, dst.len());
+    for (s, d) in src.chunks_exact(3).zip(dst.chunks_exact_mut(2)) {
+        let (b0, b1, b2) = (s[0] as u16, s[1] as u16, s[2] as u16);
+        d[0] = (b0 << 4) | (b1 >> 4);
+        d[1] = ((b1 & 0x0F) << 8) | b2;
+    }
+}
+
+/// Pack 12-bit values (`src.len()` even; values above 4095 are masked).
+pub fn pack12(src: &[u16], dst: &mut Vec<u8>) {
+    debug_assert_eq!(src.len() % 2, 0);
+    dst.reserve(src.len() / 2 * 3);
+    for p in src.chunks_exact(2) {
+        let (a, b) = (p[0] & 0x0FFF, p[1] & 0x0FFF);
+        dst.push((a >> 4) as u8);
+        dst.push((((a & 0x0F) << 4) | (b >> 8)) as u8);
+        dst.push((b & 0xFF) as u8);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_bytes_unpack_to_known_pixels() {
+        // p0 = 0xABC, p1 = 0x123 → AB C1 23
+        let mut d = [0u16; 2];
+        unpack12(&[0xAB, 0xC1, 0x23], &mut d);
+        assert_eq!(d, [0xABC, 0x123]);
+    }
+
+    #[test]
+    fn pack_unpack_round_trip_all_values() {
+        let src: Vec<u16> = (0..4096u16).collect();
+        let mut packed = Vec::new();
+        pack12(&src, &mut packed);
+        assert_eq!(packed.len(), 4096 / 2 * 3);
+        let mut back = vec![0u16; 4096];
+        unpack12(&packed, &mut back);
+        assert_eq!(back, src);
+    }
+}

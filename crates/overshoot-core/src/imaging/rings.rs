@@ -1,0 +1,298 @@
+//! Grouping spots into the P1 and P4 LED rings.
+//!
+//! The 7 LEDs sit on a semicircle, so each Purkinje image is 7 spots on an arc
+//! of a circle. Method:
+//!
+//! 1. Candidates: the `max_candidates` spots of largest flux.
+//! 2. Ring search (exhaustive RANSAC over triplets): every triplet of similar
+//!    flux (ratio ≤ `max_flux_ratio`) defines a circle; circles with radius in
+//!    [`r_min_px`, `r_max_px`] score the number of candidates within
+//!    `inlier_tol_px` of the circle and of similar flux (ties: smaller sum of
+//!    squared residuals). The best ring with ≥ `min_spots` inliers is refined
+//!    (Taubin + geometric fit, iterative rejection of residuals above
+//!    max(`outlier_k`·1.4826·MAD, `outlier_floor_px`), re-admission of spots
+//!    near the refined circle), its spots removed, and the search repeated, up
+//!    to `max_rings` rings.
+//! 3. Labelling: P1 = the brightest ring (median peak). P4 = among the others,
+//!    the ring whose arc opens the other way (P4 is an inverted image; its
+//!    mean spot direction from its centre points against P1's) when
+//!    `p4_inverted`, else the next brightest. P2/P3 clutter rings open the same
+//!    way as P1 and are left unlabelled.
+//!
+//! Units: pixels.
+
+use super::circle_fit::{fit_circle, residuals};
+use super::spots::Spot;
+use serde::{Deserialize, Serialize};
+
+/// Parameters of ring grouping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RingParams {
+    /// LEDs on the illuminator. Default 7.
+    pub n_leds: usize,
+    /// Fewest spots accepted for a ring. Default 4.
+    pub min_spots: usize,
+    /// Smallest ring radius [px]. Default 20.
+    pub r_min_px: f64,
+    /// Largest ring radius [px]. Default 250.
+    pub r_max_px: f64,
+    /// Distance from the circle counted as on it [px]. Default 1.5.
+    pub inlier_tol_px: f64,
+    /// Largest flux ratio inside a ring. Default 6.
+    pub max_flux_ratio: f64,
+    /// Spots considered (brightest first). Default 32.
+    pub max_candidates: usize,
+    /// Outlier threshold in robust σ. Default 4.
+    pub outlier_k: f64,
+    /// Residuals below this are never outliers [px]. Default 0.3.
+    pub outlier_floor_px: f64,
+    /// Rings searched for. Default 4.
+    pub max_rings: usize,
+    /// P4's arc opens opposite to P1's. Default true.
+    pub p4_inverted: bool,
+}
+
+impl Default for RingParams {
+    fn default() -> Self {
+        RingParams {
+            n_leds: 7,
+            min_spots: 4,
+            r_min_px: 20.0,
+            r_max_px: 250.0,
+            inlier_tol_px: 1.5,
+            max_flux_ratio: 6.0,
+            max_candidates: 32,
+            outlier_k: 4.0,
+            outlier_floor_px: 0.3,
+            max_rings: 4,
+            p4_inverted: true,
+        }
+    }
+}
+
+/// A ring of spots and its fitted circle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RingFit {
+    pub center_x_px: f64,
+    pub center_y_px: f64,
+    pub radius_px: f64,
+    /// Standard errors of the centre [px] (from the fit residuals).
+    pub sigma_x_px: f64,
+    pub sigma_y_px: f64,
+    pub rms_residual_px: f64,
+    /// Indices into the frame's spot list.
+    pub spots: Vec<usize>,
+    /// Median peak of its spots [DN].
+    pub median_peak: f64,
+    /// Unit vector from the centre towards the middle of the arc.
+    pub arc_direction: (f64, f64),
+}
+
+/// Rings found in one frame.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Rings {
+    pub p1: Option<RingFit>,
+    pub p4: Option<RingFit>,
+    /// Rings found but not labelled (clutter).
+    pub others: Vec<RingFit>,
+}
+
+fn circumcircle(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> Option<(f64, f64, f64)> {
+    let d = 2.0 * (a.0 * (b.1 - c.1) + b.0 * (c.1 - a.1) + c.0 * (a.1 - b.1));
+    if d.abs() < 1e-9 {
+        return None;
+    }
+    let (a2, b2, c2) = (
+        a.0 * a.0 + a.1 * a.1,
+        b.0 * b.0 + b.1 * b.1,
+        c.0 * c.0 + c.1 * c.1,
+    );
+    let ux = (a2 * (b.1 - c.1) + b2 * (c.1 - a.1) + c2 * (a.1 - b.1)) / d;
+    let uy = (a2 * (c.0 - b.0) + b2 * (a.0 - c.0) + c2 * (b.0 - a.0)) / d;
+    let r = ((a.0 - ux).powi(2) + (a.1 - uy).powi(2)).sqrt();
+    Some((ux, uy, r))
+}
+
+/// Best ring among `cand` (indices into `spots`): its inlier indices.
+fn search(spots: &[Spot], cand: &[usize], p: &RingParams) -> Option<Vec<usize>> {
+    let n = cand.len();
+    let flux: Vec<f64> = cand.iter().map(|&i| spots[i].flux.max(1e-9)).collect();
+    let pos: Vec<(f64, f64)> = cand
+        .iter()
+        .map(|&i| (spots[i].x_px, spots[i].y_px))
+        .collect();
+    let lr = p.max_flux_ratio.ln();
+    let lf: Vec<f64> = flux.iter().map(|f| f.ln()).collect();
+    let mut best: Option<(usize, f64, Vec<usize>)> = None;
+    let dmax = 2.0 * p.r_max_px;
+    let mut inl = Vec::with_capacity(n);
+    for i in 0..n {
+        for j in i + 1..n {
+            if (lf[i] - lf[j]).abs() > lr {
+                continue;
+            }
+            let dij = ((pos[i].0 - pos[j].0).powi(2) + (pos[i].1 - pos[j].1).powi(2)).sqrt();
+            if dij > dmax {
+                continue;
+            }
+            for k in j + 1..n {
+                if (lf[i] - lf[k]).abs() > lr || (lf[j] - lf[k]).abs() > lr {
+                    continue;
+                }
+                let Some((ux, uy, r)) = circumcircle(pos[i], pos[j], pos[k]) else {
+                    continue;
+                };
+                if r < p.r_min_px || r > p.r_max_px {
+                    continue;
+                }
+                let lm = (lf[i] + lf[j] + lf[k]) / 3.0;
+                inl.clear();
+                let mut ssr = 0.0;
+                for m in 0..n {
+                    if (lf[m] - lm).abs() > lr {
+                        continue;
+                    }
+                    let d = ((pos[m].0 - ux).powi(2) + (pos[m].1 - uy).powi(2)).sqrt() - r;
+                    if d.abs() <= p.inlier_tol_px {
+                        inl.push(m);
+                        ssr += d * d;
+                    }
+                }
+                let better = match &best {
+                    None => true,
+                    Some((c, s, _)) => inl.len() > *c || (inl.len() == *c && ssr < *s),
+                };
+                if better && inl.len() >= p.min_spots {
+                    best = Some((inl.len(), ssr, inl.iter().map(|&m| cand[m]).collect()));
+                }
+            }
+        }
+    }
+    best.map(|b| b.2)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Fit, reject outliers, re-admit nearby spots, fit again.
+fn refine(
+    spots: &[Spot],
+    mut members: Vec<usize>,
+    pool: &[usize],
+    p: &RingParams,
+) -> Option<RingFit> {
+    let pts = |m: &[usize]| {
+        m.iter()
+            .map(|&i| (spots[i].x_px, spots[i].y_px))
+            .collect::<Vec<_>>()
+    };
+    for _round in 0..4 {
+        let fit = fit_circle(&pts(&members))?;
+        let res = residuals(&fit.circle, &pts(&members));
+        let mad = median(res.iter().map(|r| r.abs()).collect());
+        let thr = (p.outlier_k * 1.4826 * mad).max(p.outlier_floor_px);
+        let mut kept: Vec<usize> = members
+            .iter()
+            .zip(&res)
+            .filter(|(_, r)| r.abs() <= thr)
+            .map(|(&i, _)| i)
+            .collect();
+        // Re-admit pool spots on the refined circle with similar flux.
+        let lm = median(kept.iter().map(|&i| spots[i].flux.max(1e-9).ln()).collect());
+        for &i in pool {
+            if kept.contains(&i) {
+                continue;
+            }
+            let d = ((spots[i].x_px - fit.circle.cx).powi(2)
+                + (spots[i].y_px - fit.circle.cy).powi(2))
+            .sqrt()
+                - fit.circle.r;
+            if d.abs() <= thr.min(p.inlier_tol_px)
+                && (spots[i].flux.max(1e-9).ln() - lm).abs() <= p.max_flux_ratio.ln()
+            {
+                kept.push(i);
+            }
+        }
+        kept.sort_unstable();
+        if kept.len() < p.min_spots {
+            return None;
+        }
+        if kept == members {
+            break;
+        }
+        members = kept;
+    }
+    let fit = fit_circle(&pts(&members))?;
+    let c = fit.circle;
+    let (mut ux, mut uy) = (0.0, 0.0);
+    for &i in &members {
+        let (dx, dy) = (spots[i].x_px - c.cx, spots[i].y_px - c.cy);
+        let n = (dx * dx + dy * dy).sqrt().max(1e-12);
+        ux += dx / n;
+        uy += dy / n;
+    }
+    let un = (ux * ux + uy * uy).sqrt().max(1e-12);
+    Some(RingFit {
+        center_x_px: c.cx,
+        center_y_px: c.cy,
+        radius_px: c.r,
+        sigma_x_px: fit.sigma[0],
+        sigma_y_px: fit.sigma[1],
+        rms_residual_px: fit.rms,
+        median_peak: median(members.iter().map(|&i| spots[i].peak).collect()),
+        spots: members,
+        arc_direction: (ux / un, uy / un),
+    })
+}
+
+/// Find and label the rings of one frame.
+pub fn find_rings(spots: &[Spot], p: &RingParams) -> Rings {
+    let mut order: Vec<usize> = (0..spots.len()).collect();
+    order.sort_by(|&a, &b| spots[b].flux.total_cmp(&spots[a].flux));
+    order.truncate(p.max_candidates);
+    let mut pool = order.clone();
+    let mut rings: Vec<RingFit> = Vec::new();
+    while rings.len() < p.max_rings && pool.len() >= p.min_spots {
+        let Some(members) = search(spots, &pool, p) else {
+            break;
+        };
+        match refine(spots, members.clone(), &pool, p) {
+            Some(r) => {
+                pool.retain(|i| !r.spots.contains(i));
+                rings.push(r);
+            }
+            None => pool.retain(|i| !members.contains(i)),
+        }
+    }
+    if rings.is_empty() {
+        return Rings::default();
+    }
+    rings.sort_by(|a, b| b.median_peak.total_cmp(&a.median_peak));
+    let p1 = rings.remove(0);
+    let p4_pos = if p.p4_inverted {
+        rings.iter().position(|r| {
+            r.arc_direction.0 * p1.arc_direction.0 + r.arc_direction.1 * p1.arc_direction.1 < 0.0
+        })
+    } else if rings.is_empty() {
+        None
+    } else {
+        Some(0)
+    };
+    let p4 = p4_pos.map(|k| rings.remove(k));
+    Rings {
+        p1: Some(p1),
+        p4,
+        others: rings,
+    }
+}

@@ -1,0 +1,144 @@
+//! The frame-source abstraction: every import format streams one frame at a
+//! time, so memory stays bounded by a frame (or a small batch) whatever the
+//! recording length.
+
+use super::error::{ImagingError, Result};
+use super::frame::Frame;
+use super::metadata::{MetadataOverrides, VideoMetadata};
+use std::path::Path;
+
+/// A recording that can be read frame by frame, in any order.
+pub trait FrameSource: Send {
+    /// Metadata of the recording (after overrides, if wrapped).
+    fn metadata(&self) -> &VideoMetadata;
+    /// Number of frames the recording declares.
+    fn frame_count(&self) -> usize {
+        self.metadata().frame_count
+    }
+    /// Decode frame `i` (0-based). A bad frame gives an error naming it;
+    /// other frames remain readable.
+    fn read_frame(&mut self, i: usize) -> Result<Frame>;
+}
+
+/// Frames held in memory (tests, benches, rendered recordings).
+pub struct MemorySource {
+    meta: VideoMetadata,
+    frames: Vec<Frame>,
+}
+
+impl MemorySource {
+    /// Wrap frames; they must all share the first frame's size and depth.
+    pub fn new(frames: Vec<Frame>, fps: Option<f64>) -> Result<Self> {
+        let first = frames.first().ok_or_else(|| ImagingError::Empty {
+            path: "<memory>".into(),
+        })?;
+        let meta = VideoMetadata {
+            format: "memory".into(),
+            width_px: first.width_px,
+            height_px: first.height_px,
+            bit_depth: first.bit_depth,
+            frame_count: frames.len(),
+            fps,
+            pixel_pitch_um: None,
+            magnification: None,
+            start_time_s: None,
+            camera: None,
+            synthetic: true,
+        };
+        for (i, f) in frames.iter().enumerate() {
+            if f.width_px != meta.width_px || f.height_px != meta.height_px {
+                return Err(ImagingError::FrameMismatch {
+                    path: "<memory>".into(),
+                    frame: i,
+                    got_width_px: f.width_px,
+                    got_height_px: f.height_px,
+                    got_bits: f.bit_depth,
+                    want_width_px: meta.width_px,
+                    want_height_px: meta.height_px,
+                    want_bits: meta.bit_depth,
+                });
+            }
+        }
+        Ok(MemorySource { meta, frames })
+    }
+
+    /// Mutable metadata (to set calibration of rendered recordings).
+    pub fn metadata_mut(&mut self) -> &mut VideoMetadata {
+        &mut self.meta
+    }
+}
+
+impl FrameSource for MemorySource {
+    fn metadata(&self) -> &VideoMetadata {
+        &self.meta
+    }
+    fn read_frame(&mut self, i: usize) -> Result<Frame> {
+        let mut f = self
+            .frames
+            .get(i)
+            .cloned()
+            .ok_or(ImagingError::FrameOutOfRange {
+                frame: i,
+                count: self.frames.len(),
+            })?;
+        f.index = i;
+        Ok(f)
+    }
+}
+
+/// A source whose metadata has been overridden by the user.
+pub struct Overridden {
+    inner: Box<dyn FrameSource>,
+    meta: VideoMetadata,
+}
+
+impl Overridden {
+    pub fn new(inner: Box<dyn FrameSource>, overrides: &MetadataOverrides) -> Self {
+        let mut meta = inner.metadata().clone();
+        meta.apply(overrides);
+        Overridden { inner, meta }
+    }
+}
+
+impl FrameSource for Overridden {
+    fn metadata(&self) -> &VideoMetadata {
+        &self.meta
+    }
+    fn read_frame(&mut self, i: usize) -> Result<Frame> {
+        self.inner.read_frame(i)
+    }
+}
+
+/// Open a recording by its path: a folder of frames, a `.cih`/`.cihx`/`.mraw`
+/// Photron recording, or a (multi-page) `.tif`/`.tiff` file; then apply the
+/// overrides.
+pub fn open_video(path: &Path, overrides: &MetadataOverrides) -> Result<Box<dyn FrameSource>> {
+    let inner: Box<dyn FrameSource> = if path.is_dir() {
+        Box::new(super::folder::FolderSource::open(path)?)
+    } else {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .unwrap_or_default();
+        match ext.as_str() {
+            "cih" | "cihx" | "mraw" => Box::new(super::mraw::MrawSource::open(path)?),
+            "tif" | "tiff" => Box::new(super::tiff_stack::TiffStackSource::open(path)?),
+            _ => {
+                if !path.exists() {
+                    return Err(ImagingError::io(
+                        path,
+                        std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+                    ));
+                }
+                return Err(ImagingError::Unsupported {
+                    path: path.into(),
+                    what: format!(
+                        "extension `.{ext}` (expected a folder of frames, .cih/.cihx/.mraw or .tif/.tiff)"
+                    ),
+                });
+            }
+        }
+    };
+    Ok(Box::new(Overridden::new(inner, overrides)))
+}

@@ -1,0 +1,446 @@
+//! Spot segmentation and sub-pixel centroids.
+//!
+//! Method (two resolutions, so that a 1280×1024 frame costs about one read of
+//! its pixels):
+//!
+//! 1. Noise σ [DN] from horizontal pixel differences on every
+//!    `noise_row_step`-th row: σ = 1.4826 · median|I(x+1,y) − I(x,y)| / √2
+//!    (robust to spots and edges).
+//! 2. Coarse pass: block maxima over `block_px`×`block_px` pixels; background
+//!    per tile of `tile_blocks`×`tile_blocks` blocks = median of the block
+//!    maxima; a block is a candidate when it exceeds its tile background by
+//!    max(`k_sigma`·σ, `min_contrast`·full scale). Candidate blocks are joined
+//!    (8-connected) and each group gives a window, widened by `margin_px`;
+//!    overlapping windows are merged.
+//! 3. Full resolution, per window: local background b = median of the window's
+//!    border pixels; pixels above b + max(`k_sigma`·σ, contrast) are labelled
+//!    (4-connected) into blobs; each blob's centroid uses the weights
+//!    w = max(I − L, 0) with the level L = b + max(k_sigma·σ, contrast,
+//!    `level_frac`·(peak − b)). Subtracting the level makes the weights fall
+//!    continuously to zero at the blob edge, which removes most of the
+//!    pixel-locking bias of a hard-threshold centroid; symmetric spots
+//!    (Gaussian, top-hat, annular, saturated) stay unbiased. Parts of a blob
+//!    that separate at level L become separate spots.
+//!
+//! Units: positions in pixels (`_px`, pixel centres at integers), intensities
+//! in digital numbers (DN) above the local background.
+
+use super::frame::{Frame, Pixels};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of spot detection (defaults suit 1280×1024 frames with spots of
+/// σ ≈ 1–4 px).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SpotParams {
+    /// Coarse block size [px]. Default 4.
+    pub block_px: usize,
+    /// Background tile size in blocks. Default 16 (64 px).
+    pub tile_blocks: usize,
+    /// Detection threshold in noise σ. Default 6.
+    pub k_sigma: f64,
+    /// Minimal contrast as a fraction of full scale. Default 0.02.
+    pub min_contrast: f64,
+    /// Centroid level as a fraction of the spot's peak above background. Default 0.15.
+    pub level_frac: f64,
+    /// Window margin around a candidate group [px]. Default 6.
+    pub margin_px: usize,
+    /// Smallest blob kept [pixels above the detection level]. Default 3.
+    pub min_area_px: usize,
+    /// Largest blob kept [pixels]; bigger ones (diffuse glare) are dropped. Default 4000.
+    pub max_area_px: usize,
+    /// Row step of the noise estimate. Default 8.
+    pub noise_row_step: usize,
+}
+
+impl Default for SpotParams {
+    fn default() -> Self {
+        SpotParams {
+            block_px: 4,
+            tile_blocks: 16,
+            k_sigma: 6.0,
+            min_contrast: 0.02,
+            level_frac: 0.15,
+            margin_px: 6,
+            min_area_px: 3,
+            max_area_px: 4000,
+            noise_row_step: 8,
+        }
+    }
+}
+
+/// A detected spot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Spot {
+    pub x_px: f64,
+    pub y_px: f64,
+    /// Sum of (I − background) over the blob [DN·px].
+    pub flux: f64,
+    /// Peak above background [DN].
+    pub peak: f64,
+    /// Pixels in the blob.
+    pub area_px: usize,
+    /// RMS radius of the weighted blob [px].
+    pub rms_radius_px: f64,
+    /// True if any pixel is at full scale.
+    pub saturated: bool,
+}
+
+/// Statistics of one frame's spot search.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SpotStats {
+    /// Noise σ [DN].
+    pub noise_dn: f64,
+    /// Windows examined at full resolution.
+    pub windows: usize,
+}
+
+/// Find spots in a frame.
+pub fn find_spots(frame: &Frame, p: &SpotParams) -> (Vec<Spot>, SpotStats) {
+    match &frame.pixels {
+        Pixels::U8(d) => find_spots_in(d, frame, p),
+        Pixels::U16(d) => find_spots_in(d, frame, p),
+    }
+}
+
+/// Integer pixel types.
+trait Px: Copy + Into<u32> + Sync {}
+impl Px for u8 {}
+impl Px for u16 {}
+
+fn find_spots_in<T: Px>(data: &[T], frame: &Frame, p: &SpotParams) -> (Vec<Spot>, SpotStats) {
+    let (w, h) = (frame.width_px as usize, frame.height_px as usize);
+    let full = frame.max_value();
+    let b = p.block_px.max(1);
+    let noise = noise_sigma(data, w, h, p.noise_row_step.max(1), full);
+    let contrast = (p.min_contrast * full as f64).max(p.k_sigma * noise);
+    let (cw, ch) = (w.div_ceil(b), h.div_ceil(b));
+    let coarse = block_max(data, w, h, b);
+    let bg = tile_background(&coarse, cw, ch, p.tile_blocks.max(1));
+    let tb = p.tile_blocks.max(1);
+    let mut mask = vec![false; cw * ch];
+    for cy in 0..ch {
+        for cx in 0..cw {
+            let t = bg[(cy / tb) * cw.div_ceil(tb) + cx / tb];
+            mask[cy * cw + cx] = coarse[cy * cw + cx] as f64 > t + contrast;
+        }
+    }
+    let mut rects: Vec<Rect> = label_boxes(&mask, cw, ch)
+        .into_iter()
+        .map(|(x0, y0, x1, y1)| Rect {
+            x0: (x0 * b).saturating_sub(p.margin_px),
+            y0: (y0 * b).saturating_sub(p.margin_px),
+            x1: ((x1 + 1) * b + p.margin_px).min(w),
+            y1: ((y1 + 1) * b + p.margin_px).min(h),
+        })
+        .collect();
+    merge_rects(&mut rects);
+    let mut spots = Vec::new();
+    for r in &rects {
+        window_spots(data, w, r, noise, contrast, full, p, &mut spots);
+    }
+    (
+        spots,
+        SpotStats {
+            noise_dn: noise,
+            windows: rects.len(),
+        },
+    )
+}
+
+/// Robust noise σ from horizontal differences (histogram median, interpolated).
+fn noise_sigma<T: Px>(data: &[T], w: usize, h: usize, step: usize, full: u32) -> f64 {
+    let nb = (full as usize + 1).min(4096);
+    let mut hist = vec![0u32; nb];
+    let mut n = 0u64;
+    for y in (0..h).step_by(step) {
+        let row = &data[y * w..(y + 1) * w];
+        for pair in row.windows(2) {
+            let d = (pair[1].into() as i64 - pair[0].into() as i64).unsigned_abs() as usize;
+            hist[d.min(nb - 1)] += 1;
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return 0.5;
+    }
+    let half = n as f64 / 2.0;
+    let mut acc = 0.0;
+    let mut med = 0.0;
+    for (v, &c) in hist.iter().enumerate() {
+        let c = c as f64;
+        if acc + c >= half {
+            // |d| of an integer v spans [v − 0.5, v + 0.5] (v = 0 spans [0, 0.5]).
+            let lo = if v == 0 { 0.0 } else { v as f64 - 0.5 };
+            let width = if v == 0 { 0.5 } else { 1.0 };
+            med = lo + width * (half - acc) / c.max(1.0);
+            break;
+        }
+        acc += c;
+    }
+    (1.4826 * med / std::f64::consts::SQRT_2).max(0.5)
+}
+
+/// Maxima over b×b blocks (edge blocks may be partial).
+fn block_max<T: Px>(data: &[T], w: usize, h: usize, b: usize) -> Vec<u16> {
+    let cw = w.div_ceil(b);
+    let ch = h.div_ceil(b);
+    let mut out = vec![0u16; cw * ch];
+    for y in 0..h {
+        let row = &data[y * w..(y + 1) * w];
+        let orow = &mut out[(y / b) * cw..(y / b + 1) * cw];
+        for (o, chunk) in orow.iter_mut().zip(row.chunks(b)) {
+            let m = chunk.iter().map(|&v| v.into()).max().unwrap_or(0) as u16;
+            if m > *o {
+                *o = m;
+            }
+        }
+    }
+    out
+}
+
+/// Median of block maxima per tile.
+fn tile_background(coarse: &[u16], cw: usize, ch: usize, tb: usize) -> Vec<f64> {
+    let (tw, th) = (cw.div_ceil(tb), ch.div_ceil(tb));
+    let mut out = vec![0.0; tw * th];
+    let mut buf = Vec::with_capacity(tb * tb);
+    for ty in 0..th {
+        for tx in 0..tw {
+            buf.clear();
+            for cy in ty * tb..((ty + 1) * tb).min(ch) {
+                buf.extend_from_slice(
+                    &coarse[cy * cw + tx * tb..cy * cw + ((tx + 1) * tb).min(cw)],
+                );
+            }
+            let mid = buf.len() / 2;
+            let (_, m, _) = buf.select_nth_unstable(mid);
+            out[ty * tw + tx] = *m as f64;
+        }
+    }
+    out
+}
+
+/// Bounding boxes (x0, y0, x1, y1 inclusive) of 8-connected true regions.
+fn label_boxes(mask: &[bool], w: usize, h: usize) -> Vec<(usize, usize, usize, usize)> {
+    let mut seen = vec![false; mask.len()];
+    let mut out = Vec::new();
+    let mut stack = Vec::new();
+    for start in 0..mask.len() {
+        if !mask[start] || seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        stack.push(start);
+        let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+        while let Some(i) = stack.pop() {
+            let (x, y) = (i % w, i / w);
+            x0 = x0.min(x);
+            y0 = y0.min(y);
+            x1 = x1.max(x);
+            y1 = y1.max(y);
+            for dy in -1i64..=1 {
+                for dx in -1i64..=1 {
+                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                        continue;
+                    }
+                    let j = ny as usize * w + nx as usize;
+                    if mask[j] && !seen[j] {
+                        seen[j] = true;
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        out.push((x0, y0, x1, y1));
+    }
+    out
+}
+
+/// Half-open pixel rectangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Rect {
+    x0: usize,
+    y0: usize,
+    x1: usize,
+    y1: usize,
+}
+
+fn merge_rects(rects: &mut Vec<Rect>) {
+    let mut merged = true;
+    while merged {
+        merged = false;
+        'outer: for i in 0..rects.len() {
+            for j in i + 1..rects.len() {
+                let (a, b) = (rects[i], rects[j]);
+                if a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1 {
+                    rects[i] = Rect {
+                        x0: a.x0.min(b.x0),
+                        y0: a.y0.min(b.y0),
+                        x1: a.x1.max(b.x1),
+                        y1: a.y1.max(b.y1),
+                    };
+                    rects.swap_remove(j);
+                    merged = true;
+                    break 'outer;
+                }
+            }
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn window_spots<T: Px>(
+    data: &[T],
+    w: usize,
+    r: &Rect,
+    noise: f64,
+    contrast: f64,
+    full: u32,
+    p: &SpotParams,
+    out: &mut Vec<Spot>,
+) {
+    let (ww, wh) = (r.x1 - r.x0, r.y1 - r.y0);
+    if ww < 3 || wh < 3 {
+        return;
+    }
+    let at = |x: usize, y: usize| data[(r.y0 + y) * w + r.x0 + x].into();
+    // Local background: median of the border pixels.
+    let mut border: Vec<u32> = Vec::with_capacity(2 * (ww + wh));
+    for x in 0..ww {
+        border.push(at(x, 0));
+        border.push(at(x, wh - 1));
+    }
+    for y in 1..wh - 1 {
+        border.push(at(0, y));
+        border.push(at(ww - 1, y));
+    }
+    let mid = border.len() / 2;
+    let bg = *border.select_nth_unstable(mid).1 as f64;
+    let det = bg + contrast.max(p.k_sigma * noise);
+    // Label blobs above the detection level (4-connected).
+    let mut label = vec![0u32; ww * wh];
+    let mut next = 0u32;
+    let mut stack = Vec::new();
+    let mut members: Vec<usize> = Vec::new();
+    for start in 0..ww * wh {
+        if label[start] != 0 || (at(start % ww, start / ww) as f64) <= det {
+            continue;
+        }
+        next += 1;
+        label[start] = next;
+        stack.push(start);
+        members.clear();
+        let mut peak = 0u32;
+        while let Some(i) = stack.pop() {
+            members.push(i);
+            let (x, y) = (i % ww, i / ww);
+            peak = peak.max(at(x, y));
+            let mut visit = |nx: usize, ny: usize| {
+                let j = ny * ww + nx;
+                if label[j] == 0 && (at(nx, ny) as f64) > det {
+                    label[j] = next;
+                    stack.push(j);
+                }
+            };
+            if x > 0 {
+                visit(x - 1, y);
+            }
+            if x + 1 < ww {
+                visit(x + 1, y);
+            }
+            if y > 0 {
+                visit(x, y - 1);
+            }
+            if y + 1 < wh {
+                visit(x, y + 1);
+            }
+        }
+        if members.len() < p.min_area_px || members.len() > p.max_area_px {
+            continue;
+        }
+        let level = det.max(bg + p.level_frac * (peak as f64 - bg));
+        split_and_measure(&members, ww, r, &at, bg, level, full, p.min_area_px, out);
+    }
+}
+
+/// Split a blob's pixels above `level` into 4-connected parts and measure each.
+#[allow(clippy::too_many_arguments)]
+fn split_and_measure(
+    members: &[usize],
+    ww: usize,
+    r: &Rect,
+    at: &dyn Fn(usize, usize) -> u32,
+    bg: f64,
+    level: f64,
+    full: u32,
+    min_area: usize,
+    out: &mut Vec<Spot>,
+) {
+    let above: std::collections::HashSet<usize> = members
+        .iter()
+        .copied()
+        .filter(|&i| at(i % ww, i / ww) as f64 > level)
+        .collect();
+    let mut done: std::collections::HashSet<usize> = std::collections::HashSet::new();
+    let mut stack = Vec::new();
+    for &s in members {
+        if !above.contains(&s) || done.contains(&s) {
+            continue;
+        }
+        done.insert(s);
+        stack.push(s);
+        let mut part = Vec::new();
+        while let Some(i) = stack.pop() {
+            part.push(i);
+            let (x, y) = (i % ww, i / ww);
+            let mut nb = [usize::MAX; 4];
+            if x > 0 {
+                nb[0] = i - 1;
+            }
+            if x + 1 < ww {
+                nb[1] = i + 1;
+            }
+            if y > 0 {
+                nb[2] = i - ww;
+            }
+            nb[3] = i + ww;
+            for j in nb {
+                if j != usize::MAX && above.contains(&j) && done.insert(j) {
+                    stack.push(j);
+                }
+            }
+        }
+        if part.len() < min_area {
+            continue;
+        }
+        let (mut sw, mut sx, mut sy, mut sxx, mut flux) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut peak = 0u32;
+        for &i in &part {
+            let (x, y) = (i % ww, i / ww);
+            let v = at(x, y);
+            peak = peak.max(v);
+            let wgt = v as f64 - level;
+            let (gx, gy) = ((r.x0 + x) as f64, (r.y0 + y) as f64);
+            sw += wgt;
+            sx += wgt * gx;
+            sy += wgt * gy;
+            sxx += wgt * (gx * gx + gy * gy);
+            flux += v as f64 - bg;
+        }
+        if sw <= 0.0 {
+            continue;
+        }
+        let (cx, cy) = (sx / sw, sy / sw);
+        let var = (sxx / sw - cx * cx - cy * cy).max(0.0);
+        out.push(Spot {
+            x_px: cx,
+            y_px: cy,
+            flux,
+            peak: peak as f64 - bg,
+            area_px: part.len(),
+            rms_radius_px: var.sqrt(),
+            saturated: peak >= full,
+        });
+    }
+}
