@@ -22,12 +22,18 @@ struct Cli {
 enum Command {
     /// Check a scene file and print its parameters.
     Scene(commands::scene::SceneArgs),
+    /// Detect P1/P4 in a recording; write the trace CSV and the overshoot features.
+    AnalyzeVideo(commands::analyze_video::AnalyzeVideoArgs),
+    /// Benchmarks (`bench video`, `bench video-accuracy`).
+    Bench(commands::bench_video::BenchArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Scene(args) => commands::scene::run(args),
+        Command::AnalyzeVideo(args) => commands::analyze_video::run(args),
+        Command::Bench(args) => commands::bench_video::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

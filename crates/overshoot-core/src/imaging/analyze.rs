@@ -69,3 +69,16 @@ pub fn analyze_source(
     }
     out
 }
+
+/// Detect in frames already in memory, in parallel.
+pub fn detect_frames(frames: &[super::Frame], params: &DetectParams) -> Vec<FrameDetection> {
+    frames
+        .par_iter()
+        .map(|f| detect_frame(f, params, false))
+        .collect()
+}
+
+/// Worker threads used by the parallel detection.
+pub fn thread_count() -> usize {
+    rayon::current_num_threads()
+}

@@ -12,6 +12,7 @@
 //! image pixels (`_px`); millimetres at the eye (`_mm`) through
 //! [`Calibration::mm_per_px`].
 
+pub mod accuracy;
 pub mod analyze;
 pub mod circle_fit;
 pub mod detect;

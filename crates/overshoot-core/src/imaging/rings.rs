@@ -6,18 +6,28 @@
 //! 1. Candidates: the `max_candidates` spots of largest flux.
 //! 2. Ring search (exhaustive RANSAC over triplets): every triplet of similar
 //!    flux (ratio ≤ `max_flux_ratio`) defines a circle; circles with radius in
-//!    [`r_min_px`, `r_max_px`] score the number of candidates within
-//!    `inlier_tol_px` of the circle and of similar flux (ties: smaller sum of
-//!    squared residuals). The best ring with ≥ `min_spots` inliers is refined
+//!    [`r_min_px`, `r_max_px`] score Σ (1 − (dᵢ/tol)²)·exp(−(ln Fᵢ − ln F̄)²/(2s²))
+//!    over the candidates within tol = `inlier_tol_px` of the circle (dᵢ their
+//!    distance to it, Fᵢ their flux, F̄ the triplet's geometric-mean flux,
+//!    s = `flux_spread_ln`): an MSAC score that prefers tight rings of
+//!    equally bright spots over larger mixed sets. The best ring with ≥ `min_spots` inliers is refined
 //!    (Taubin + geometric fit, iterative rejection of residuals above
-//!    max(`outlier_k`·1.4826·MAD, `outlier_floor_px`), re-admission of spots
-//!    near the refined circle), its spots removed, and the search repeated, up
-//!    to `max_rings` rings.
+//!    max(`outlier_k`·1.4826·MAD, `outlier_floor_px`) (capped at the inlier
+//!    tolerance), rejection of spots off the LED angle grid (the LEDs are
+//!    evenly spaced: seen from the ring centre their angles are φ + k·
+//!    `led_step_deg`, φ from the circular mean of the angles modulo the step;
+//!    deviations above `angle_tol_deg` are foreign spots), re-admission of
+//!    spots near the refined circle, at most `n_leds` spots kept), its spots
+//!    removed, and the search repeated, up to `max_rings` rings.
 //! 3. Labelling: P1 = the brightest ring (median peak). P4 = among the others,
 //!    the ring whose arc opens the other way (P4 is an inverted image; its
 //!    mean spot direction from its centre points against P1's) when
 //!    `p4_inverted`, else the next brightest. P2/P3 clutter rings open the same
 //!    way as P1 and are left unlabelled.
+//! 4. Joint clean-up ([`resolve`]): spots of P1 and P4 (and free candidates)
+//!    are reassigned to the ring whose circle and angle grid they fit best,
+//!    and both rings refitted (guards against coincidences where a spot of
+//!    one ring lies near the other's circle).
 //!
 //! Units: pixels.
 
@@ -37,8 +47,10 @@ pub struct RingParams {
     pub r_min_px: f64,
     /// Largest ring radius [px]. Default 250.
     pub r_max_px: f64,
-    /// Distance from the circle counted as on it [px]. Default 1.5.
+    /// Distance from the circle counted as on it [px]. Default 1.0.
     pub inlier_tol_px: f64,
+    /// Expected spread of ln(flux) among one ring's spots. Default 0.4.
+    pub flux_spread_ln: f64,
     /// Largest flux ratio inside a ring. Default 6.
     pub max_flux_ratio: f64,
     /// Spots considered (brightest first). Default 32.
@@ -51,6 +63,11 @@ pub struct RingParams {
     pub max_rings: usize,
     /// P4's arc opens opposite to P1's. Default true.
     pub p4_inverted: bool,
+    /// Angular step between neighbouring LEDs seen from the ring centre [deg]
+    /// (7 LEDs evenly on a semicircle: 30); 0 disables the angle check.
+    pub led_step_deg: f64,
+    /// Largest deviation of a spot from the LED angle grid [deg]. Default 6.
+    pub angle_tol_deg: f64,
 }
 
 impl Default for RingParams {
@@ -60,13 +77,16 @@ impl Default for RingParams {
             min_spots: 4,
             r_min_px: 20.0,
             r_max_px: 250.0,
-            inlier_tol_px: 1.5,
+            inlier_tol_px: 1.0,
+            flux_spread_ln: 0.4,
             max_flux_ratio: 6.0,
             max_candidates: 32,
             outlier_k: 4.0,
             outlier_floor_px: 0.3,
             max_rings: 4,
             p4_inverted: true,
+            led_step_deg: 30.0,
+            angle_tol_deg: 6.0,
         }
     }
 }
@@ -124,7 +144,8 @@ fn search(spots: &[Spot], cand: &[usize], p: &RingParams) -> Option<Vec<usize>> 
         .collect();
     let lr = p.max_flux_ratio.ln();
     let lf: Vec<f64> = flux.iter().map(|f| f.ln()).collect();
-    let mut best: Option<(usize, f64, Vec<usize>)> = None;
+    let mut best: Option<(f64, Vec<usize>)> = None;
+    let inv2s2 = 1.0 / (2.0 * p.flux_spread_ln * p.flux_spread_ln);
     let dmax = 2.0 * p.r_max_px;
     let mut inl = Vec::with_capacity(n);
     for i in 0..n {
@@ -148,28 +169,27 @@ fn search(spots: &[Spot], cand: &[usize], p: &RingParams) -> Option<Vec<usize>> 
                 }
                 let lm = (lf[i] + lf[j] + lf[k]) / 3.0;
                 inl.clear();
-                let mut ssr = 0.0;
+                let mut score = 0.0;
                 for m in 0..n {
-                    if (lf[m] - lm).abs() > lr {
+                    let df = lf[m] - lm;
+                    if df.abs() > lr {
                         continue;
                     }
                     let d = ((pos[m].0 - ux).powi(2) + (pos[m].1 - uy).powi(2)).sqrt() - r;
                     if d.abs() <= p.inlier_tol_px {
                         inl.push(m);
-                        ssr += d * d;
+                        let q = d / p.inlier_tol_px;
+                        score += (1.0 - q * q) * (-df * df * inv2s2).exp();
                     }
                 }
-                let better = match &best {
-                    None => true,
-                    Some((c, s, _)) => inl.len() > *c || (inl.len() == *c && ssr < *s),
-                };
+                let better = best.as_ref().is_none_or(|(s, _)| score > *s);
                 if better && inl.len() >= p.min_spots {
-                    best = Some((inl.len(), ssr, inl.iter().map(|&m| cand[m]).collect()));
+                    best = Some((score, inl.iter().map(|&m| cand[m]).collect()));
                 }
             }
         }
     }
-    best.map(|b| b.2)
+    best.map(|b| b.1)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -183,6 +203,33 @@ fn median(mut v: Vec<f64>) -> f64 {
     } else {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     }
+}
+
+/// Deviation of each point's angle (about `c`) from the best-fitting grid
+/// θ = φ + k·step [deg]; φ from the circular mean of the angles modulo step.
+fn angle_grid_residuals(
+    spots: &[Spot],
+    members: &[usize],
+    cx: f64,
+    cy: f64,
+    step_deg: f64,
+) -> Vec<f64> {
+    let step = step_deg.to_radians();
+    let ang: Vec<f64> = members
+        .iter()
+        .map(|&i| (spots[i].y_px - cy).atan2(spots[i].x_px - cx))
+        .collect();
+    let k = std::f64::consts::TAU / step;
+    let (s, c) = ang.iter().fold((0.0, 0.0), |a, t| {
+        (a.0 + (k * t).sin(), a.1 + (k * t).cos())
+    });
+    let phi = s.atan2(c) / k;
+    ang.iter()
+        .map(|t| {
+            let d = (t - phi) / step;
+            ((d - d.round()) * step).to_degrees()
+        })
+        .collect()
 }
 
 /// Fit, reject outliers, re-admit nearby spots, fit again.
@@ -201,13 +248,25 @@ fn refine(
         let fit = fit_circle(&pts(&members))?;
         let res = residuals(&fit.circle, &pts(&members));
         let mad = median(res.iter().map(|r| r.abs()).collect());
-        let thr = (p.outlier_k * 1.4826 * mad).max(p.outlier_floor_px);
+        let thr = (p.outlier_k * 1.4826 * mad)
+            .max(p.outlier_floor_px)
+            .min(p.inlier_tol_px);
         let mut kept: Vec<usize> = members
             .iter()
             .zip(&res)
             .filter(|(_, r)| r.abs() <= thr)
             .map(|(&i, _)| i)
             .collect();
+        if p.led_step_deg > 0.0 && kept.len() >= 3 {
+            let ar =
+                angle_grid_residuals(spots, &kept, fit.circle.cx, fit.circle.cy, p.led_step_deg);
+            kept = kept
+                .iter()
+                .zip(&ar)
+                .filter(|(_, a)| a.abs() <= p.angle_tol_deg)
+                .map(|(&i, _)| i)
+                .collect();
+        }
         // Re-admit pool spots on the refined circle with similar flux.
         let lm = median(kept.iter().map(|&i| spots[i].flux.max(1e-9).ln()).collect());
         for &i in pool {
@@ -218,11 +277,31 @@ fn refine(
                 + (spots[i].y_px - fit.circle.cy).powi(2))
             .sqrt()
                 - fit.circle.r;
-            if d.abs() <= thr.min(p.inlier_tol_px)
-                && (spots[i].flux.max(1e-9).ln() - lm).abs() <= p.max_flux_ratio.ln()
+            if d.abs() <= thr && (spots[i].flux.max(1e-9).ln() - lm).abs() <= p.max_flux_ratio.ln()
             {
                 kept.push(i);
             }
+        }
+        if p.led_step_deg > 0.0 && kept.len() >= 3 {
+            let ar =
+                angle_grid_residuals(spots, &kept, fit.circle.cx, fit.circle.cy, p.led_step_deg);
+            kept = kept
+                .iter()
+                .zip(&ar)
+                .filter(|(_, a)| a.abs() <= p.angle_tol_deg)
+                .map(|(&i, _)| i)
+                .collect();
+        }
+        if kept.len() > p.n_leds {
+            let c = fit.circle;
+            kept.sort_by(|&a, &b| {
+                let d = |i: usize| {
+                    (((spots[i].x_px - c.cx).powi(2) + (spots[i].y_px - c.cy).powi(2)).sqrt() - c.r)
+                        .abs()
+                };
+                d(a).total_cmp(&d(b))
+            });
+            kept.truncate(p.n_leds);
         }
         kept.sort_unstable();
         if kept.len() < p.min_spots {
@@ -233,11 +312,20 @@ fn refine(
         }
         members = kept;
     }
-    let fit = fit_circle(&pts(&members))?;
+    ring_from_members(spots, members)
+}
+
+/// Fit a ring to exactly these spots.
+fn ring_from_members(spots: &[Spot], members: Vec<usize>) -> Option<RingFit> {
+    let pts: Vec<(f64, f64)> = members
+        .iter()
+        .map(|&i| (spots[i].x_px, spots[i].y_px))
+        .collect();
+    let fit = fit_circle(&pts)?;
     let c = fit.circle;
     let (mut ux, mut uy) = (0.0, 0.0);
-    for &i in &members {
-        let (dx, dy) = (spots[i].x_px - c.cx, spots[i].y_px - c.cy);
+    for &(x, y) in &pts {
+        let (dx, dy) = (x - c.cx, y - c.cy);
         let n = (dx * dx + dy * dy).sqrt().max(1e-12);
         ux += dx / n;
         uy += dy / n;
@@ -254,6 +342,84 @@ fn refine(
         spots: members,
         arc_direction: (ux / un, uy / un),
     })
+}
+
+/// Joint clean-up of P1 and P4: every spot of either ring (and every free
+/// candidate) goes to the ring it fits best, judged by
+/// cost = (radial residual / s)² + (angle-grid residual / angle_tol)², with s
+/// the ring's robust radial scatter (≥ 0.02 px); free candidates join only
+/// within 3 s and the angle tolerance. Both rings are refitted; the change is
+/// kept only if both keep ≥ `min_spots` spots.
+fn resolve(
+    spots: &[Spot],
+    a: &RingFit,
+    b: &RingFit,
+    free: &[usize],
+    p: &RingParams,
+) -> Option<(RingFit, RingFit)> {
+    let scale = |r: &RingFit| {
+        let res: Vec<f64> = r
+            .spots
+            .iter()
+            .map(|&i| {
+                ((((spots[i].x_px - r.center_x_px).powi(2)
+                    + (spots[i].y_px - r.center_y_px).powi(2))
+                .sqrt())
+                    - r.radius_px)
+                    .abs()
+            })
+            .collect();
+        (1.4826 * median(res)).max(0.02)
+    };
+    let (sa, sb) = (scale(a), scale(b));
+    let cost = |r: &RingFit, s: f64, i: usize| {
+        let d = ((spots[i].x_px - r.center_x_px).powi(2) + (spots[i].y_px - r.center_y_px).powi(2))
+            .sqrt()
+            - r.radius_px;
+        let ang = if p.led_step_deg > 0.0 {
+            let mut m = r.spots.clone();
+            if !m.contains(&i) {
+                m.push(i);
+            }
+            let ar = angle_grid_residuals(spots, &m, r.center_x_px, r.center_y_px, p.led_step_deg);
+            let k = m.iter().position(|&j| j == i).expect("member");
+            ar[k] / p.angle_tol_deg
+        } else {
+            0.0
+        };
+        ((d / s).powi(2) + ang * ang, (d / s).abs(), ang.abs())
+    };
+    let (mut ma, mut mb) = (Vec::new(), Vec::new());
+    let mut all: Vec<usize> = a.spots.iter().chain(&b.spots).copied().collect();
+    all.sort_unstable();
+    all.dedup();
+    for &i in &all {
+        let (ca, cb) = (cost(a, sa, i).0, cost(b, sb, i).0);
+        if ca <= cb { ma.push(i) } else { mb.push(i) }
+    }
+    for &i in free {
+        let (ca, da, aa) = cost(a, sa, i);
+        let (cb, db, ab) = (cost(b, sb, i).0, cost(b, sb, i).1, cost(b, sb, i).2);
+        if ca <= cb && da <= 3.0 && aa <= 1.0 {
+            ma.push(i);
+        } else if cb < ca && db <= 3.0 && ab <= 1.0 {
+            mb.push(i);
+        }
+    }
+    for (m, r, s) in [(&mut ma, a, sa), (&mut mb, b, sb)] {
+        if m.len() > p.n_leds {
+            m.sort_by(|&x, &y| cost(r, s, x).0.total_cmp(&cost(r, s, y).0));
+            m.truncate(p.n_leds);
+        }
+        m.sort_unstable();
+    }
+    if ma == a.spots && mb == b.spots {
+        return None;
+    }
+    if ma.len() < p.min_spots || mb.len() < p.min_spots {
+        return None;
+    }
+    Some((ring_from_members(spots, ma)?, ring_from_members(spots, mb)?))
 }
 
 /// Find and label the rings of one frame.
@@ -289,7 +455,19 @@ pub fn find_rings(spots: &[Spot], p: &RingParams) -> Rings {
     } else {
         Some(0)
     };
-    let p4 = p4_pos.map(|k| rings.remove(k));
+    let mut p1 = p1;
+    let mut p4 = p4_pos.map(|k| rings.remove(k));
+    if let Some(b) = p4.as_mut() {
+        for _ in 0..3 {
+            match resolve(spots, &p1, b, &pool, p) {
+                Some((na, nb)) => {
+                    p1 = na;
+                    *b = nb;
+                }
+                None => break,
+            }
+        }
+    }
     Rings {
         p1: Some(p1),
         p4,

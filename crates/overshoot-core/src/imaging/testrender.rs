@@ -410,3 +410,24 @@ pub fn render(spec: &RenderSpec, index: usize) -> (Frame, RenderTruth) {
     .expect("render: consistent frame size");
     (frame, spec.truth())
 }
+
+/// `n` nominal 1280×1024 frames with slowly varying placements (bench data),
+/// rendered in parallel.
+pub fn nominal_sequence(n: usize) -> Vec<Frame> {
+    use rayon::prelude::*;
+    (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let mut s = RenderSpec::nominal();
+            s.seed = 11 + i as u64;
+            let k = i as f64;
+            s.place(
+                640.0 + 30.0 * (k * 0.37).sin(),
+                512.0 + 20.0 * (k * 0.23).cos(),
+                11.0 + 5.0 * (k * 0.1).sin(),
+                2.6,
+            );
+            render(&s, i).0
+        })
+        .collect()
+}

@@ -1,1 +1,27 @@
-//! signal (placeholder)
+//! # signal: P4 − P1 traces in, overshoot features out
+//!
+//! The same code serves measured traces (from `imaging`) and simulated ones.
+//!
+//! - [`trace`]: the time series (t [s], Δx [mm], NaN where a frame was
+//!   rejected).
+//! - [`align`]: the end of the rotation, t_stop, from a stage log (ω or θ
+//!   versus t) or from the recording's own P1 track.
+//! - [`smooth`]: a local-quadratic kernel smoother (gap tolerant).
+//! - [`features`]: Y_peak, t½, t¼ (widths of the overshoot pattern at half
+//!   and quarter depth, sub-frame interpolated), settling time.
+//! - [`pencil`]: ringing frequency and damping ratio by the matrix pencil
+//!   method.
+//! - [`uncertainty`]: statistics over repeated recordings and a moving-block
+//!   residual bootstrap.
+
+pub mod align;
+pub mod error;
+pub mod features;
+pub mod pencil;
+pub mod smooth;
+pub mod trace;
+pub mod uncertainty;
+
+pub use error::{Result, SignalError};
+pub use features::{Baseline, FeatureParams, Features, compute_features};
+pub use trace::Trace;

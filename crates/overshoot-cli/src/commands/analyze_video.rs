@@ -1,0 +1,286 @@
+//! `overshoot-cli analyze-video <path>`: detect P1/P4 in every frame of a
+//! recording, write the per-frame trace CSV, align to the end of the
+//! rotation and print the overshoot features with uncertainties.
+//!
+//! CSV columns: `frame,t_s,t_from_stop_s,dx_mm,sigma_dx_mm,p1_x_mm,p1_y_mm,
+//! p4_x_mm,p4_y_mm,n_p1,n_p4,confidence,status` (positions in mm at the eye
+//! from the image origin, top-left; empty where not measured; P1 is kept
+//! whenever its ring is found, even if the frame is rejected for P4).
+
+use anyhow::{Context, Result};
+use clap::Args;
+use overshoot_core::imaging::{
+    AnalyzeOptions, Calibration, DetectParams, FrameDetection, MetadataOverrides, Rejection,
+    analyze_source, open_video,
+};
+use overshoot_core::signal::align::{P1StopParams, StopEstimate, stop_from_log_file, stop_from_p1};
+use overshoot_core::signal::uncertainty::bootstrap;
+use overshoot_core::signal::{FeatureParams, Trace, compute_features};
+use serde_json::json;
+use std::io::Write;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct AnalyzeVideoArgs {
+    /// Recording: folder of frames, .cih/.cihx/.mraw, or multi-page .tif.
+    pub path: PathBuf,
+    /// Frame rate [frames/s] (overrides the file).
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Sensor pixel pitch [µm] (overrides the file).
+    #[arg(long)]
+    pub pixel_pitch_um: Option<f64>,
+    /// Camera magnification (overrides the file).
+    #[arg(long)]
+    pub magnification: Option<f64>,
+    /// Time of the first frame [s] (overrides the file).
+    #[arg(long)]
+    pub start_time_s: Option<f64>,
+    /// Per-frame trace CSV to write.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object (features, uncertainties, frames used/rejected).
+    #[arg(long)]
+    pub json: bool,
+    /// Stage log CSV (`t_s` and `omega_deg_s` or `theta_deg`) for t_stop.
+    #[arg(long)]
+    pub stage_log: Option<PathBuf>,
+    /// Offset added to stage-log times to get camera times [s].
+    #[arg(long, default_value_t = 0.0)]
+    pub stage_offset_s: f64,
+    /// Give t_stop directly [s, camera clock].
+    #[arg(long)]
+    pub t_stop_s: Option<f64>,
+    /// Detector parameters (JSON of `DetectParams`; missing fields default).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Bootstrap replicates for the uncertainties (0 = none).
+    #[arg(long, default_value_t = 200)]
+    pub bootstrap: usize,
+    /// No progress line on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
+    let overrides = MetadataOverrides {
+        fps: args.fps,
+        pixel_pitch_um: args.pixel_pitch_um,
+        magnification: args.magnification,
+        start_time_s: args.start_time_s,
+    };
+    let mut source = open_video(&args.path, &overrides)
+        .with_context(|| format!("opening {}", args.path.display()))?;
+    let meta = source.metadata().clone();
+    let (cal, defaulted) = Calibration::from_metadata(&meta);
+    cal.validate()?;
+    let params: DetectParams = match &args.params {
+        Some(p) => serde_json::from_str(
+            &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+        )
+        .with_context(|| format!("parsing detector parameters {}", p.display()))?,
+        None => DetectParams::default(),
+    };
+    if !defaulted.is_empty() && !args.quiet {
+        eprintln!(
+            "note: {} not in the recording; using the study defaults ({} fps, {} µm, {}×)",
+            defaulted.join(", "),
+            cal.fps,
+            cal.pixel_pitch_um,
+            cal.magnification
+        );
+    }
+    let opts = AnalyzeOptions {
+        params,
+        ..AnalyzeOptions::default()
+    };
+    let quiet = args.quiet;
+    let mut progress = |done: usize, total: usize| {
+        if !quiet {
+            eprint!(
+                "\ranalyze-video: {done}/{total} frames ({}%)",
+                100 * done / total.max(1)
+            );
+            let _ = std::io::stderr().flush();
+        }
+    };
+    let t0 = std::time::Instant::now();
+    let dets = analyze_source(source.as_mut(), &opts, &mut progress, None);
+    let secs = t0.elapsed().as_secs_f64();
+    if !quiet {
+        eprintln!(
+            " done in {secs:.2} s ({:.0} frames/s)",
+            dets.len() as f64 / secs.max(1e-9)
+        );
+    }
+    let mm = cal.mm_per_px();
+    let times: Vec<f64> = dets.iter().map(|d| cal.frame_time_s(d.index)).collect();
+    let dx = Trace::new(
+        times.clone(),
+        dets.iter()
+            .map(|d| d.dx_px.map_or(f64::NAN, |v| v * mm))
+            .collect(),
+    )?;
+    let p1x = Trace::new(
+        times.clone(),
+        dets.iter()
+            .map(|d| d.p1.as_ref().map_or(f64::NAN, |r| r.center_x_px * mm))
+            .collect(),
+    )?;
+    // Alignment.
+    let stop: Option<StopEstimate> = if let Some(t) = args.t_stop_s {
+        Some(StopEstimate {
+            t_stop_s: t,
+            method: "given".into(),
+            peak_speed: f64::NAN,
+            ramp_samples: 0,
+        })
+    } else if let Some(log) = &args.stage_log {
+        let mut s = stop_from_log_file(log, 0.01)?;
+        s.t_stop_s += args.stage_offset_s;
+        Some(s)
+    } else {
+        match stop_from_p1(&p1x, &P1StopParams::default()) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                if !quiet {
+                    eprintln!("note: no alignment ({e}); feature times are from the first frame");
+                }
+                None
+            }
+        }
+    };
+    let t_ref = stop.as_ref().map(|s| s.t_stop_s);
+    if let Some(out) = &args.out {
+        write_csv(out, &dets, &times, t_ref, mm)?;
+    }
+    let fp = FeatureParams::default();
+    let features = compute_features(&dx, t_ref, &fp);
+    let unc = match (&features, args.bootstrap) {
+        (Ok(_), n) if n >= 2 => bootstrap(&dx, t_ref, &fp, n, 3, 1).ok(),
+        _ => None,
+    };
+    let rejected: Vec<_> = dets
+        .iter()
+        .filter_map(|d| {
+            d.rejection
+                .as_ref()
+                .map(|r| json!({"frame": d.index, "reason": r}))
+        })
+        .collect();
+    let used = dets.iter().filter(|d| d.dx_px.is_some()).count();
+    if args.json {
+        let j = json!({
+            "source": args.path.display().to_string(),
+            "metadata": meta,
+            "calibration": cal,
+            "calibration_defaulted": defaulted,
+            "mm_per_px": mm,
+            "frames_total": dets.len(),
+            "frames_used": used,
+            "frames_rejected": rejected,
+            "alignment": stop,
+            "features": features.as_ref().ok(),
+            "features_error": features.as_ref().err().map(|e| e.to_string()),
+            "uncertainty": unc,
+            "analysis_s": secs,
+            "csv": args.out.as_ref().map(|p| p.display().to_string()),
+        });
+        println!("{}", serde_json::to_string_pretty(&j)?);
+    } else {
+        println!(
+            "recording   {} ({} frames, {}×{} px, {}-bit)",
+            args.path.display(),
+            meta.frame_count,
+            meta.width_px,
+            meta.height_px,
+            meta.bit_depth
+        );
+        println!("calibration {} fps, {:.4} mm/px", cal.fps, mm);
+        println!("frames      {used} used, {} rejected", rejected.len());
+        match &stop {
+            Some(s) => println!("t_stop      {:.5} s ({})", s.t_stop_s, s.method),
+            None => println!("t_stop      not found"),
+        }
+        match &features {
+            Ok(f) => {
+                let sd = |s: Option<f64>| s.map(|v| format!(" ± {v:.4}")).unwrap_or_default();
+                let u = unc.as_ref();
+                println!(
+                    "Y_peak      {:.4} mm{}",
+                    f.y_peak_mm,
+                    sd(u.map(|u| u.y_peak_mm.std))
+                );
+                println!("t_peak      {:.4} s", f.t_peak_s);
+                println!(
+                    "t_1/2       {}{}",
+                    opt(f.t_half_s),
+                    sd(u.map(|u| u.t_half_s.std))
+                );
+                println!(
+                    "t_1/4       {}{}",
+                    opt(f.t_quarter_s),
+                    sd(u.map(|u| u.t_quarter_s.std))
+                );
+                println!("settling    {}", opt(f.settling_time_s));
+                match f.ringing {
+                    Some(r) => println!(
+                        "ringing     {:.2} Hz, ζ = {:.3}",
+                        r.freq_hz, r.damping_ratio
+                    ),
+                    None => println!("ringing     none"),
+                }
+            }
+            Err(e) => println!("features    not computed: {e}"),
+        }
+    }
+    Ok(())
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.4} s")).unwrap_or_else(|| "—".into())
+}
+
+fn write_csv(
+    path: &PathBuf,
+    dets: &[FrameDetection],
+    times: &[f64],
+    t_ref: Option<f64>,
+    mm: f64,
+) -> Result<()> {
+    let f = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut w = std::io::BufWriter::new(f);
+    writeln!(
+        w,
+        "frame,t_s,t_from_stop_s,dx_mm,sigma_dx_mm,p1_x_mm,p1_y_mm,p4_x_mm,p4_y_mm,n_p1,n_p4,confidence,status"
+    )?;
+    let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
+    for (d, &t) in dets.iter().zip(times) {
+        let status = match &d.rejection {
+            None => "ok".to_string(),
+            Some(Rejection::ReadError(_)) => "read_error".into(),
+            Some(Rejection::NoRing) => "no_ring".into(),
+            Some(Rejection::NoP4) => "no_p4".into(),
+            Some(Rejection::PoorFit { .. }) => "poor_fit".into(),
+        };
+        writeln!(
+            w,
+            "{},{:.7},{},{},{},{},{},{},{},{},{},{:.4},{}",
+            d.index,
+            t,
+            o(t_ref.map(|r| t - r)),
+            o(d.dx_px.map(|v| v * mm)),
+            o(d.sigma_dx_px.map(|v| v * mm)),
+            o(d.p1.as_ref().map(|r| r.center_x_px * mm)),
+            o(d.p1.as_ref().map(|r| r.center_y_px * mm)),
+            o(d.p4.as_ref().map(|r| r.center_x_px * mm)),
+            o(d.p4.as_ref().map(|r| r.center_y_px * mm)),
+            d.p1.as_ref().map_or(0, |r| r.spots.len()),
+            d.p4.as_ref().map_or(0, |r| r.spots.len()),
+            d.confidence,
+            status
+        )?;
+    }
+    w.flush()?;
+    Ok(())
+}

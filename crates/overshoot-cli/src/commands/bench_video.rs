@@ -1,0 +1,186 @@
+//! `overshoot-cli bench video`: detection throughput on rendered 1280×1024
+//! 8-bit frames (median frames/s over several runs), in memory and streamed
+//! end to end from an MRAW file; `overshoot-cli bench video-accuracy`: RMS
+//! Δx error versus noise, spot loss, blur, shape and clutter on frames of the
+//! imaging test renderer with exact truth.
+
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
+use overshoot_core::imaging::accuracy::standard_sweeps;
+use overshoot_core::imaging::analyze::{detect_frames, thread_count};
+use overshoot_core::imaging::mraw::{HeaderKind, MrawSource, MrawWriter};
+use overshoot_core::imaging::testrender::nominal_sequence;
+use overshoot_core::imaging::{AnalyzeOptions, DetectParams, analyze_source};
+use serde_json::json;
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+#[derive(Subcommand)]
+pub enum BenchWhat {
+    /// Detection throughput (frames/s) on 1280×1024 8-bit frames.
+    Video(BenchVideoArgs),
+    /// Δx accuracy versus noise, spot loss, blur, shape and clutter.
+    VideoAccuracy(BenchAccuracyArgs),
+}
+
+#[derive(Args)]
+pub struct BenchVideoArgs {
+    /// Distinct frames rendered (each run processes all of them).
+    #[arg(long, default_value_t = 128)]
+    pub frames: usize,
+    /// Timed runs; the median is reported.
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// Skip the streamed MRAW measurement.
+    #[arg(long)]
+    pub no_mraw: bool,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args)]
+pub struct BenchAccuracyArgs {
+    /// Frames per case.
+    #[arg(long, default_value_t = 200)]
+    pub frames: usize,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Millimetres per pixel at the eye (study: 0.02).
+    #[arg(long, default_value_t = 0.02)]
+    pub mm_per_px: f64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: BenchArgs) -> Result<()> {
+    match args.what {
+        BenchWhat::Video(a) => video(a),
+        BenchWhat::VideoAccuracy(a) => accuracy(a),
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+fn video(a: BenchVideoArgs) -> Result<()> {
+    anyhow::ensure!(
+        a.frames >= 1 && a.runs >= 1,
+        "--frames and --runs must be ≥ 1"
+    );
+    let threads = thread_count();
+    let frames = nominal_sequence(a.frames);
+    let p = DetectParams::default();
+    let mut mem_fps = Vec::new();
+    let mut ok = 0;
+    for _ in 0..a.runs {
+        let t = Instant::now();
+        let dets = detect_frames(&frames, &p);
+        mem_fps.push(a.frames as f64 / t.elapsed().as_secs_f64());
+        ok = dets.iter().filter(|d| d.dx_px.is_some()).count();
+    }
+    let mut mraw_fps = Vec::new();
+    if !a.no_mraw {
+        let dir =
+            std::env::temp_dir().join(format!("overshoot-bench-video-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)?;
+        let stem = dir.join("bench");
+        let mut w = MrawWriter::create(&stem, 1280, 1024, 8, 640.0, HeaderKind::Cih)?;
+        for f in &frames {
+            w.write_frame(f)?;
+        }
+        let (_, cih) = w.finish()?;
+        for _ in 0..a.runs {
+            let mut src = MrawSource::open(&cih)?;
+            let t = Instant::now();
+            let d = analyze_source(&mut src, &AnalyzeOptions::default(), &mut |_, _| {}, None);
+            mraw_fps.push(d.len() as f64 / t.elapsed().as_secs_f64());
+        }
+        std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
+    }
+    let m_mem = median(mem_fps.clone());
+    let m_mraw = (!mraw_fps.is_empty()).then(|| median(mraw_fps.clone()));
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({
+                "frame": "1280x1024 8-bit, nominal render (2 rings, P2, P3, 2 strays)",
+                "frames": a.frames, "runs": a.runs, "threads": threads,
+                "accepted_frames": ok,
+                "in_memory_fps": mem_fps, "in_memory_fps_median": m_mem,
+                "mraw_stream_fps": mraw_fps, "mraw_stream_fps_median": m_mraw,
+            }))?
+        );
+    } else {
+        println!(
+            "bench video: 1280×1024 8-bit, {} frames × {} runs, {threads} threads",
+            a.frames, a.runs
+        );
+        println!("  detected in {ok}/{} frames", a.frames);
+        println!(
+            "  in memory      median {m_mem:.0} frames/s  (runs: {})",
+            fmt_list(&mem_fps)
+        );
+        if let Some(m) = m_mraw {
+            println!(
+                "  MRAW streamed  median {m:.0} frames/s  (runs: {})",
+                fmt_list(&mraw_fps)
+            );
+        }
+        println!(
+            "  camera rate 640 frames/s: {}",
+            if m_mem >= 640.0 { "met" } else { "NOT met" }
+        );
+    }
+    Ok(())
+}
+
+fn fmt_list(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.0}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn accuracy(a: BenchAccuracyArgs) -> Result<()> {
+    let sweeps = standard_sweeps(a.frames, a.seed, a.mm_per_px);
+    if a.json {
+        let j: Vec<_> = sweeps
+            .iter()
+            .map(|(t, rows)| json!({"sweep": t, "rows": rows}))
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&j)?);
+        return Ok(());
+    }
+    println!(
+        "bench video-accuracy: {} frames per case, {} mm/px, truth from imaging::testrender",
+        a.frames, a.mm_per_px
+    );
+    for (title, rows) in sweeps {
+        println!("\n{title}");
+        println!(
+            "  {:<44} {:>9} {:>10} {:>9} {:>10} {:>9} {:>6}",
+            "case", "accepted", "RMS px", "RMS µm", "bias px", "max px", "conf"
+        );
+        for r in rows {
+            println!(
+                "  {:<44} {:>4}/{:<4} {:>10.4} {:>9.3} {:>10.4} {:>9.4} {:>6.2}",
+                r.label,
+                r.accepted,
+                r.frames,
+                r.rms_dx_px,
+                r.rms_dx_um,
+                r.bias_dx_px,
+                r.max_abs_dx_px,
+                r.mean_confidence
+            );
+        }
+    }
+    Ok(())
+}
