@@ -5,7 +5,7 @@
 //!
 //! 1. Candidates: the `max_candidates` spots of largest flux.
 //! 2. Ring search (exhaustive RANSAC over triplets): every triplet of similar
-//!    flux (ratio ≤ `max_flux_ratio`) defines a circle; circles with radius in
+//!    flux (|Δ ln F| ≤ `flux_gate_ln`) defines a circle; circles with radius in
 //!    [`r_min_px`, `r_max_px`] score Σ (1 − (dᵢ/tol)²)·exp(−(ln Fᵢ − ln F̄)²/(2s²))
 //!    over the candidates within tol = `inlier_tol_px` of the circle (dᵢ their
 //!    distance to it, Fᵢ their flux, F̄ the triplet's geometric-mean flux,
@@ -51,8 +51,9 @@ pub struct RingParams {
     pub inlier_tol_px: f64,
     /// Expected spread of ln(flux) among one ring's spots. Default 0.4.
     pub flux_spread_ln: f64,
-    /// Largest flux ratio inside a ring. Default 6.
-    pub max_flux_ratio: f64,
+    /// Largest |ln F − ln F̄| of a ring member (flux gate; 0.5 ≈ ×1.65).
+    /// Default 0.5.
+    pub flux_gate_ln: f64,
     /// Spots considered (brightest first). Default 32.
     pub max_candidates: usize,
     /// Outlier threshold in robust σ. Default 4.
@@ -79,7 +80,7 @@ impl Default for RingParams {
             r_max_px: 250.0,
             inlier_tol_px: 1.0,
             flux_spread_ln: 0.4,
-            max_flux_ratio: 6.0,
+            flux_gate_ln: 0.5,
             max_candidates: 32,
             outlier_k: 4.0,
             outlier_floor_px: 0.3,
@@ -142,7 +143,7 @@ fn search(spots: &[Spot], cand: &[usize], p: &RingParams) -> Option<Vec<usize>> 
         .iter()
         .map(|&i| (spots[i].x_px, spots[i].y_px))
         .collect();
-    let lr = p.max_flux_ratio.ln();
+    let lr = p.flux_gate_ln;
     let lf: Vec<f64> = flux.iter().map(|f| f.ln()).collect();
     let mut best: Option<(f64, Vec<usize>)> = None;
     let inv2s2 = 1.0 / (2.0 * p.flux_spread_ln * p.flux_spread_ln);
@@ -277,8 +278,7 @@ fn refine(
                 + (spots[i].y_px - fit.circle.cy).powi(2))
             .sqrt()
                 - fit.circle.r;
-            if d.abs() <= thr && (spots[i].flux.max(1e-9).ln() - lm).abs() <= p.max_flux_ratio.ln()
-            {
+            if d.abs() <= thr && (spots[i].flux.max(1e-9).ln() - lm).abs() <= p.flux_gate_ln {
                 kept.push(i);
             }
         }
@@ -372,18 +372,22 @@ fn resolve(
         (1.4826 * median(res)).max(0.02)
     };
     let (sa, sb) = (scale(a), scale(b));
+    // Leave-one-out: a member is judged against its ring fitted without it.
+    let without = |r: &RingFit, i: usize| -> Option<RingFit> {
+        if !r.spots.contains(&i) || r.spots.len() <= 4 {
+            return None;
+        }
+        ring_from_members(spots, r.spots.iter().copied().filter(|&j| j != i).collect())
+    };
     let cost = |r: &RingFit, s: f64, i: usize| {
         let d = ((spots[i].x_px - r.center_x_px).powi(2) + (spots[i].y_px - r.center_y_px).powi(2))
             .sqrt()
             - r.radius_px;
         let ang = if p.led_step_deg > 0.0 {
-            let mut m = r.spots.clone();
-            if !m.contains(&i) {
-                m.push(i);
-            }
+            let mut m: Vec<usize> = r.spots.iter().copied().filter(|&j| j != i).collect();
+            m.push(i);
             let ar = angle_grid_residuals(spots, &m, r.center_x_px, r.center_y_px, p.led_step_deg);
-            let k = m.iter().position(|&j| j == i).expect("member");
-            ar[k] / p.angle_tol_deg
+            ar[m.len() - 1] / p.angle_tol_deg
         } else {
             0.0
         };
@@ -394,7 +398,14 @@ fn resolve(
     all.sort_unstable();
     all.dedup();
     for &i in &all {
-        let (ca, cb) = (cost(a, sa, i).0, cost(b, sb, i).0);
+        let ca = match without(a, i) {
+            Some(r) => cost(&r, scale(&r), i).0,
+            None => cost(a, sa, i).0,
+        };
+        let cb = match without(b, i) {
+            Some(r) => cost(&r, scale(&r), i).0,
+            None => cost(b, sb, i).0,
+        };
         if ca <= cb { ma.push(i) } else { mb.push(i) }
     }
     for &i in free {

@@ -20,7 +20,12 @@
 //!    continuously to zero at the blob edge, which removes most of the
 //!    pixel-locking bias of a hard-threshold centroid; symmetric spots
 //!    (Gaussian, top-hat, annular, saturated) stay unbiased. Parts of a blob
-//!    that separate at level L become separate spots.
+//!    that separate at level L become separate spots. The centre is then
+//!    refined by iterating the centroid with the weights multiplied by a
+//!    Gaussian window exp(−|x − c|²/2σ_w²) centred on the current estimate
+//!    (σ_w = `window_scale` × the spot's RMS radius per axis): the fixed point
+//!    stays at a symmetric spot's centre while a touching neighbour's wing is
+//!    damped.
 //!
 //! Units: positions in pixels (`_px`, pixel centres at integers), intensities
 //! in digital numbers (DN) above the local background.
@@ -51,6 +56,11 @@ pub struct SpotParams {
     pub max_area_px: usize,
     /// Row step of the noise estimate. Default 8.
     pub noise_row_step: usize,
+    /// Gaussian window σ_w of the centroid refinement, in units of the spot's
+    /// RMS radius per axis. Default 1.5.
+    pub window_scale: f64,
+    /// Iterations of the windowed refinement (0 = plain level centroid). Default 8.
+    pub window_iterations: usize,
 }
 
 impl Default for SpotParams {
@@ -65,6 +75,8 @@ impl Default for SpotParams {
             min_area_px: 3,
             max_area_px: 4000,
             noise_row_step: 8,
+            window_scale: 1.5,
+            window_iterations: 8,
         }
     }
 }
@@ -360,7 +372,19 @@ fn window_spots<T: Px>(
             continue;
         }
         let level = det.max(bg + p.level_frac * (peak as f64 - bg));
-        split_and_measure(&members, ww, r, &at, bg, level, full, p.min_area_px, out);
+        split_and_measure(
+            &members,
+            ww,
+            r,
+            &at,
+            bg,
+            level,
+            full,
+            p.min_area_px,
+            p.window_scale,
+            p.window_iterations,
+            out,
+        );
     }
 }
 
@@ -375,6 +399,8 @@ fn split_and_measure(
     level: f64,
     full: u32,
     min_area: usize,
+    window_scale: f64,
+    window_iterations: usize,
     out: &mut Vec<Spot>,
 ) {
     let above: std::collections::HashSet<usize> = members
@@ -431,8 +457,34 @@ fn split_and_measure(
         if sw <= 0.0 {
             continue;
         }
-        let (cx, cy) = (sx / sw, sy / sw);
+        let (mut cx, mut cy) = (sx / sw, sy / sw);
         let var = (sxx / sw - cx * cx - cy * cy).max(0.0);
+        // Gaussian-windowed refinement: a symmetric window centred on the
+        // estimate keeps the fixed point at a symmetric spot's centre and
+        // damps a neighbour's wing (e.g. P2 beside P4) by exp(−d²/2σ_w²).
+        let sw2 = 2.0 * (var / 2.0).max(1.0) * window_scale * window_scale;
+        for _ in 0..window_iterations {
+            let (mut tw, mut tx, mut ty) = (0.0, 0.0, 0.0);
+            for &i in &part {
+                let (x, y) = (i % ww, i / ww);
+                let (gx, gy) = ((r.x0 + x) as f64, (r.y0 + y) as f64);
+                let g = (-((gx - cx).powi(2) + (gy - cy).powi(2)) / sw2).exp();
+                let wgt = (at(x, y) as f64 - level) * g;
+                tw += wgt;
+                tx += wgt * gx;
+                ty += wgt * gy;
+            }
+            if tw <= 0.0 {
+                break;
+            }
+            let (nx, ny) = (tx / tw, ty / tw);
+            let moved = (nx - cx).abs() + (ny - cy).abs();
+            cx = nx;
+            cy = ny;
+            if moved < 1e-4 {
+                break;
+            }
+        }
         out.push(Spot {
             x_px: cx,
             y_px: cy,
