@@ -3,7 +3,7 @@
 
 use super::optics::load_prescription;
 use anyhow::Result;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use overshoot_core::optics::render::raster::Frame;
 use overshoot_core::optics::render::{PoseHistory, Renderer, output::write_png};
 use overshoot_core::optics::{
@@ -14,16 +14,8 @@ use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
 
-#[derive(Clone, Copy, ValueEnum)]
-pub enum BenchTarget {
-    /// Ray tracer, plane sweep and renderer.
-    Optics,
-}
-
 #[derive(Args)]
-pub struct BenchArgs {
-    /// What to benchmark.
-    pub target: BenchTarget,
+pub struct BenchOpticsArgs {
     /// Scene file (default: the bundled porcine scene).
     pub scene: Option<PathBuf>,
     /// Print one JSON object.
@@ -41,13 +33,7 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-pub fn run(args: BenchArgs) -> Result<()> {
-    match args.target {
-        BenchTarget::Optics => run_optics(args),
-    }
-}
-
-fn run_optics(args: BenchArgs) -> Result<()> {
+pub fn run(args: BenchOpticsArgs) -> Result<()> {
     let (scene, rx) = match &args.scene {
         Some(path) => load_prescription(path)?,
         None => {

@@ -138,12 +138,25 @@ pub struct Fsi1Result {
 }
 
 /// FSI1 with the monolithic transient solver, run until `end_s` (steady state).
-pub fn fsi1(res: ChannelResolution, dt_s: f64, end_s: f64, theta: f64) -> Result<Fsi1Result, FsiError> {
+pub fn fsi1(
+    res: ChannelResolution,
+    dt_s: f64,
+    end_s: f64,
+    theta: f64,
+) -> Result<Fsi1Result, FsiError> {
     let mesh = channel_mesh(res, true).map_err(FsiError::BadMesh)?;
     let mut params = channel_params(0.2, true);
-    params.time = TimeParams { dt_s, end_s, output_interval_s: 0.5, theta };
+    params.time = TimeParams {
+        dt_s,
+        end_s,
+        output_interval_s: 0.5,
+        theta,
+    };
     // tip point A = (0.6, 0.2), nudged into the flag
-    params.probes = vec![Probe { name: "A".into(), position_m: [0.6 - 1e-7, 0.2] }];
+    params.probes = vec![Probe {
+        name: "A".into(),
+        position_m: [0.6 - 1e-7, 0.2],
+    }];
     let space = curved_space(&mesh);
     let mut s = crate::fsi::FsiSolver::with_space(&mesh, params, space)?;
     let out = s.run(&crate::fsi::NoControl, &mut |_| {})?;
@@ -179,8 +192,16 @@ mod tests {
     fn turek_hron_fsi1() {
         let r = fsi1(ChannelResolution::cfd(), 0.005, 12.0, 0.6).unwrap();
         eprintln!("FSI1: {r:?}");
-        assert!(rel(r.tip_uy_m, FSI1_TIP_UY_M) < 0.05, "tip u_y {}", r.tip_uy_m);
-        assert!(rel(r.drag_n_per_m, FSI1_DRAG) < 0.05, "drag {}", r.drag_n_per_m);
+        assert!(
+            rel(r.tip_uy_m, FSI1_TIP_UY_M) < 0.05,
+            "tip u_y {}",
+            r.tip_uy_m
+        );
+        assert!(
+            rel(r.drag_n_per_m, FSI1_DRAG) < 0.05,
+            "drag {}",
+            r.drag_n_per_m
+        );
     }
 
     #[test]
