@@ -18,6 +18,9 @@
 pub mod fem;
 pub mod fsi;
 pub mod geometry;
+pub mod imaging;
 pub mod mesh;
+pub mod optics;
 pub mod progress;
 pub mod scene;
+pub mod signal;

@@ -1,4 +1,4 @@
-//! `overshoot-cli bench fsi`: speed figures of the FSI solver — assembly,
+//! `overshoot-cli bench fsi` (dispatched from `bench.rs`): speed figures of the FSI solver — assembly,
 //! symbolic+numeric factorisation, numeric refactorisation and per-step
 //! times (medians of `--repeats`), unknowns, at three mesh sizes of the toy
 //! eye (disc eye with a solid lens, the paper's rotation) to show cost growth.
@@ -7,34 +7,25 @@
 use std::time::Instant;
 
 use anyhow::Result;
-use clap::{Args, Subcommand};
+use clap::Args;
 use overshoot_core::fem::SparseLu;
 use overshoot_core::fsi::benchmarks::eye_checks;
 use overshoot_core::fsi::{FsiSolver, RotationProfile};
 
 #[derive(Args)]
-pub struct BenchArgs {
-    #[command(subcommand)]
-    pub target: BenchTarget,
-}
-
-#[derive(Subcommand)]
-pub enum BenchTarget {
-    /// FSI solver timings at three mesh sizes.
-    Fsi {
-        /// Repeats per measurement (median reported).
-        #[arg(long, default_value_t = 5)]
-        repeats: usize,
-        /// Steps timed per size.
-        #[arg(long, default_value_t = 50)]
-        steps: usize,
-        /// Ring counts of the toy-eye meshes.
-        #[arg(long, value_delimiter = ',', default_values_t = vec![12, 24, 48])]
-        rings: Vec<usize>,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
-    },
+pub struct BenchFsiArgs {
+    /// Repeats per measurement (median reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Steps timed per size.
+    #[arg(long, default_value_t = 50)]
+    pub steps: usize,
+    /// Ring counts of the toy-eye meshes.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![12, 24, 48])]
+    pub rings: Vec<usize>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -42,13 +33,13 @@ fn median(mut v: Vec<f64>) -> f64 {
     if v.is_empty() { 0.0 } else { v[v.len() / 2] }
 }
 
-pub fn run(args: BenchArgs) -> Result<()> {
-    let BenchTarget::Fsi {
+pub fn run(args: BenchFsiArgs) -> Result<()> {
+    let BenchFsiArgs {
         repeats,
         steps,
         rings,
         json,
-    } = args.target;
+    } = args;
     let mut rows = Vec::new();
     for n in rings {
         let mesh = eye_checks::toy_eye_mesh(n);
