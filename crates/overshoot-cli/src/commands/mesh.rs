@@ -13,6 +13,7 @@ use overshoot_core::mesh::{self, MeshStats, TriMesh};
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::{MeshPreset, Scene};
 use serde::Serialize;
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -93,12 +94,14 @@ pub fn run(args: MeshArgs) -> Result<()> {
         runs_seconds: if args.repeat > 1 { times } else { Vec::new() },
         preset,
     };
+    let mut text = String::new();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report).context("JSON")?);
+        text = serde_json::to_string_pretty(&report).context("JSON")?;
+        text.push('\n');
     } else {
         let s = &report.stats;
-        println!(
-            "{} elements, {} nodes, quality min {:.3} mean {:.3}, {:.3} s{}",
+        text.push_str(&format!(
+            "{} elements, {} nodes, quality min {:.3} mean {:.3}, {:.3} s{}\n",
             s.elements,
             s.nodes,
             s.quality_min,
@@ -109,14 +112,19 @@ pub fn run(args: MeshArgs) -> Result<()> {
             } else {
                 String::new()
             }
-        );
+        ));
         for (name, r) in &s.regions {
-            println!(
-                "  {name:<18} {:>7} elements {:>10.4} mm²",
+            text.push_str(&format!(
+                "  {name:<18} {:>7} elements {:>10.4} mm²\n",
                 r.elements,
                 r.area_m2 * 1e6
-            );
+            ));
         }
+    }
+    // A closed pipe (`| head`) is not an error.
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(e.into()),
+        _ => {}
     }
     Ok(())
 }

@@ -5,9 +5,18 @@
 //! and boundaries are named in tables so imported Gmsh meshes and the
 //! built-in eye share one representation.
 //!
-//! * [`generate_eye_mesh`]: the built-in eye (presets `coarse`, `paper`), see `eye.rs`;
-//! * [`stats()`] and [`quality::element_quality`]: COMSOL's quality measure;
+//! * [`generate_eye_mesh`]: the built-in eye (presets `coarse`, `paper`), see
+//!   [`eye`] for sizes and tags, [`refine`] for the algorithm, [`size_field`];
+//! * [`stats()`] and [`quality::element_quality`]: COMSOL's quality measure
+//!   (1 − equiangular skew);
+//! * [`gmsh`]: MSH 4.1 ASCII import/export (physical groups ↔ regions and
+//!   boundaries); [`vtu`]: ParaView export with region and quality cell data;
 //! * [`TriMesh::validate`]: the invariants every mesh keeps.
+//!
+//! Region areas: the mesh's boundary nodes lie on the polylines of
+//! [`crate::geometry::PolygonalDomain`] (boundary segments are never split),
+//! so per-region sums of triangle areas equal the polygon areas to rounding;
+//! those differ from the exact conic/arc areas by O(h²).
 
 mod error;
 pub mod eye;

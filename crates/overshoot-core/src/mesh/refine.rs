@@ -184,7 +184,7 @@ fn refine(
             *cdt.face_data_mut(f) = region as u16 + 1;
         }
         queue.extend(star);
-        if inserted % 2048 == 0 {
+        if inserted.is_multiple_of(2048) {
             progress.check()?;
             progress.report(
                 0.05 + 0.55 * (inserted as f64 / params.max_points as f64).min(1.0),

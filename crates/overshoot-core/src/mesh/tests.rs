@@ -116,7 +116,8 @@ fn check_interfaces(preset: MeshPreset) {
         }
     }
     // Expected region pairs per boundary name, from the geometry's curves.
-    let mut expected: HashMap<String, Vec<(Option<&str>, Option<&str>)>> = HashMap::new();
+    type SidePairs<'a> = Vec<(Option<&'a str>, Option<&'a str>)>;
+    let mut expected: HashMap<String, SidePairs> = HashMap::new();
     for c in &g.curves {
         let name = super::eye::boundary_name_for_test(&g, c.sides);
         let pair = (

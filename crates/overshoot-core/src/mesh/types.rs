@@ -109,7 +109,7 @@ impl TriMesh {
                 .max((c - b).norm_squared())
                 .max((a - c).norm_squared());
             let area = self.triangle_area_m2(t);
-            if !(area > 1e-10 * longest2) {
+            if area.is_nan() || area <= 1e-10 * longest2 {
                 return Err(Invalid(format!(
                     "triangle {t} is inverted or degenerate (area {area:e} m², nodes {tri:?})"
                 )));

@@ -140,13 +140,13 @@ impl Scene {
         v.finish()?;
         // Values in range may still not build an eye together (the built-in
         // geometry is skipped when the scene imports a Gmsh mesh).
-        if self.mesh.import.is_none() {
-            if let Err(e) = crate::geometry::EyeGeometry::from_scene(self) {
-                return Err(SceneError::Inconsistent {
-                    location: Validator::new(file, source).locate(&e.field),
-                    reason: e.reason,
-                });
-            }
+        if self.mesh.import.is_none()
+            && let Err(e) = crate::geometry::EyeGeometry::from_scene(self)
+        {
+            return Err(SceneError::Inconsistent {
+                location: Validator::new(file, source).locate(&e.field),
+                reason: e.reason,
+            });
         }
         Ok(())
     }

@@ -239,3 +239,38 @@ fn eye_mesh_round_trips_through_msh() {
     b.sort();
     assert_eq!(a, b);
 }
+
+/// Files written by Gmsh 4.15 itself (`fixtures/make_ring.py`): a fluid disc
+/// inside a solid ring, first and second order.
+#[test]
+fn reads_files_written_by_gmsh() {
+    for (text, name) in [
+        (include_str!("fixtures/ring_gmsh4.msh"), "order 1"),
+        (include_str!("fixtures/ring_gmsh4_order2.msh"), "order 2"),
+    ] {
+        let m = parse(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        m.validate().unwrap();
+        let s = stats(&m);
+        let disc = s.regions["Vitreous humour"].area_m2;
+        let ring = s.regions["rubber"].area_m2;
+        let pi = std::f64::consts::PI;
+        // Polygonal approximations of the circles: a little less than exact.
+        assert!(
+            disc < 0.25 * pi && disc > 0.97 * 0.25 * pi,
+            "{name}: {disc}"
+        );
+        assert!(
+            ((disc + ring) / pi - 1.0).abs() < 0.03,
+            "{name}: {}",
+            disc + ring
+        );
+        let kinds: Vec<_> = m.regions.iter().map(|r| r.kind).collect();
+        assert!(kinds.contains(&RegionKind::Fluid) && kinds.contains(&RegionKind::Solid));
+        let b: Vec<_> = m.boundaries.iter().map(|b| b.name.as_str()).collect();
+        assert_eq!(b, ["outside", "interface"], "{name}");
+        // Every node is a triangle corner (second-order mid-side nodes dropped).
+        let mut used = vec![false; m.nodes.len()];
+        m.triangles.iter().flatten().for_each(|&i| used[i] = true);
+        assert!(used.iter().all(|&u| u), "{name}");
+    }
+}
