@@ -22,15 +22,33 @@ struct Cli {
 enum Command {
     /// Check a scene file and print its parameters.
     Scene(commands::scene::SceneArgs),
+    /// Print the optical prescription derived from a scene (mm, for other optical software).
+    Optics(commands::optics::OpticsArgs),
+    /// Exact Purkinje spots, circle centres and dx_P4-P1 for one lens/globe pose.
+    Purkinje(commands::purkinje::PurkinjeArgs),
+    /// Sweep tilt and decentration and fit the plane of the study's eq. 4.
+    PurkinjePlane(commands::purkinje::PlaneArgs),
+    /// Render camera frames (PNG sequence + metadata.json) of the Purkinje pattern for a pose history.
+    PurkinjeRender(commands::purkinje::RenderArgs),
     /// Mesh a scene's eye (or import a Gmsh file) and print the statistics.
     Mesh(commands::mesh::MeshArgs),
+    /// Detect P1/P4 in a recording; write the trace CSV and the overshoot features.
+    AnalyzeVideo(commands::analyze_video::AnalyzeVideoArgs),
+    /// Benchmarks printing medians (`bench optics`, `bench video`, `bench video-accuracy`, ...).
+    Bench(commands::bench::BenchArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Scene(args) => commands::scene::run(args),
+        Command::Optics(args) => commands::optics::run(args),
+        Command::Purkinje(args) => commands::purkinje::run(args),
+        Command::PurkinjePlane(args) => commands::purkinje::run_plane(args),
+        Command::PurkinjeRender(args) => commands::purkinje::run_render(args),
         Command::Mesh(args) => commands::mesh::run(args),
+        Command::AnalyzeVideo(args) => commands::analyze_video::run(args),
+        Command::Bench(args) => commands::bench::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -15,7 +15,12 @@
 //! Units: SI inside the core unless a name says otherwise (`_mm`, `_deg`, ...).
 //! Frames: see `ARCHITECTURE.md` ("Frames and signs").
 
+pub mod fem;
+pub mod fsi;
 pub mod geometry;
+pub mod imaging;
 pub mod mesh;
+pub mod optics;
 pub mod progress;
 pub mod scene;
+pub mod signal;

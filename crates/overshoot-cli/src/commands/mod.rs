@@ -1,4 +1,10 @@
 //! One module per subcommand.
 
+pub mod analyze_video;
+pub mod bench;
+pub mod bench_optics;
+pub mod bench_video;
 pub mod mesh;
+pub mod optics;
+pub mod purkinje;
 pub mod scene;
