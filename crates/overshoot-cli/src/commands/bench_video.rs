@@ -64,6 +64,16 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
 }
 
+/// CPU time (user + system) of this process [s], from /proc/self/stat
+/// (Linux; USER_HZ = 100). `None` elsewhere.
+fn cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = &s[s.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     v[v.len() / 2]
@@ -78,13 +88,19 @@ fn video(a: BenchVideoArgs) -> Result<()> {
     let frames = nominal_sequence(a.frames);
     let p = DetectParams::default();
     let mut mem_fps = Vec::new();
+    let mut cpu_fps = Vec::new();
     let mut ok = 0;
     for _ in 0..a.runs {
+        let c0 = cpu_seconds();
         let t = Instant::now();
         let dets = detect_frames(&frames, &p);
         mem_fps.push(a.frames as f64 / t.elapsed().as_secs_f64());
+        if let (Some(c0), Some(c1)) = (c0, cpu_seconds()) {
+            cpu_fps.push(a.frames as f64 / (c1 - c0).max(0.01));
+        }
         ok = dets.iter().filter(|d| d.dx_px.is_some()).count();
     }
+    let m_cpu = (!cpu_fps.is_empty()).then(|| median(cpu_fps.clone()));
     let mut mraw_fps = Vec::new();
     if !a.no_mraw {
         let dir =
@@ -114,6 +130,8 @@ fn video(a: BenchVideoArgs) -> Result<()> {
                 "frames": a.frames, "runs": a.runs, "threads": threads,
                 "accepted_frames": ok,
                 "in_memory_fps": mem_fps, "in_memory_fps_median": m_mem,
+                "frames_per_cpu_second_median": m_cpu,
+                "load_average_1min": load_average(),
                 "mraw_stream_fps": mraw_fps, "mraw_stream_fps_median": m_mraw,
             }))?
         );
@@ -127,6 +145,13 @@ fn video(a: BenchVideoArgs) -> Result<()> {
             "  in memory      median {m_mem:.0} frames/s  (runs: {})",
             fmt_list(&mem_fps)
         );
+        if let Some(c) = m_cpu {
+            println!(
+                "  per CPU-second median {c:.0} frames (×{threads} threads = {:.0} frames/s if the cores were free; load average {})",
+                c * threads as f64,
+                load_average().map_or("?".into(), |l| format!("{l:.1}"))
+            );
+        }
         if let Some(m) = m_mraw {
             println!(
                 "  MRAW streamed  median {m:.0} frames/s  (runs: {})",
@@ -139,6 +164,16 @@ fn video(a: BenchVideoArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// 1-minute load average (Linux), to judge wall-clock figures on a shared machine.
+fn load_average() -> Option<f64> {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
 
 fn fmt_list(v: &[f64]) -> String {

@@ -1,6 +1,7 @@
 //! Whole-recording analysis: stream frames from a [`FrameSource`] in bounded
 //! batches, detect in parallel (rayon), return one [`FrameDetection`] per
-//! frame. Memory: `batch_frames` decoded frames at a time.
+//! frame. Memory: two batches of `batch_frames` decoded frames (the next
+//! batch is read while the current one is detected).
 
 use super::detect::{DetectParams, FrameDetection, detect_frame};
 use super::source::FrameSource;
@@ -49,23 +50,38 @@ pub fn analyze_source(
     let total = n - first;
     let batch = opts.batch_frames.max(1);
     let mut out = Vec::with_capacity(total);
+    let read = |src: &mut dyn FrameSource,
+                a: usize,
+                b: usize|
+     -> Vec<(usize, super::Result<super::Frame>)> {
+        (a..b).map(|k| (k, src.read_frame(k))).collect()
+    };
+    // Pipeline: batch k+1 is read while batch k is detected (2 batches in memory).
     let mut i = first;
-    while i < n {
-        if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
-            break;
-        }
-        let end = (i + batch).min(n);
-        let frames: Vec<_> = (i..end).map(|k| (k, source.read_frame(k))).collect();
-        let mut dets: Vec<FrameDetection> = frames
-            .into_par_iter()
-            .map(|(k, r)| match r {
-                Ok(f) => detect_frame(&f, &opts.params, opts.keep_spots),
-                Err(e) => FrameDetection::read_error(k, e.to_string()),
-            })
-            .collect();
+    let mut current = read(source, i, (i + batch).min(n));
+    while !current.is_empty() {
+        let end = (i + current.len()).min(n);
+        let stop = cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+        let next_end = if stop { end } else { (end + batch).min(n) };
+        let (next, mut dets) = rayon::join(
+            || read(source, end, next_end),
+            || {
+                current
+                    .into_par_iter()
+                    .map(|(k, r)| match r {
+                        Ok(f) => detect_frame(&f, &opts.params, opts.keep_spots),
+                        Err(e) => FrameDetection::read_error(k, e.to_string()),
+                    })
+                    .collect::<Vec<_>>()
+            },
+        );
         out.append(&mut dets);
         i = end;
         progress(i - first, total);
+        if stop {
+            break;
+        }
+        current = next;
     }
     out
 }

@@ -54,7 +54,7 @@ pub struct SpotParams {
     pub min_area_px: usize,
     /// Largest blob kept [pixels]; bigger ones (diffuse glare) are dropped. Default 4000.
     pub max_area_px: usize,
-    /// Row step of the noise estimate. Default 8.
+    /// Row step of the noise estimate. Default 16.
     pub noise_row_step: usize,
     /// Gaussian window σ_w of the centroid refinement, in units of the spot's
     /// RMS radius per axis. Default 1.5.
@@ -74,7 +74,7 @@ impl Default for SpotParams {
             margin_px: 6,
             min_area_px: 3,
             max_area_px: 4000,
-            noise_row_step: 8,
+            noise_row_step: 16,
             window_scale: 1.5,
             window_iterations: 8,
         }
@@ -116,7 +116,7 @@ pub fn find_spots(frame: &Frame, p: &SpotParams) -> (Vec<Spot>, SpotStats) {
 }
 
 /// Integer pixel types.
-trait Px: Copy + Into<u32> + Sync {}
+trait Px: Copy + Ord + Into<u32> + Sync {}
 impl Px for u8 {}
 impl Px for u16 {}
 
@@ -131,10 +131,23 @@ fn find_spots_in<T: Px>(data: &[T], frame: &Frame, p: &SpotParams) -> (Vec<Spot>
     let bg = tile_background(&coarse, cw, ch, p.tile_blocks.max(1));
     let tb = p.tile_blocks.max(1);
     let mut mask = vec![false; cw * ch];
+    let tw = cw.div_ceil(tb);
+    let mut thr_row = vec![0u16; cw];
     for cy in 0..ch {
-        for cx in 0..cw {
-            let t = bg[(cy / tb) * cw.div_ceil(tb) + cx / tb];
-            mask[cy * cw + cx] = coarse[cy * cw + cx] as f64 > t + contrast;
+        if cy % tb == 0 {
+            for (cx, t) in thr_row.iter_mut().enumerate() {
+                // Strictly above bg + contrast, in integer DN.
+                *t = (bg[(cy / tb) * tw + cx / tb] + contrast)
+                    .floor()
+                    .min(65535.0) as u16;
+            }
+        }
+        let (crow, mrow) = (
+            &coarse[cy * cw..(cy + 1) * cw],
+            &mut mask[cy * cw..(cy + 1) * cw],
+        );
+        for ((m, &c), &t) in mrow.iter_mut().zip(crow).zip(&thr_row) {
+            *m = c > t;
         }
     }
     let mut rects: Vec<Rect> = label_boxes(&mask, cw, ch)
@@ -193,19 +206,36 @@ fn noise_sigma<T: Px>(data: &[T], w: usize, h: usize, step: usize, full: u32) ->
     (1.4826 * med / std::f64::consts::SQRT_2).max(0.5)
 }
 
-/// Maxima over b×b blocks (edge blocks may be partial).
+/// Maxima over b×b blocks (edge blocks may be partial). Rows are reduced
+/// horizontally into a block-row buffer with fixed-width chunks (vectorises
+/// for b = 4), then merged vertically.
 fn block_max<T: Px>(data: &[T], w: usize, h: usize, b: usize) -> Vec<u16> {
     let cw = w.div_ceil(b);
     let ch = h.div_ceil(b);
     let mut out = vec![0u16; cw * ch];
+    let full = w / b;
     for y in 0..h {
         let row = &data[y * w..(y + 1) * w];
         let orow = &mut out[(y / b) * cw..(y / b + 1) * cw];
-        for (o, chunk) in orow.iter_mut().zip(row.chunks(b)) {
-            let m = chunk.iter().map(|&v| v.into()).max().unwrap_or(0) as u16;
-            if m > *o {
-                *o = m;
+        if b == 4 {
+            for (o, c) in orow[..full].iter_mut().zip(row.chunks_exact(4)) {
+                let m: u32 = c[0].max(c[1]).max(c[2].max(c[3])).into();
+                *o = (*o).max(m as u16);
             }
+        } else {
+            for (o, c) in orow[..full].iter_mut().zip(row.chunks_exact(b)) {
+                let m: u32 = c.iter().copied().max().map(Into::into).unwrap_or(0);
+                *o = (*o).max(m as u16);
+            }
+        }
+        if full < cw {
+            let m: u32 = row[full * b..]
+                .iter()
+                .copied()
+                .max()
+                .map(Into::into)
+                .unwrap_or(0);
+            orow[full] = orow[full].max(m as u16);
         }
     }
     out
@@ -375,6 +405,7 @@ fn window_spots<T: Px>(
         split_and_measure(
             &members,
             ww,
+            wh,
             r,
             &at,
             bg,
@@ -393,6 +424,7 @@ fn window_spots<T: Px>(
 fn split_and_measure(
     members: &[usize],
     ww: usize,
+    wh: usize,
     r: &Rect,
     at: &dyn Fn(usize, usize) -> u32,
     bg: f64,
@@ -403,18 +435,19 @@ fn split_and_measure(
     window_iterations: usize,
     out: &mut Vec<Spot>,
 ) {
-    let above: std::collections::HashSet<usize> = members
-        .iter()
-        .copied()
-        .filter(|&i| at(i % ww, i / ww) as f64 > level)
-        .collect();
-    let mut done: std::collections::HashSet<usize> = std::collections::HashSet::new();
+    // Flags per window pixel: 1 = above the level, 2 = visited.
+    let mut flag = vec![0u8; ww * wh];
+    for &i in members {
+        if at(i % ww, i / ww) as f64 > level {
+            flag[i] = 1;
+        }
+    }
     let mut stack = Vec::new();
     for &s in members {
-        if !above.contains(&s) || done.contains(&s) {
+        if flag[s] != 1 {
             continue;
         }
-        done.insert(s);
+        flag[s] = 2;
         stack.push(s);
         let mut part = Vec::new();
         while let Some(i) = stack.pop() {
@@ -430,9 +463,12 @@ fn split_and_measure(
             if y > 0 {
                 nb[2] = i - ww;
             }
-            nb[3] = i + ww;
+            if y + 1 < wh {
+                nb[3] = i + ww;
+            }
             for j in nb {
-                if j != usize::MAX && above.contains(&j) && done.insert(j) {
+                if j != usize::MAX && flag[j] == 1 {
+                    flag[j] = 2;
                     stack.push(j);
                 }
             }
