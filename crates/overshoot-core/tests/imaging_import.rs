@@ -239,9 +239,9 @@ fn truncated_tiff_keeps_what_it_can_and_never_panics() {
     assert_eq!(values(&src.read_frame(0).unwrap()), values(&frames[0]));
     // Some page at or after the cut fails with its index; none panics.
     let mut failed = false;
-    for i in 0..4 {
+    for (i, want) in frames.iter().enumerate() {
         match src.read_frame(i) {
-            Ok(f) => assert_eq!(values(&f), values(&frames[i])),
+            Ok(f) => assert_eq!(values(&f), values(want)),
             Err(e) => {
                 failed = true;
                 assert!(

@@ -195,6 +195,7 @@ fn erf(x: f64) -> f64 {
 }
 
 /// Add a spot into the float canvas.
+#[allow(clippy::too_many_arguments)]
 fn add_spot(
     canvas: &mut [f64],
     w: usize,

@@ -179,13 +179,12 @@ pub fn stop_from_p1(p1_x: &Trace, p: &P1StopParams) -> Result<StopEstimate> {
     }
     // Last sample above hi·peak, then the ramp down to lo·peak.
     let start = (kp..n)
-        .filter(|&i| speed[i].is_finite() && speed[i] >= p.hi_frac * peak)
-        .last()
+        .rev()
+        .find(|&i| speed[i].is_finite() && speed[i] >= p.hi_frac * peak)
         .unwrap_or(kp);
     let mut ramp = Vec::new();
     let mut first_below = None;
-    for i in start + 1..n {
-        let s = speed[i];
+    for (i, &s) in speed.iter().enumerate().skip(start + 1) {
         if !s.is_finite() {
             continue;
         }

@@ -116,7 +116,9 @@ pub fn compute_features(tr: &Trace, t_stop_s: Option<f64>, p: &FeatureParams) ->
             need: 8,
         });
     }
-    if !(p.smooth_bandwidth_s >= 0.0) || !(p.settle_band_frac > 0.0) {
+    let bandwidth_ok = p.smooth_bandwidth_s.is_finite() && p.smooth_bandwidth_s >= 0.0;
+    let band_ok = p.settle_band_frac.is_finite() && p.settle_band_frac > 0.0;
+    if !bandwidth_ok || !band_ok {
         return Err(SignalError::InvalidParameter {
             field: "smooth_bandwidth_s / settle_band_frac",
             message: "bandwidth must be ≥ 0 and band > 0".into(),

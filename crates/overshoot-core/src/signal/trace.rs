@@ -23,7 +23,7 @@ impl Trace {
             });
         }
         for i in 1..t_s.len() {
-            if !(t_s[i] > t_s[i - 1]) {
+            if t_s[i].is_nan() || t_s[i] <= t_s[i - 1] {
                 return Err(SignalError::NonMonotonicTime { index: i });
             }
         }
