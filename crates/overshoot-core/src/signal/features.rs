@@ -12,7 +12,9 @@
 //!   `settle_band_frac`·|Y_peak|, relative to t_stop (None if it never settles
 //!   within the recording).
 //! - ringing: matrix pencil (see [`super::pencil`]) on y − b from t_peak to the
-//!   end (gaps filled by ŷ).
+//!   end (gaps filled by ŷ), only if ŷ − b swings past the baseline beyond the
+//!   settling band on the side opposite to the peak (a plain return to the
+//!   baseline does not ring).
 //!
 //! Baseline choices: the settled value at the end (`Final`), the value just
 //! before the stop (`BeforeStop`), or a given value. Times in seconds, values
@@ -221,7 +223,12 @@ pub fn compute_features(tr: &Trace, t_stop_s: Option<f64>, p: &FeatureParams) ->
         }
         _ => None,
     };
-    let ringing = p.pencil.as_ref().and_then(|pp| {
+    // Ringing only where the trace swings past the baseline, beyond the band,
+    // on the side opposite to the peak (otherwise a pencil "mode" of a plain
+    // return to baseline is meaningless).
+    let swings_back = (k..s.len())
+        .any(|i| s.value_mm[i].is_finite() && (s.value_mm[i] - b) * y_peak.signum() < -band);
+    let ringing = p.pencil.as_ref().filter(|_| swings_back).and_then(|pp| {
         let y: Vec<f64> = (k..tr.len())
             .map(|i| {
                 let v = tr.value_mm[i];
