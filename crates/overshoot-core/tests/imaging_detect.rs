@@ -88,3 +88,14 @@ fn blank_frame_is_rejected() {
     let d = detect_frame(&frame, &DetectParams::default(), false);
     assert_eq!(d.rejection, Some(Rejection::NoRing), "{d:?}");
 }
+
+#[test]
+fn saturated_rings_keep_p1_and_p4_apart() {
+    // Both rings clip at 255 DN: the peaks tie, the fluxes do not.
+    let mut t = study_template();
+    t.p1.amplitude_dn = 600.0;
+    t.p4.amplitude_dn = 300.0;
+    let row = run_case("saturated", &t, 40, 0, 5, &DetectParams::default(), 0.02);
+    assert_eq!(row.accepted, 40, "{row:?}");
+    assert!(row.rms_dx_px < 0.1, "{row:?}");
+}

@@ -19,7 +19,7 @@
 //!    deviations above `angle_tol_deg` are foreign spots), re-admission of
 //!    spots near the refined circle, at most `n_leds` spots kept), its spots
 //!    removed, and the search repeated, up to `max_rings` rings.
-//! 3. Labelling: P1 = the brightest ring (median peak). P4 = among the others,
+//! 3. Labelling: P1 = the brightest ring (median spot flux). P4 = among the others,
 //!    the ring whose arc opens the other way (P4 is an inverted image; its
 //!    mean spot direction from its centre points against P1's) when
 //!    `p4_inverted`, else the next brightest. P2/P3 clutter rings open the same
@@ -106,6 +106,9 @@ pub struct RingFit {
     pub spots: Vec<usize>,
     /// Median peak of its spots [DN].
     pub median_peak: f64,
+    /// Median flux of its spots [DN·px] (orders rings by brightness; unlike
+    /// the peak it still separates rings when both saturate).
+    pub median_flux: f64,
     /// Unit vector from the centre towards the middle of the arc.
     pub arc_direction: (f64, f64),
 }
@@ -339,6 +342,7 @@ fn ring_from_members(spots: &[Spot], members: Vec<usize>) -> Option<RingFit> {
         sigma_y_px: fit.sigma[1],
         rms_residual_px: fit.rms,
         median_peak: median(members.iter().map(|&i| spots[i].peak).collect()),
+        median_flux: median(members.iter().map(|&i| spots[i].flux).collect()),
         spots: members,
         arc_direction: (ux / un, uy / un),
     })
@@ -455,7 +459,7 @@ pub fn find_rings(spots: &[Spot], p: &RingParams) -> Rings {
     if rings.is_empty() {
         return Rings::default();
     }
-    rings.sort_by(|a, b| b.median_peak.total_cmp(&a.median_peak));
+    rings.sort_by(|a, b| b.median_flux.total_cmp(&a.median_flux));
     let p1 = rings.remove(0);
     let p4_pos = if p.p4_inverted {
         rings.iter().position(|r| {
