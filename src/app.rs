@@ -1,0 +1,414 @@
+//! The app: its state, the frame layout and the one place commands are applied.
+//!
+//! Layout (the slots marked "later" stay absent until their stage exists, so
+//! nothing fake is ever shown):
+//!
+//! ```text
+//! ┌ menu bar ───────────────────────────────────────────────┐
+//! │ scene editor │ mesh view (wgpu)          │ later: Purkinje │
+//! │ (left)       │                           │ images, plots   │
+//! │              ├───────────────────────────┤ (right)         │
+//! │              │ later: simulation timeline│                 │
+//! ├ status bar ──┴───────────────────────────┴─────────────────┤
+//! ```
+
+use crate::command::Command;
+use crate::file_dialog::{DialogPurpose, FileDialogs};
+use crate::mesh_source::MeshProduct;
+use crate::mesh_view::{self, MeshView, MeshViewSettings, ViewStatus};
+use crate::panels::menu_bar::MenuInfo;
+use crate::panels::status_bar::StatusInfo;
+use crate::panels::{MenuBar, Message, SceneEditor, StatusBar};
+use crate::recent::RecentFiles;
+use crate::worker::{RemeshWorker, WorkerEvent};
+use overshoot_core::scene::Scene;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// How the app starts.
+#[derive(Clone, Debug, Default)]
+pub struct AppOptions {
+    /// Open this scene instead of the built-in porcine eye.
+    pub scene_path: Option<PathBuf>,
+}
+
+const VIEW_SETTINGS_KEY: &str = "overshoot.mesh_view";
+
+/// The Overshoot desktop app.
+pub struct OvershootApp {
+    scene: Scene,
+    scene_path: Option<PathBuf>,
+    /// The scene differs from its file (or was never saved).
+    dirty: bool,
+
+    menu: MenuBar,
+    editor: SceneEditor,
+    status: StatusBar,
+    mesh_view: MeshView,
+
+    worker: RemeshWorker,
+    mesh: Option<Arc<MeshProduct>>,
+    /// Changes whenever `mesh` is replaced.
+    mesh_generation: u64,
+    /// The shown mesh is of the current scene (false after a cancelled or failed remesh).
+    mesh_is_current: bool,
+    mesh_error: Option<String>,
+    /// Start a remesh on the next frame (the first frame has the egui context).
+    remesh_requested: bool,
+
+    recent: RecentFiles,
+    dialogs: FileDialogs,
+    commands: Vec<Command>,
+    window_title: String,
+}
+
+impl OvershootApp {
+    /// The app as eframe creates it: GPU pipelines from the creation context,
+    /// recent files and view settings from its storage.
+    pub fn new(cc: &eframe::CreationContext<'_>, options: AppOptions) -> Self {
+        Self::with_render_state(cc.wgpu_render_state.as_ref(), cc.storage, options)
+    }
+
+    /// The app with an explicit render state and storage (tests use this with
+    /// the kittest wgpu renderer's state). Without a render state the mesh
+    /// view says so instead of drawing.
+    pub fn with_render_state(
+        render_state: Option<&egui_wgpu::RenderState>,
+        storage: Option<&dyn eframe::Storage>,
+        options: AppOptions,
+    ) -> Self {
+        if let Some(rs) = render_state {
+            mesh_view::gpu::register(rs);
+        }
+        let settings: MeshViewSettings = storage
+            .and_then(|s| eframe::get_value(s, VIEW_SETTINGS_KEY))
+            .unwrap_or_default();
+        let mut app = Self {
+            scene: Scene::porcine_default(),
+            scene_path: None,
+            dirty: false,
+            menu: MenuBar,
+            editor: SceneEditor::default(),
+            status: StatusBar::default(),
+            mesh_view: MeshView::new(settings, render_state.is_some()),
+            worker: RemeshWorker::default(),
+            mesh: None,
+            mesh_generation: 0,
+            mesh_is_current: false,
+            mesh_error: None,
+            remesh_requested: true,
+            recent: RecentFiles::load(storage),
+            dialogs: FileDialogs::default(),
+            commands: Vec::new(),
+            window_title: String::new(),
+        };
+        if let Some(path) = options.scene_path {
+            app.commands.push(Command::OpenScene(path));
+        }
+        app
+    }
+
+    // --- read access, for tests and screenshots -------------------------
+
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    pub fn scene_path(&self) -> Option<&Path> {
+        self.scene_path.as_deref()
+    }
+
+    pub fn is_dirty(&self) -> bool {
+        self.dirty
+    }
+
+    /// The mesh shown, once one has been built.
+    pub fn mesh(&self) -> Option<&MeshProduct> {
+        self.mesh.as_deref()
+    }
+
+    /// A counter that changes whenever the shown mesh is replaced.
+    pub fn mesh_generation(&self) -> u64 {
+        self.mesh_generation
+    }
+
+    /// Whether the shown mesh belongs to the current scene.
+    pub fn mesh_is_current(&self) -> bool {
+        self.mesh_is_current
+    }
+
+    pub fn is_remeshing(&self) -> bool {
+        self.worker.is_busy() || self.remesh_requested
+    }
+
+    /// The message next to field `key` (a dotted scene key) if its value was refused.
+    pub fn field_error(&self, key: &str) -> Option<&str> {
+        self.editor.error(key)
+    }
+
+    /// The status bar message.
+    pub fn message(&self) -> Option<&Message> {
+        self.status.message.as_ref()
+    }
+
+    pub fn recent_files(&self) -> &RecentFiles {
+        &self.recent
+    }
+
+    pub fn mesh_view_mut(&mut self) -> &mut MeshView {
+        &mut self.mesh_view
+    }
+
+    /// Queue a command as if a panel had sent it (applied at the end of the next frame).
+    pub fn submit(&mut self, command: Command) {
+        self.commands.push(command);
+    }
+
+    // --- the frame -------------------------------------------------------
+
+    /// Run one frame of the whole app inside `ui` (the root ui of the window).
+    pub fn show(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        self.poll_background(&ctx);
+        self.shortcuts(ui);
+
+        let remeshing = self.worker.progress();
+        egui::Panel::top("menu_bar").show(ui, |ui| {
+            self.menu.ui(
+                ui,
+                MenuInfo {
+                    recent: self.recent.paths(),
+                    dialog_open: self.dialogs.is_open(),
+                    remeshing: remeshing.is_some(),
+                },
+                &mut self.commands,
+            );
+        });
+        egui::Panel::bottom("status_bar").show(ui, |ui| {
+            self.status.ui(
+                ui,
+                StatusInfo {
+                    mesh: self.mesh.as_deref().map(|m| (&m.summary, m.seconds)),
+                    remeshing: remeshing.clone(),
+                    cancelling: self.worker.is_cancelling(),
+                    scene_path: self.scene_path.as_deref(),
+                    dirty: self.dirty,
+                },
+                &mut self.commands,
+            );
+        });
+        // Later stages: a bottom "simulation timeline" panel and a right
+        // "Purkinje images / plots" panel go here, once the simulation exists.
+        egui::Panel::left("scene_editor")
+            .resizable(true)
+            .default_size(350.0)
+            .min_size(260.0)
+            .show(ui, |ui| self.editor.ui(ui, &self.scene, &mut self.commands));
+        egui::CentralPanel::default_margins().show(ui, |ui| {
+            let stale = (!self.mesh_is_current && remeshing.is_none() && self.mesh.is_some())
+                .then_some("the mesh is of an earlier scene (Mesh ▸ Remesh now)");
+            self.mesh_view.ui(
+                ui,
+                self.mesh.as_deref().map(|m| (m, self.mesh_generation)),
+                ViewStatus {
+                    remeshing,
+                    error: self.mesh_error.as_deref().or(stale),
+                },
+            );
+        });
+
+        let commands = std::mem::take(&mut self.commands);
+        for command in commands {
+            self.apply(command, &ctx);
+        }
+        if self.remesh_requested {
+            self.remesh_requested = false;
+            self.start_remesh(&ctx);
+        }
+        self.update_title(&ctx);
+    }
+
+    fn shortcuts(&mut self, ui: &mut egui::Ui) {
+        use egui::{Key, KeyboardShortcut, Modifiers};
+        let open = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
+        let save = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
+        if ui.input_mut(|i| i.consume_shortcut(&open)) {
+            self.commands.push(Command::OpenSceneDialog);
+        }
+        if ui.input_mut(|i| i.consume_shortcut(&save)) {
+            self.commands.push(Command::SaveScene);
+        }
+    }
+
+    /// Take in what the worker and the dialogs have finished.
+    fn poll_background(&mut self, ctx: &egui::Context) {
+        if let Some(event) = self.worker.poll() {
+            match event {
+                WorkerEvent::Finished(product) => {
+                    self.status.message = Some(Message::info(format!(
+                        "meshed: {} elements in {:.2} s",
+                        product.summary.elements, product.seconds
+                    )));
+                    self.mesh = Some(Arc::from(product));
+                    self.mesh_generation += 1;
+                    self.mesh_is_current = true;
+                    self.mesh_error = None;
+                }
+                WorkerEvent::Failed(message) => {
+                    self.status.message = Some(Message::error(format!("remesh failed: {message}")));
+                    self.mesh_error = Some(message);
+                    self.mesh_is_current = false;
+                }
+                WorkerEvent::Cancelled => {
+                    self.status.message =
+                        Some(Message::info("remesh cancelled; the last mesh stays"));
+                    self.mesh_is_current = false;
+                }
+            }
+        }
+        if let Some(answer) = self.dialogs.poll() {
+            match (answer.purpose, answer.path) {
+                (DialogPurpose::OpenScene, Some(path)) => {
+                    self.commands.push(Command::OpenScene(path))
+                }
+                (DialogPurpose::SaveSceneAs, Some(path)) => {
+                    self.commands.push(Command::SaveSceneTo(path));
+                }
+                (_, None) => {} // dismissed: nothing to do
+            }
+        }
+        if self.worker.is_busy() {
+            // Keep the elapsed time ticking even when the core reports rarely.
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+    }
+
+    fn start_remesh(&mut self, ctx: &egui::Context) {
+        let ctx = ctx.clone();
+        self.worker
+            .start(self.scene.clone(), move || ctx.request_repaint());
+    }
+
+    fn dialog_directory(&self) -> Option<PathBuf> {
+        self.scene_path
+            .as_deref()
+            .and_then(Path::parent)
+            .map(Path::to_path_buf)
+            .or_else(|| std::env::current_dir().ok())
+    }
+
+    /// Apply one command: the only place app state changes.
+    fn apply(&mut self, command: Command, ctx: &egui::Context) {
+        let repaint = {
+            let ctx = ctx.clone();
+            move || ctx.request_repaint()
+        };
+        match command {
+            Command::SetScene { scene, change } => {
+                self.scene = *scene;
+                self.dirty = true;
+                self.status.message = Some(Message::info(format!("{change}; remeshing")));
+                self.remesh_requested = true;
+            }
+            Command::NewDefaultScene => {
+                self.scene = Scene::porcine_default();
+                self.scene_path = None;
+                self.dirty = false;
+                self.editor.reset();
+                self.mesh_view.fit();
+                self.remesh_requested = true;
+                self.status.message = Some(Message::info("new scene: the porcine default"));
+            }
+            Command::OpenSceneDialog => {
+                self.dialogs.open(
+                    DialogPurpose::OpenScene,
+                    self.dialog_directory(),
+                    None,
+                    repaint,
+                );
+            }
+            Command::OpenScene(path) => match Scene::load(&path) {
+                Ok(scene) => {
+                    self.scene = scene;
+                    self.dirty = false;
+                    self.recent.push(&path);
+                    self.status.message = Some(Message::info(format!("opened {}", path.display())));
+                    self.scene_path = Some(path);
+                    self.editor.reset();
+                    self.mesh_view.fit();
+                    self.remesh_requested = true;
+                }
+                Err(error) => {
+                    // The current scene stays; the message names file, line and field.
+                    self.status.message = Some(Message::error(format!("cannot open: {error}")));
+                }
+            },
+            Command::SaveScene => match self.scene_path.clone() {
+                Some(path) => self.apply(Command::SaveSceneTo(path), ctx),
+                None => self.apply(Command::SaveSceneAsDialog, ctx),
+            },
+            Command::SaveSceneAsDialog => {
+                let name = self
+                    .scene_path
+                    .as_deref()
+                    .and_then(Path::file_name)
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "scene.toml".to_string());
+                self.dialogs.open(
+                    DialogPurpose::SaveSceneAs,
+                    self.dialog_directory(),
+                    Some(name),
+                    repaint,
+                );
+            }
+            Command::SaveSceneTo(mut path) => {
+                if path.extension().is_none() {
+                    path.set_extension("toml");
+                }
+                match self.scene.save(&path) {
+                    Ok(()) => {
+                        self.dirty = false;
+                        self.recent.push(&path);
+                        self.status.message =
+                            Some(Message::info(format!("saved {}", path.display())));
+                        self.scene_path = Some(path);
+                    }
+                    Err(error) => self.status.message = Some(Message::error(error.to_string())),
+                }
+            }
+            Command::ClearRecentFiles => self.recent.clear(),
+            Command::Remesh => self.remesh_requested = true,
+            Command::CancelRemesh => {
+                self.remesh_requested = false;
+                self.worker.cancel();
+            }
+            Command::DismissMessage => self.status.message = None,
+        }
+    }
+
+    fn update_title(&mut self, ctx: &egui::Context) {
+        let file = self
+            .scene_path
+            .as_deref()
+            .and_then(Path::file_name)
+            .map(|n| format!(" ({})", n.to_string_lossy()))
+            .unwrap_or_default();
+        let dirty = if self.dirty { " *" } else { "" };
+        let title = format!("Overshoot — {}{file}{dirty}", self.scene.name);
+        if title != self.window_title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.window_title = title;
+        }
+    }
+}
+
+impl eframe::App for OvershootApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        self.recent.store(storage);
+        eframe::set_value(storage, VIEW_SETTINGS_KEY, &self.mesh_view.settings);
+    }
+}

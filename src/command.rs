@@ -1,0 +1,43 @@
+//! Everything a panel can ask the app to do. Panels push commands; the app
+//! applies them in one place ([`crate::app::OvershootApp`]), after the UI of
+//! the frame has run, so no panel mutates shared state directly.
+
+use overshoot_core::scene::Scene;
+use std::path::PathBuf;
+
+/// How the mesh view colours triangles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum ColorMode {
+    /// One colour per region (cornea, lens, vitreous, ...).
+    #[default]
+    Region,
+    /// Element quality (equiangular skew), 0 (degenerate) to 1 (equilateral).
+    Quality,
+}
+
+#[derive(Clone, Debug)]
+pub enum Command {
+    /// Replace the scene by an already validated one; `change` says what changed
+    /// (e.g. `geometry.lens_thickness = 7 mm`), for the status line.
+    SetScene { scene: Box<Scene>, change: String },
+    /// Start over from the built-in porcine scene.
+    NewDefaultScene,
+    /// Ask for a scene file with a dialog, then open it.
+    OpenSceneDialog,
+    /// Open this scene file.
+    OpenScene(PathBuf),
+    /// Save to the current file (asks for one when the scene has none).
+    SaveScene,
+    /// Ask for a file with a dialog, then save there.
+    SaveSceneAsDialog,
+    /// Save to this file.
+    SaveSceneTo(PathBuf),
+    /// Forget the recent files list.
+    ClearRecentFiles,
+    /// Mesh the current scene again.
+    Remesh,
+    /// Stop the running remesh (the last mesh stays shown).
+    CancelRemesh,
+    /// Dismiss the status message.
+    DismissMessage,
+}

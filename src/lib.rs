@@ -1,0 +1,35 @@
+//! # overshoot (the desktop app)
+//!
+//! A thin eframe/egui shell over `overshoot-core`: it shows core values and
+//! sends edits back, and never computes physics itself.
+//!
+//! How the pieces talk (the rerun habit): panels draw from a read-only view of
+//! the app state and push [`command::Command`]s; [`app::OvershootApp`] applies
+//! them in one place after the frame's UI has run. Long work (remeshing) runs
+//! on a worker thread ([`worker`]) that reports progress and can be cancelled;
+//! file dialogs run on their own threads ([`file_dialog`]) so the window never
+//! freezes.
+//!
+//! Modules:
+//! - [`app`]: the app state, the frame layout and the command handler.
+//! - [`command`]: everything a panel can ask for.
+//! - [`scene_fields`]: the table of editable scene fields and how a typed
+//!   value is parsed and validated (validation itself is `Scene::validate`).
+//! - [`panels`]: one struct per panel (menu bar, scene editor, status bar).
+//! - [`mesh_view`]: the central mesh view, drawn by a wgpu paint callback.
+//! - [`mesh_source`]: the one function that turns a scene into view data.
+//! - [`worker`]: remeshing off the UI thread with progress and cancel.
+//! - [`file_dialog`]: non-blocking open/save dialogs (rfd).
+//! - [`recent`]: recent scene files, persisted through eframe storage.
+
+pub mod app;
+pub mod command;
+pub mod file_dialog;
+pub mod mesh_source;
+pub mod mesh_view;
+pub mod panels;
+pub mod recent;
+pub mod scene_fields;
+pub mod worker;
+
+pub use app::{AppOptions, OvershootApp};

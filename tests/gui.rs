@@ -1,0 +1,138 @@
+//! GUI tests of the real app with egui_kittest (wgpu renderer): open the
+//! default scene, edit a value, see the mesh change; a bad value shows its
+//! error and keeps the scene; a few image snapshots with thresholds.
+//!
+//! Snapshots live in `tests/snapshots/`; regenerate with
+//! `UPDATE_SNAPSHOTS=1 cargo test -p overshoot --test gui`.
+
+mod common;
+
+use common::{app_harness, type_into_field, wait_for_mesh};
+use egui_kittest::SnapshotOptions;
+use egui_kittest::kittest::Queryable;
+use overshoot::AppOptions;
+use overshoot::command::ColorMode;
+
+/// Software rendering differs a little between Mesa versions: allow small
+/// per-pixel differences and a few hundred differing pixels in 1.2 M.
+fn snapshot_options() -> SnapshotOptions {
+    SnapshotOptions::new().threshold(1.5).max_failed_pixels(600)
+}
+
+#[test]
+fn opens_the_default_scene_and_shows_its_mesh() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    let app = harness.state();
+    assert_eq!(
+        app.scene().name,
+        overshoot_core::scene::Scene::porcine_default().name
+    );
+    let mesh = app.mesh().expect("a mesh after the first remesh");
+    assert!(mesh.summary.elements > 0);
+    assert!(app.mesh_is_current());
+    // The editor shows fields with their units, the status bar the statistics.
+    harness.get_by_label("Lens thickness");
+    harness.get_by_label_contains("elements ·");
+    harness.get_by_label("Colour by");
+}
+
+#[test]
+fn editing_a_value_remeshes_and_the_mesh_changes() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    let before = harness.state().mesh().unwrap().mesh.clone();
+    let generation = harness.state().mesh_generation();
+
+    type_into_field(&mut harness, "Sclera outer radius", "10.5");
+    let app = harness.state();
+    assert!((app.scene().geometry.sclera_outer_radius.si() - 10.5e-3).abs() < 1e-12);
+    assert_eq!(app.scene().geometry.sclera_outer_radius.unit(), "mm");
+    assert!(app.is_dirty());
+
+    wait_for_mesh(&mut harness, generation);
+    let after = &harness.state().mesh().unwrap().mesh;
+    let max_x =
+        |m: &overshoot_core::mesh::TriMesh| m.nodes.iter().map(|p| p.x).fold(f64::MIN, f64::max);
+    assert!(
+        before.nodes.len() != after.nodes.len() || (max_x(&before) - max_x(after)).abs() > 1e-6,
+        "the mesh did not change after the edit"
+    );
+    assert!(
+        (max_x(after) - 10.5e-3).abs() < 1e-3,
+        "globe radius not followed: {}",
+        max_x(after)
+    );
+}
+
+#[test]
+fn a_value_in_a_unit_of_another_dimension_is_refused_with_its_message() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    let scene_before = harness.state().scene().clone();
+    let generation = harness.state().mesh_generation();
+
+    type_into_field(&mut harness, "Lens thickness", "7 MPa");
+    let app = harness.state();
+    let error = app
+        .field_error("geometry.lens_thickness")
+        .expect("an error next to the field");
+    assert!(error.contains("not a unit of length"), "{error}");
+    assert_eq!(
+        app.scene(),
+        &scene_before,
+        "a refused value must not change the scene"
+    );
+    assert!(!app.is_remeshing());
+    assert_eq!(app.mesh_generation(), generation);
+    // The message is on screen next to the field.
+    harness.get_by_label_contains("not a unit of length");
+}
+
+#[test]
+fn out_of_range_and_inconsistent_values_are_refused() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    let scene_before = harness.state().scene().clone();
+
+    type_into_field(&mut harness, "Lens thickness", "40");
+    harness.get_by_label_contains("out of range: allowed 1 mm … 12 mm");
+
+    type_into_field(&mut harness, "Lens anterior depth", "9");
+    harness.get_by_label_contains("inconsistent geometry");
+    assert_eq!(harness.state().scene(), &scene_before);
+
+    // Typing a valid value clears the message and is accepted.
+    type_into_field(&mut harness, "Lens thickness", "7.2");
+    assert!(
+        harness
+            .state()
+            .field_error("geometry.lens_thickness")
+            .is_none()
+    );
+    assert!((harness.state().scene().geometry.lens_thickness.si() - 7.2e-3).abs() < 1e-12);
+}
+
+#[test]
+fn snapshot_default_scene_by_region() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    harness.snapshot_options("default_scene_region", &snapshot_options());
+}
+
+#[test]
+fn snapshot_default_scene_by_quality() {
+    let mut harness = app_harness(AppOptions::default());
+    harness.state_mut().mesh_view_mut().settings.color_mode = ColorMode::Quality;
+    wait_for_mesh(&mut harness, 0);
+    harness.snapshot_options("default_scene_quality", &snapshot_options());
+}
+
+#[test]
+fn snapshot_refused_value() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    type_into_field(&mut harness, "Lens thickness", "7 MPa");
+    harness.run_steps(2);
+    harness.snapshot_options("refused_value", &snapshot_options());
+}

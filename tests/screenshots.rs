@@ -1,0 +1,74 @@
+//! Regenerates `screenshots/*.png` from the real app (headless, wgpu):
+//!
+//! ```sh
+//! OVERSHOOT_WRITE_SCREENSHOTS=1 cargo test --release -p overshoot --test screenshots
+//! ```
+//!
+//! Without the variable the test only checks that every screenshot renders.
+
+mod common;
+
+use common::{app_harness, type_into_field, wait_for_mesh};
+use egui_kittest::Harness;
+use overshoot::command::ColorMode;
+use overshoot::mesh_view::Camera;
+use overshoot::{AppOptions, OvershootApp};
+use std::path::{Path, PathBuf};
+
+fn output_dir() -> Option<PathBuf> {
+    std::env::var_os("OVERSHOOT_WRITE_SCREENSHOTS")
+        .filter(|v| v != "0")
+        .map(|_| Path::new(env!("CARGO_MANIFEST_DIR")).join("screenshots"))
+}
+
+fn shoot(harness: &mut Harness<'_, OvershootApp>, name: &str) {
+    harness.run_steps(3);
+    let image = harness.render().expect("the app renders with wgpu");
+    assert!(image.width() > 0 && image.height() > 0);
+    if let Some(dir) = output_dir() {
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(format!("{name}.png"));
+        image.save(&path).unwrap();
+        eprintln!("wrote {}", path.display());
+    }
+}
+
+#[test]
+fn screenshots() {
+    // 1. The default scene as it opens, coloured by region.
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    shoot(&mut harness, "01_default_scene_regions");
+
+    // 2. The same mesh coloured by element quality.
+    harness.state_mut().mesh_view_mut().settings.color_mode = ColorMode::Quality;
+    shoot(&mut harness, "02_element_quality");
+
+    // 3. Zoomed on the anterior segment with the probe points A–E.
+    harness.state_mut().mesh_view_mut().settings.color_mode = ColorMode::Region;
+    let probes: Vec<[f64; 2]> = harness
+        .state()
+        .mesh()
+        .unwrap()
+        .probes
+        .iter()
+        .map(|p| [p.position_m[0] * 1e3, p.position_m[1] * 1e3])
+        .collect();
+    if !probes.is_empty() {
+        let n = probes.len() as f64;
+        let centre = [
+            probes.iter().map(|p| p[0]).sum::<f64>() / n,
+            probes.iter().map(|p| p[1]).sum::<f64>() / n,
+        ];
+        harness.state_mut().mesh_view_mut().set_camera(Camera {
+            center_mm: centre,
+            points_per_mm: 55.0,
+        });
+        shoot(&mut harness, "03_anterior_segment_probes");
+    }
+
+    // 4. A refused value: the message sits next to the field, the scene is kept.
+    harness.state_mut().mesh_view_mut().fit();
+    type_into_field(&mut harness, "Lens thickness", "7 MPa");
+    shoot(&mut harness, "04_refused_value");
+}
