@@ -285,8 +285,13 @@ impl OvershootApp {
 
     fn start_remesh(&mut self, ctx: &egui::Context) {
         let ctx = ctx.clone();
+        let scene_dir = self
+            .scene_path
+            .as_deref()
+            .and_then(Path::parent)
+            .map(Path::to_path_buf);
         self.worker
-            .start(self.scene.clone(), move || ctx.request_repaint());
+            .start(self.scene.clone(), scene_dir, move || ctx.request_repaint());
     }
 
     fn dialog_directory(&self) -> Option<PathBuf> {

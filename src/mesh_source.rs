@@ -5,6 +5,7 @@
 use overshoot_core::mesh::TriMesh;
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::Scene;
+use std::path::{Path, PathBuf};
 
 /// A named point the view labels (probe points A–E, the rotation centre).
 #[derive(Clone, Debug, PartialEq)]
@@ -53,104 +54,105 @@ pub fn check_geometry(scene: &Scene) -> Result<(), String> {
     backend::check_geometry(scene)
 }
 
-/// Mesh `scene` with its own mesh settings, reporting to `progress`.
-pub fn build(scene: &Scene, progress: &Progress) -> Result<MeshProduct, BuildError> {
+/// Mesh `scene` with its own mesh settings (or import the Gmsh file it
+/// names, relative to `scene_dir`), reporting to `progress`.
+pub fn build(
+    scene: &Scene,
+    scene_dir: Option<&Path>,
+    progress: &Progress,
+) -> Result<MeshProduct, BuildError> {
     let started = std::time::Instant::now();
-    let mut product = backend::build(scene, progress)?;
+    let mut product = backend::build(scene, scene_dir, progress)?;
     product.seconds = started.elapsed().as_secs_f64();
     Ok(product)
 }
 
 mod backend {
-    //! DEVELOPMENT STAND-IN until `overshoot_core::mesh::generate_eye_mesh`
-    //! lands on main: a hand-built disc mesh scaled by the scene's globe, so
-    //! the shell can be exercised. Replaced by the core calls on merge.
+    //! The core calls: geometry, mesh generation (or a Gmsh import named by
+    //! the scene), quality and statistics.
     use super::*;
-    use overshoot_core::mesh::{RegionInfo, RegionKind};
+    use overshoot_core::geometry::EyeGeometry;
+    use overshoot_core::mesh::{self, MeshError};
 
-    pub fn check_geometry(_scene: &Scene) -> Result<(), String> {
-        Ok(())
+    pub fn check_geometry(scene: &Scene) -> Result<(), String> {
+        if scene.mesh.import.is_some() {
+            // An imported mesh does not need the parametric eye.
+            return Ok(());
+        }
+        EyeGeometry::from_scene(scene)
+            .map(|_| ())
+            .map_err(|e| format!("cannot build the eye: {e}"))
     }
 
-    pub fn build(scene: &Scene, progress: &Progress) -> Result<MeshProduct, BuildError> {
-        let r_out = scene.geometry.sclera_outer_radius.si();
-        let r_in = r_out - scene.geometry.sclera_thickness.si();
-        let rings = 12usize;
-        let sectors = 48usize;
-        let mut mesh = TriMesh {
-            regions: vec![
-                RegionInfo {
-                    name: "vitreous".into(),
-                    kind: RegionKind::Fluid,
-                },
-                RegionInfo {
-                    name: "sclera".into(),
-                    kind: RegionKind::Rigid,
-                },
-            ],
-            ..TriMesh::default()
+    fn failed(error: MeshError) -> BuildError {
+        match error {
+            MeshError::Cancelled(_) => BuildError::Cancelled,
+            other => BuildError::Failed(other.to_string()),
+        }
+    }
+
+    pub fn build(
+        scene: &Scene,
+        scene_dir: Option<&Path>,
+        progress: &Progress,
+    ) -> Result<MeshProduct, BuildError> {
+        let mesh = match &scene.mesh.import {
+            Some(file) => {
+                let path = scene_dir.map_or_else(|| PathBuf::from(file), |dir| dir.join(file));
+                progress.report(0.0, "reading Gmsh mesh");
+                mesh::gmsh::read_msh_file(&path).map_err(failed)?
+            }
+            None => mesh::generate_eye_mesh(scene, scene.mesh.preset, progress).map_err(failed)?,
         };
-        mesh.nodes.push([0.0, 0.0].into());
-        for ring in 1..=rings {
-            let r = if ring == rings {
-                r_out
-            } else {
-                r_in * ring as f64 / (rings - 1) as f64
-            };
-            for k in 0..sectors {
-                let a = std::f64::consts::TAU * k as f64 / sectors as f64;
-                mesh.nodes.push([r * a.cos(), r * a.sin()].into());
-            }
-        }
-        let id = |ring: usize, k: usize| 1 + (ring - 1) * sectors + k % sectors;
-        for ring in 1..=rings {
-            progress.report(ring as f64 / rings as f64, "stand-in mesh");
-            if progress.check().is_err() {
-                return Err(BuildError::Cancelled);
-            }
-            let region = usize::from(ring == rings);
-            for k in 0..sectors {
-                if ring == 1 {
-                    mesh.triangles.push([0, id(1, k), id(1, k + 1)]);
-                    mesh.triangle_region.push(region);
-                } else {
-                    let (a, b, c, d) = (
-                        id(ring - 1, k),
-                        id(ring, k),
-                        id(ring, k + 1),
-                        id(ring - 1, k + 1),
-                    );
-                    mesh.triangles.push([a, b, c]);
-                    mesh.triangles.push([a, c, d]);
-                    mesh.triangle_region.push(region);
-                    mesh.triangle_region.push(region);
-                }
-            }
-        }
-        let quality = vec![1.0; mesh.triangles.len()];
+        progress.report(1.0, "mesh statistics");
+        let quality = mesh::quality::element_quality(&mesh);
+        let stats = mesh::stats(&mesh);
         let summary = MeshSummary {
-            elements: mesh.triangles.len(),
-            nodes: mesh.nodes.len(),
-            quality_min: 1.0,
-            quality_mean: 1.0,
+            elements: stats.elements,
+            nodes: stats.nodes,
+            quality_min: stats.quality_min,
+            quality_mean: stats.quality_mean,
             regions: mesh
                 .regions
                 .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    (
-                        r.name.clone(),
-                        mesh.triangle_region.iter().filter(|&&t| t == i).count(),
-                    )
+                .map(|r| {
+                    let n = stats.regions.get(&r.name).map_or(0, |s| s.elements);
+                    (r.name.clone(), n)
                 })
                 .collect(),
+        };
+        // Probe points and the rotation centre come from the parametric eye;
+        // an imported mesh has none unless the scene's eye also builds.
+        let (probes, rotation_centre) = match EyeGeometry::from_scene(scene) {
+            Ok(g) if scene.mesh.import.is_none() => {
+                let p = g.probes;
+                let mark = |name: &str, x: f64, y: f64| MarkedPoint {
+                    name: name.to_string(),
+                    position_m: [x, y],
+                };
+                (
+                    vec![
+                        mark("A", p.a.x, p.a.y),
+                        mark("B", p.b.x, p.b.y),
+                        mark("C", p.c.x, p.c.y),
+                        mark("D", p.d.x, p.d.y),
+                        mark("E", p.e.x, p.e.y),
+                    ],
+                    Some(mark(
+                        "rotation centre",
+                        g.rotation_center.x,
+                        g.rotation_center.y,
+                    )),
+                )
+            }
+            _ => (Vec::new(), None),
         };
         Ok(MeshProduct {
             mesh,
             quality,
             summary,
-            probes: Vec::new(),
-            rotation_centre: None,
+            probes,
+            rotation_centre,
             seconds: 0.0,
         })
     }

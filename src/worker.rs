@@ -11,6 +11,7 @@
 use crate::mesh_source::{self, BuildError, MeshProduct};
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::Scene;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::sync::{Arc, Mutex};
@@ -48,7 +49,13 @@ pub struct RemeshWorker {
 impl RemeshWorker {
     /// Start meshing `scene`, cancelling any job still running.
     /// `repaint` is called from the worker thread whenever there is news.
-    pub fn start(&mut self, scene: Scene, repaint: impl Fn() + Send + Sync + 'static) {
+    /// `scene_dir` resolves a Gmsh file the scene imports.
+    pub fn start(
+        &mut self,
+        scene: Scene,
+        scene_dir: Option<PathBuf>,
+        repaint: impl Fn() + Send + Sync + 'static,
+    ) {
         self.cancel();
         let cancel = Arc::new(AtomicBool::new(false));
         let progress = Arc::new(Mutex::new((0.0, "starting".to_string())));
@@ -64,7 +71,7 @@ impl RemeshWorker {
                     repaint();
                 };
                 let p = Progress::new(&sink, Some(&cancel_t));
-                let result = mesh_source::build(&scene, &p);
+                let result = mesh_source::build(&scene, scene_dir.as_deref(), &p);
                 // The receiver is gone when the job was superseded: nothing to do.
                 let _ = tx.send(result);
                 repaint();
@@ -148,7 +155,7 @@ mod tests {
     #[test]
     fn finishes_off_thread() {
         let mut worker = RemeshWorker::default();
-        worker.start(Scene::porcine_default(), || {});
+        worker.start(Scene::porcine_default(), None, || {});
         assert!(worker.is_busy());
         let deadline = Instant::now() + std::time::Duration::from_secs(120);
         loop {
