@@ -206,7 +206,7 @@ impl OvershootApp {
             .show(ui, |ui| self.editor.ui(ui, &self.scene, &mut self.commands));
         egui::CentralPanel::default_margins().show(ui, |ui| {
             let stale = (!self.mesh_is_current && remeshing.is_none() && self.mesh.is_some())
-                .then_some("the mesh is of an earlier scene (Mesh ▸ Remesh now)");
+                .then_some("the mesh is of an earlier scene (Mesh > Remesh now)");
             self.mesh_view.ui(
                 ui,
                 self.mesh.as_deref().map(|m| (m, self.mesh_generation)),

@@ -11,7 +11,8 @@ use common::{app_harness, type_into_field, wait_for_mesh};
 use egui_kittest::SnapshotOptions;
 use egui_kittest::kittest::Queryable;
 use overshoot::AppOptions;
-use overshoot::command::ColorMode;
+use overshoot::command::{ColorMode, Command};
+use overshoot_core::scene::MeshPreset;
 
 /// Software rendering differs a little between Mesa versions: allow small
 /// per-pixel differences and a few hundred differing pixels in 1.2 M.
@@ -111,6 +112,103 @@ fn out_of_range_and_inconsistent_values_are_refused() {
             .is_none()
     );
     assert!((harness.state().scene().geometry.lens_thickness.si() - 7.2e-3).abs() < 1e-12);
+}
+
+#[test]
+fn a_remesh_can_be_cancelled_and_the_last_mesh_stays() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    let generation = harness.state().mesh_generation();
+    // The paper preset (~48k elements) takes long enough to be cancelled.
+    // The mesh settings sit at the bottom of the scrolled left panel.
+    harness.get_by_label("paper").scroll_to_me();
+    harness.run_steps(2);
+    harness.get_by_label("paper").click_accesskit();
+    for _ in 0..5 {
+        if harness.state().scene().mesh.preset == MeshPreset::Paper {
+            break;
+        }
+        harness.step();
+    }
+    assert_eq!(
+        harness.state().scene().mesh.preset,
+        MeshPreset::Paper,
+        "{:?} {:?}",
+        harness.state().field_error("mesh.preset"),
+        harness.get_by_label("paper").rect()
+    );
+    harness.step();
+    assert!(harness.state().is_remeshing());
+    harness.get_by_label("Cancel").click_accesskit();
+    let start = std::time::Instant::now();
+    while harness.state().is_remeshing() {
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "cancel did not stop the remesh"
+        );
+        harness.step();
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    harness.run_steps(1);
+    let app = harness.state();
+    assert_eq!(
+        app.mesh_generation(),
+        generation,
+        "a cancelled remesh must not replace the mesh"
+    );
+    assert!(!app.mesh_is_current());
+    assert!(app.mesh().is_some());
+    assert!(
+        app.message().unwrap().text.contains("cancelled"),
+        "{:?}",
+        app.message()
+    );
+}
+
+#[test]
+fn save_open_recent_and_a_broken_file() {
+    let dir = std::env::temp_dir().join(format!("overshoot-gui-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("edited.toml");
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    type_into_field(&mut harness, "Lens thickness", "7.1");
+    harness
+        .state_mut()
+        .submit(Command::SaveSceneTo(path.clone()));
+    harness.run_steps(2);
+    assert!(!harness.state().is_dirty());
+    assert_eq!(harness.state().scene_path(), Some(path.as_path()));
+
+    // Start over, then open the saved file again: the edit is there.
+    harness.state_mut().submit(Command::NewDefaultScene);
+    harness.run_steps(2);
+    assert!((harness.state().scene().geometry.lens_thickness.si() - 7.4e-3).abs() < 1e-12);
+    harness.state_mut().submit(Command::OpenScene(path.clone()));
+    harness.run_steps(2);
+    let app = harness.state();
+    assert!((app.scene().geometry.lens_thickness.si() - 7.1e-3).abs() < 1e-12);
+    assert!(app.recent_files().paths()[0].ends_with("edited.toml"));
+
+    // A broken file is refused with its line; the open scene stays.
+    let broken = dir.join("broken.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("\"7.1 mm\"", "\"7.1 MPa\"");
+    std::fs::write(&broken, text).unwrap();
+    harness.state_mut().submit(Command::OpenScene(broken));
+    harness.run_steps(2);
+    let app = harness.state();
+    let message = app.message().unwrap();
+    assert!(message.text.contains("broken.toml:"), "{}", message.text);
+    assert!(
+        message.text.contains("not a unit of length"),
+        "{}",
+        message.text
+    );
+    assert_eq!(app.scene_path(), Some(path.as_path()));
+    harness.get_by_label_contains("cannot open");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -67,8 +67,21 @@ fn screenshots() {
         shoot(&mut harness, "03_anterior_segment_probes");
     }
 
-    // 4. A refused value: the message sits next to the field, the scene is kept.
+    // 4. The right zonules at the lens equator, coloured by quality: at least
+    //    two elements across each 50 µm band.
+    let g = &harness.state().scene().geometry;
+    let equator_x_mm = 0.5 * g.lens_equatorial_diameter.si() * 1e3 + 0.5 * g.zonule_span.si() * 1e3;
+    let equator_y_mm = probes.get(2).map_or(0.0, |c| c[1]);
+    harness.state_mut().mesh_view_mut().settings.color_mode = ColorMode::Quality;
+    harness.state_mut().mesh_view_mut().set_camera(Camera {
+        center_mm: [equator_x_mm, equator_y_mm],
+        points_per_mm: 420.0,
+    });
+    shoot(&mut harness, "04_zonules_quality_zoom");
+
+    // 5. A refused value: the message sits next to the field, the scene is kept.
+    harness.state_mut().mesh_view_mut().settings.color_mode = ColorMode::Region;
     harness.state_mut().mesh_view_mut().fit();
     type_into_field(&mut harness, "Lens thickness", "7 MPa");
-    shoot(&mut harness, "04_refused_value");
+    shoot(&mut harness, "05_refused_value");
 }

@@ -8,6 +8,9 @@ use egui::Color32;
 pub fn region_color(name: &str, index: usize) -> Color32 {
     let n = name.to_ascii_lowercase();
     let known: &[(&str, [u8; 3])] = &[
+        ("zonule_anterior", [170, 96, 186]),
+        ("zonule_equatorial", [128, 64, 156]),
+        ("zonule_posterior", [196, 128, 210]),
         ("zonule", [156, 86, 170]),
         ("cornea", [110, 160, 225]),
         ("sclera", [226, 214, 190]),
@@ -65,9 +68,10 @@ mod tests {
     fn known_regions_have_fixed_colours_and_quality_ramp_ends() {
         assert_eq!(region_color("lens", 9), region_color("Lens", 0));
         assert_ne!(region_color("lens", 0), region_color("vitreous", 0));
-        assert_eq!(
+        assert_eq!(region_color("zonule_x", 0), region_color("zonules", 3));
+        assert_ne!(
             region_color("zonule_anterior", 0),
-            region_color("zonules", 3)
+            region_color("zonule_posterior", 0)
         );
         assert_eq!(quality_color(0.0), Color32::from_rgb(68, 1, 84));
         assert_eq!(quality_color(1.0), Color32::from_rgb(253, 231, 37));

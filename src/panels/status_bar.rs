@@ -100,12 +100,12 @@ impl StatusBar {
                     Some(p) => p.display().to_string(),
                     None => "built-in scene (not saved)".to_string(),
                 };
-                let dirty = if info.dirty { " • modified" } else { "" };
+                let dirty = if info.dirty { " (modified)" } else { "" };
                 ui.label(RichText::new(format!("{file}{dirty}")).weak());
                 if let Some(message) = &self.message {
                     ui.separator();
                     if message.level == MessageLevel::Error
-                        && ui.small_button("✖").on_hover_text("dismiss").clicked()
+                        && ui.small_button("Dismiss").on_hover_text("hide this message").clicked()
                     {
                         commands.push(Command::DismissMessage);
                     }
