@@ -8,6 +8,17 @@
 //! a folder of PNG/TIFF/BMP frames ([`folder`]), a multi-page TIFF
 //! ([`tiff_stack`]), a Photron MRAW with CIH/CIHX header ([`mraw`]).
 //!
+//! Detection (per frame, no state between frames, so frames run in parallel):
+//! [`spots`] (noise estimate, coarse 4×4 block-max pass with tiled background,
+//! full-resolution level-subtracted and Gaussian-windowed centroids in the
+//! candidate windows) → [`rings`] (MSAC triplet search with a flux gate, LED
+//! angle-grid check, P1/P4 labelling by brightness and arc orientation, joint
+//! leave-one-out reassignment) → [`circle_fit`] (Taubin, then geometric
+//! Levenberg–Marquardt with centre standard errors) → [`detect`] (Δx, σ_Δx,
+//! confidence, or a [`Rejection`]). [`analyze`] streams a whole recording in
+//! bounded, pipelined batches. [`testrender`] draws frames with exact truth and
+//! [`accuracy`] measures the detector on them.
+//!
 //! Coordinates: pixel centres at integer (x, y), x to the right, y down, in
 //! image pixels (`_px`); millimetres at the eye (`_mm`) through
 //! [`Calibration::mm_per_px`].
