@@ -69,8 +69,8 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
         magnification: args.magnification,
         start_time_s: args.start_time_s,
     };
-    let mut source = open_video(&args.path, &overrides)
-        .with_context(|| format!("opening {}", args.path.display()))?;
+    // The imaging errors already name the file, frame and byte.
+    let mut source = open_video(&args.path, &overrides)?;
     let meta = source.metadata().clone();
     let (cal, defaulted) = Calibration::from_metadata(&meta);
     cal.validate()?;

@@ -11,11 +11,12 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum ImagingError {
     /// The operating system refused a read or write.
-    #[error("{path}: i/o error: {source}")]
+    #[error("{path}: i/o error: {cause}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        /// Kept as a field, not as the error source, so that the message is
+        /// not repeated when an error chain is printed.
+        cause: std::io::Error,
     },
     /// The file ends inside (or before) a frame.
     #[error(
@@ -91,7 +92,7 @@ impl ImagingError {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         ImagingError::Io {
             path: path.into(),
-            source,
+            cause: source,
         }
     }
 }
