@@ -99,3 +99,14 @@ fn saturated_rings_keep_p1_and_p4_apart() {
     assert_eq!(row.accepted, 40, "{row:?}");
     assert!(row.rms_dx_px < 0.1, "{row:?}");
 }
+
+#[test]
+fn strong_p3_clutter_is_not_taken_for_p1() {
+    // P3 at 0.3 of P1's peak with σ 6 px carries more flux than P1.
+    let mut t = study_template();
+    t.p2_factor = 0.0;
+    t.p3_factor = 0.3;
+    let row = run_case("p3", &t, 40, 0, 3, &DetectParams::default(), 0.02);
+    assert_eq!(row.accepted, 40, "{row:?}");
+    assert!(row.rms_dx_px < 0.1, "{row:?}");
+}

@@ -19,7 +19,8 @@
 //!    deviations above `angle_tol_deg` are foreign spots), re-admission of
 //!    spots near the refined circle, at most `n_leds` spots kept), its spots
 //!    removed, and the search repeated, up to `max_rings` rings.
-//! 3. Labelling: P1 = the brightest ring (median spot flux). P4 = among the others,
+//! 3. Labelling: P1 = the brightest ring (median spot peak; median flux when
+//!    the peaks are within 5 %, as when both rings saturate). P4 = among the others,
 //!    the ring whose arc opens the other way (P4 is an inverted image; its
 //!    mean spot direction from its centre points against P1's) when
 //!    `p4_inverted`, else the next brightest. P2/P3 clutter rings open the same
@@ -459,7 +460,17 @@ pub fn find_rings(spots: &[Spot], p: &RingParams) -> Rings {
     if rings.is_empty() {
         return Rings::default();
     }
-    rings.sort_by(|a, b| b.median_flux.total_cmp(&a.median_flux));
+    // Brightest first: by median peak, unless the peaks are within 5 % (e.g.
+    // both rings saturate), then by median flux. Peak first keeps a large
+    // diffuse P3 (big flux, low peak) from passing for P1.
+    rings.sort_by(|a, b| {
+        let hi = a.median_peak.max(b.median_peak).max(1e-9);
+        if (a.median_peak - b.median_peak).abs() <= 0.05 * hi {
+            b.median_flux.total_cmp(&a.median_flux)
+        } else {
+            b.median_peak.total_cmp(&a.median_peak)
+        }
+    });
     let p1 = rings.remove(0);
     let p4_pos = if p.p4_inverted {
         rings.iter().position(|r| {
