@@ -14,7 +14,7 @@ use overshoot_core::imaging::{
     analyze_source, open_video,
 };
 use overshoot_core::signal::align::{P1StopParams, StopEstimate, stop_from_log_file, stop_from_p1};
-use overshoot_core::signal::uncertainty::bootstrap;
+use overshoot_core::signal::uncertainty::{bootstrap, stats_of};
 use overshoot_core::signal::{FeatureParams, Trace, compute_features};
 use serde_json::json;
 use std::io::Write;
@@ -60,6 +60,41 @@ pub struct AnalyzeVideoArgs {
     /// No progress line on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// Further recordings of the same experiment (repeatable): their features
+    /// give the spread over recordings (aligned from their own P1 tracks).
+    #[arg(long = "repeat")]
+    pub repeats: Vec<PathBuf>,
+}
+
+/// Features of another recording of the same experiment.
+fn repeat_features(
+    path: &std::path::Path,
+    overrides: &MetadataOverrides,
+    opts: &AnalyzeOptions,
+) -> Result<overshoot_core::signal::Features> {
+    let mut source = open_video(path, overrides)?;
+    let (cal, _) = Calibration::from_metadata(source.metadata());
+    cal.validate()?;
+    let dets = analyze_source(source.as_mut(), opts, &mut |_, _| {}, None);
+    let mm = cal.mm_per_px();
+    let t: Vec<f64> = dets.iter().map(|d| cal.frame_time_s(d.index)).collect();
+    let dx = Trace::new(
+        t.clone(),
+        dets.iter()
+            .map(|d| d.dx_px.map_or(f64::NAN, |v| v * mm))
+            .collect(),
+    )?;
+    let p1 = Trace::new(
+        t,
+        dets.iter()
+            .map(|d| d.p1.as_ref().map_or(f64::NAN, |r| r.center_x_px * mm))
+            .collect(),
+    )?;
+    let stop = stop_from_p1(&p1, &P1StopParams::default())
+        .ok()
+        .map(|s| s.t_stop_s);
+    compute_features(&dx, stop, &FeatureParams::default())
+        .with_context(|| format!("features of {}", path.display()))
 }
 
 pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
@@ -160,6 +195,15 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
         (Ok(_), n) if n >= 2 => bootstrap(&dx, t_ref, &fp, n, 3, 1).ok(),
         _ => None,
     };
+    let mut all_features: Vec<overshoot_core::signal::Features> =
+        features.iter().cloned().collect();
+    for p in &args.repeats {
+        if !quiet {
+            eprintln!("analyze-video: repeat {}", p.display());
+        }
+        all_features.push(repeat_features(p, &overrides, &opts)?);
+    }
+    let repeat_stats = (!args.repeats.is_empty()).then(|| stats_of(&all_features, "recordings"));
     let rejected: Vec<_> = dets
         .iter()
         .filter_map(|d| {
@@ -183,6 +227,8 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
             "features": features.as_ref().ok(),
             "features_error": features.as_ref().err().map(|e| e.to_string()),
             "uncertainty": unc,
+            "recordings": 1 + args.repeats.len(),
+            "spread_over_recordings": repeat_stats,
             "analysis_s": secs,
             "csv": args.out.as_ref().map(|p| p.display().to_string()),
         });
@@ -232,6 +278,18 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
                 }
             }
             Err(e) => println!("features    not computed: {e}"),
+        }
+        if let Some(r) = &repeat_stats {
+            println!(
+                "over {} recordings: Y_peak {:.4} ± {:.4} mm, t_1/2 {:.4} ± {:.4} s, t_1/4 {:.4} ± {:.4} s",
+                r.y_peak_mm.n,
+                r.y_peak_mm.mean,
+                r.y_peak_mm.std,
+                r.t_half_s.mean,
+                r.t_half_s.std,
+                r.t_quarter_s.mean,
+                r.t_quarter_s.std
+            );
         }
     }
     Ok(())
