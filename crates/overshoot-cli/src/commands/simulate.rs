@@ -5,9 +5,10 @@
 //!
 //! Cases: the verification benchmarks `spin-up`, `turek-hron-cfd1`,
 //! `turek-hron-cfd2` (steady Newton), `turek-hron-fsi1`, and `toy-eye`
-//! (a disc eye with a solid lens, for smoke runs). The porcine scene needs
-//! the eye mesher (not on main yet): a scene path is refused with a clear
-//! message until then.
+//! (a disc eye with a solid lens, for smoke runs); any other argument is a
+//! scene file, meshed with `--preset` by the built-in eye mesher and mapped
+//! by `fsi::from_scene`. `lens_pose.csv` also carries the study's eq. 4
+//! proxy `dx_p4_p1_eq4_mm = −0.000112 + 0.01977·tilt − 1.097·dec`.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -146,16 +147,33 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             p.damping = Some(eye_checks::lens_damping());
             (m, p, None)
         }
-        other => {
-            if std::path::Path::new(other).exists() {
+        path => {
+            let path = std::path::Path::new(path);
+            if !path.exists() {
                 bail!(
-                    "{other}: scene files need the eye mesher, which is not on main yet; \
-                     run a benchmark (spin-up, turek-hron-cfd1, turek-hron-cfd2, turek-hron-fsi1, toy-eye)"
+                    "unknown case `{}`: expected spin-up, turek-hron-cfd1, turek-hron-cfd2, turek-hron-fsi1, toy-eye or a scene file",
+                    path.display()
                 );
             }
-            bail!(
-                "unknown case `{other}`: expected spin-up, turek-hron-cfd1, turek-hron-cfd2, turek-hron-fsi1, toy-eye or a scene file"
-            );
+            let scene = overshoot_core::scene::Scene::load(path)?;
+            let preset = if fine {
+                overshoot_core::scene::MeshPreset::Paper
+            } else {
+                overshoot_core::scene::MeshPreset::Coarse
+            };
+            let mesh = overshoot_core::mesh::generate_eye_mesh(
+                &scene,
+                preset,
+                &overshoot_core::progress::Progress::none(),
+            )?;
+            let geometry = overshoot_core::geometry::EyeGeometry::from_scene(&scene)?;
+            let p = overshoot_core::fsi::from_scene::params_from_scene(
+                &scene,
+                &mesh,
+                &geometry,
+                path.parent(),
+            )?;
+            (mesh, p, None)
         }
     };
     if let Some(e) = args.end_s {
@@ -209,9 +227,29 @@ fn write_outputs(
     out: &FsiOutput,
     summary: &mut serde_json::Map<String, serde_json::Value>,
 ) -> Result<()> {
-    let mut s = String::from("t_s,dec_mm,tilt_deg,axial_mm\n");
+    // eq. 4 of the study: first optical proxy of P4 − P1 (mm)
+    let eq4 = |tilt_deg: f64, dec_mm: f64| -0.000112 + 0.01977 * tilt_deg - 1.097 * dec_mm;
+    let mut s = String::from("t_s,dec_mm,tilt_deg,axial_mm,dx_p4_p1_eq4_mm\n");
     for l in &out.lens_pose {
-        let _ = writeln!(s, "{},{},{},{}", l.t_s, l.dec_mm, l.tilt_deg, l.axial_mm);
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{}",
+            l.t_s,
+            l.dec_mm,
+            l.tilt_deg,
+            l.axial_mm,
+            eq4(l.tilt_deg, l.dec_mm)
+        );
+    }
+    if let Some(m) = out
+        .lens_pose
+        .iter()
+        .min_by(|a, b| eq4(a.tilt_deg, a.dec_mm).total_cmp(&eq4(b.tilt_deg, b.dec_mm)))
+    {
+        summary.insert(
+            "eq4_min_dx_p4_p1".into(),
+            serde_json::json!({ "t_s": m.t_s, "dx_mm": eq4(m.tilt_deg, m.dec_mm), "dec_mm": m.dec_mm, "tilt_deg": m.tilt_deg }),
+        );
     }
     write(args.out.join("lens_pose.csv"), &s)?;
     let mut s = String::from("t_s,probe,u_x_m,u_y_m,v_x_m_s,v_y_m_s\n");

@@ -104,6 +104,7 @@
 
 pub mod benchmarks;
 pub mod error;
+pub mod from_scene;
 pub mod interp;
 pub mod locate;
 pub mod operators;
