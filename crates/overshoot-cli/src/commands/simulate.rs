@@ -44,9 +44,9 @@ pub struct SimulateArgs {
     /// Override the time step (s).
     #[arg(long)]
     pub dt_s: Option<f64>,
-    /// Switch on explicit convection ρ(v·∇)v (benchmarks that need it have it on).
+    /// Override explicit convection ρ(v·∇)v: `--convection true|false`.
     #[arg(long)]
-    pub convection: bool,
+    pub convection: Option<bool>,
     /// Write only every N-th field frame to the ParaView series (0 = none).
     #[arg(long, default_value_t = 1)]
     pub vtu_every: usize,
@@ -182,8 +182,8 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     if let Some(d) = args.dt_s {
         params.time.dt_s = d;
     }
-    if args.convection {
-        params.convection = true;
+    if let Some(c) = args.convection {
+        params.convection = c;
     }
     let mut solver = match space {
         Some(s) => FsiSolver::with_space(&mesh, params, s)?,
