@@ -18,6 +18,8 @@ pub enum BenchWhat {
     Video(super::bench_video::BenchVideoArgs),
     /// Δx accuracy versus noise, spot loss, blur, shape and clutter.
     VideoAccuracy(super::bench_video::BenchAccuracyArgs),
+    /// Eye mesh generation, both presets: median time, elements, quality.
+    Mesh(super::bench_mesh::BenchMeshArgs),
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
@@ -25,5 +27,6 @@ pub fn run(args: BenchArgs) -> Result<()> {
         BenchWhat::Optics(a) => super::bench_optics::run(a),
         BenchWhat::Video(a) => super::bench_video::video(a),
         BenchWhat::VideoAccuracy(a) => super::bench_video::accuracy(a),
+        BenchWhat::Mesh(a) => super::bench_mesh::run(a),
     }
 }

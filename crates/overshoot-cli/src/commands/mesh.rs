@@ -56,13 +56,17 @@ fn make(args: &MeshArgs) -> Result<(TriMesh, Option<MeshPreset>)> {
         let mesh = mesh::gmsh::read_msh_file(path)?;
         return Ok((mesh, None));
     }
-    let scene = match &args.scene {
-        Some(path) => Scene::load(path)?,
-        None => Scene::porcine_default(),
+    let (scene, dir) = match &args.scene {
+        Some(path) => (
+            Scene::load(path)?,
+            path.parent().map(PathBuf::from).unwrap_or_default(),
+        ),
+        None => (Scene::porcine_default(), PathBuf::from(".")),
     };
     let preset = args.preset.unwrap_or(scene.mesh.preset);
-    let mesh = mesh::generate_eye_mesh(&scene, preset, &Progress::none())?;
-    Ok((mesh, Some(preset)))
+    let mesh = mesh::mesh_for_scene(&scene, &dir, preset, &Progress::none())?;
+    let preset = scene.mesh.import.is_none().then_some(preset);
+    Ok((mesh, preset))
 }
 
 pub fn run(args: MeshArgs) -> Result<()> {

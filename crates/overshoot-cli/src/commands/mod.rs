@@ -2,6 +2,7 @@
 
 pub mod analyze_video;
 pub mod bench;
+pub mod bench_mesh;
 pub mod bench_optics;
 pub mod bench_video;
 pub mod mesh;

@@ -23,6 +23,7 @@ pub mod eye;
 pub mod gmsh;
 pub mod quality;
 pub mod refine;
+mod scene_mesh;
 pub mod size_field;
 mod stats;
 mod types;
@@ -30,6 +31,7 @@ pub mod vtu;
 
 pub use error::MeshError;
 pub use eye::{eye_domain, generate_eye_mesh};
+pub use scene_mesh::mesh_for_scene;
 pub use stats::{MeshStats, RegionStats, stats};
 pub use types::{BoundaryEdge, BoundaryInfo, RegionInfo, RegionKind, TriMesh};
 

@@ -254,9 +254,10 @@ fn reads_files_written_by_gmsh() {
         let disc = s.regions["Vitreous humour"].area_m2;
         let ring = s.regions["rubber"].area_m2;
         let pi = std::f64::consts::PI;
-        // Polygonal approximations of the circles: a little less than exact.
+        // Polygonal approximations of the circles (about 12 chords on the disc
+        // at mesh size 0.25): a little less than exact.
         assert!(
-            disc < 0.25 * pi && disc > 0.97 * 0.25 * pi,
+            disc < 0.25 * pi && disc > 0.95 * 0.25 * pi,
             "{name}: {disc}"
         );
         assert!(
