@@ -34,6 +34,8 @@ enum Command {
     Mesh(commands::mesh::MeshArgs),
     /// Detect P1/P4 in a recording; write the trace CSV and the overshoot features.
     AnalyzeVideo(commands::analyze_video::AnalyzeVideoArgs),
+    /// Run the FSI solver on a benchmark case and write CSV/JSON/ParaView output.
+    Simulate(commands::simulate::SimulateArgs),
     /// Benchmarks printing medians (`bench optics`, `bench video`, `bench video-accuracy`, ...).
     Bench(commands::bench::BenchArgs),
 }
@@ -48,6 +50,7 @@ fn main() -> std::process::ExitCode {
         Command::PurkinjeRender(args) => commands::purkinje::run_render(args),
         Command::Mesh(args) => commands::mesh::run(args),
         Command::AnalyzeVideo(args) => commands::analyze_video::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
         Command::Bench(args) => commands::bench::run(args),
     };
     match result {
