@@ -31,6 +31,24 @@ pub struct BenchArgs {
     pub json: bool,
 }
 
+/// CPU time this thread has run, s (Linux `/proc/thread-self/schedstat`), so
+/// figures can be told apart from waiting on a loaded machine.
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Wall and CPU seconds of `f`.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64, Option<f64>) {
+    let cpu0 = thread_cpu_s();
+    let t = Instant::now();
+    let out = f();
+    let wall = t.elapsed().as_secs_f64();
+    let cpu = cpu0.and_then(|c0| thread_cpu_s().map(|c1| c1 - c0));
+    (out, wall, cpu)
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     let n = v.len();
@@ -66,25 +84,42 @@ fn run_optics(args: BenchArgs) -> Result<()> {
         })
         .collect();
     let mut spots = 0usize;
-    let mut per_pose = Vec::new();
+    let (mut per_pose, mut per_pose_cpu) = (Vec::new(), Vec::new());
     for _ in 0..30 {
-        let t = Instant::now();
-        for pose in &poses {
-            let p = trace_pattern(&rx, pose, &PurkinjeImage::ALL, &params);
-            spots += p.images.iter().map(|i| i.spots.len()).sum::<usize>();
-        }
-        per_pose.push(t.elapsed().as_secs_f64() / poses.len() as f64);
+        let (found, wall, cpu) = timed(|| {
+            poses
+                .iter()
+                .map(|pose| {
+                    let p = trace_pattern(&rx, pose, &PurkinjeImage::ALL, &params);
+                    p.images.iter().map(|i| i.spots.len()).sum::<usize>()
+                })
+                .sum::<usize>()
+        });
+        spots += found;
+        per_pose.push(wall / poses.len() as f64);
+        per_pose_cpu.push(cpu.map(|c| c / poses.len() as f64));
     }
     let pose_us = median(per_pose) * 1e6;
+    // schedstat advances in scheduler steps: use the mean over all batches.
+    let pose_cpu_us = per_pose_cpu
+        .iter()
+        .copied()
+        .sum::<Option<f64>>()
+        .map(|total| total / per_pose_cpu.len() as f64 * 1e6);
     // 2. The plane sweep (9 × 9 poses, P1 and P4).
-    let mut sweeps = Vec::new();
+    let (mut sweeps, mut sweeps_cpu) = (Vec::new(), Vec::new());
     for _ in 0..7 {
-        let t = Instant::now();
-        let fit = sweep_plane(&rx, &PlaneSweep::default(), &params)?;
-        sweeps.push(t.elapsed().as_secs_f64());
-        std::hint::black_box(fit);
+        let (fit, wall, cpu) = timed(|| sweep_plane(&rx, &PlaneSweep::default(), &params));
+        std::hint::black_box(fit?);
+        sweeps.push(wall);
+        sweeps_cpu.push(cpu);
     }
     let sweep_ms = median(sweeps) * 1e3;
+    let sweep_cpu_ms = sweeps_cpu
+        .iter()
+        .copied()
+        .sum::<Option<f64>>()
+        .map(|total| total / sweeps_cpu.len() as f64 * 1e3);
     // 3. One rendered frame (render + noise + quantise), and PNG encoding apart.
     let renderer = Renderer::new(&scene)?;
     let history = PoseHistory::new(
@@ -116,9 +151,16 @@ fn run_optics(args: BenchArgs) -> Result<()> {
     let render_ms = median(render) * 1e3;
     let png_ms = median(encode) * 1e3;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|t| t.split_whitespace().next().map(str::to_string))
+        .unwrap_or_else(|| "?".into());
     if args.json {
         let out = json!({
             "pose_all_four_images_us": pose_us,
+            "pose_all_four_images_cpu_us": pose_cpu_us,
+            "plane_sweep_cpu_ms": sweep_cpu_ms,
+            "load_average_1min": load,
             "leds": rx.leds_m.len(),
             "spots_found_per_pose": spots as f64 / (30.0 * poses.len() as f64),
             "plane_sweep_ms": sweep_ms,
@@ -133,12 +175,18 @@ fn run_optics(args: BenchArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    println!("optics bench (medians; {threads} threads available, single-threaded code)");
+    let cpu =
+        |v: Option<f64>, unit: &str| v.map_or(String::new(), |v| format!(", {v:.2} {unit} on CPU"));
+    println!("optics bench (wall-clock medians; {threads} threads, load average {load})");
     println!(
-        "  one pose, P1-P4 x {} LEDs:   {pose_us:8.1} us   (target < 50 us)",
-        rx.leds_m.len()
+        "  one pose, P1-P4 x {} LEDs:   {pose_us:8.1} us   (target < 50 us{})",
+        rx.leds_m.len(),
+        cpu(pose_cpu_us, "us mean")
     );
-    println!("  plane sweep, 81 poses:       {sweep_ms:8.2} ms   (target < 1000 ms)");
+    println!(
+        "  plane sweep, 81 poses:       {sweep_ms:8.2} ms   (target < 1000 ms{})",
+        cpu(sweep_cpu_ms, "ms mean")
+    );
     println!(
         "  one rendered frame:          {render_ms:8.2} ms   (target < 20 ms; {} exposure samples)",
         renderer.params.exposure_samples

@@ -37,7 +37,7 @@ pub fn fit_algebraic(points: &[[f64; 2]]) -> Option<Circle> {
         .iter()
         .map(|p| (p[0] - mx).hypot(p[1] - my))
         .fold(0.0, f64::max);
-    if !(scale > 0.0) {
+    if scale.is_nan() || scale <= 0.0 {
         return None;
     }
     // Collinear points: the scatter matrix of the centred points is (nearly) rank 1.
@@ -64,7 +64,7 @@ pub fn fit_algebraic(points: &[[f64; 2]]) -> Option<Circle> {
     let sol = ata.lu().solve(&atb)?;
     let (cx, cy) = (-0.5 * sol[0], -0.5 * sol[1]);
     let r2 = cx * cx + cy * cy - sol[2];
-    if !(r2 > 0.0) || !sol.iter().all(|v| v.is_finite()) || r2.sqrt() > 1e6 {
+    if r2.is_nan() || r2 <= 0.0 || !sol.iter().all(|v| v.is_finite()) || r2.sqrt() > 1e6 {
         return None;
     }
     let center = [mx + cx * scale, my + cy * scale];

@@ -68,7 +68,7 @@ impl PlacedConic {
             roots = if r1 <= r2 { [r1, r2] } else { [r2, r1] };
         }
         for s in roots {
-            if !(s > MIN_DISTANCE_M) {
+            if s.is_nan() || s <= MIN_DISTANCE_M {
                 continue;
             }
             let p = origin + dir * s;

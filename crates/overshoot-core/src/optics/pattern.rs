@@ -13,7 +13,7 @@ use super::circle::{Circle, fit_circle};
 use super::error::OpticsError;
 use super::pose::EyePose;
 use super::prescription::Prescription;
-use super::solve::{SolverParams, SpotSolution, find_spot, jacobian, plane_hit, solve2};
+use super::solve::{LedTarget, SolverParams, SpotSolution, find_spot, jacobian, plane_hit, solve2};
 use super::trace::{PlacedEye, PurkinjeImage};
 use serde::Serialize;
 
@@ -88,8 +88,13 @@ pub fn trace_image(
             },
             None => (anchor_q, None),
         };
-        let found = find_spot(eye, image, led, target, plane_y, guess, j_guess, params)
-            .or_else(|_| find_spot(eye, image, led, target, plane_y, anchor_q, None, params));
+        let led_target = LedTarget {
+            led,
+            xz_m: target,
+            plane_y_m: plane_y,
+        };
+        let found = find_spot(eye, image, &led_target, guess, j_guess, params)
+            .or_else(|_| find_spot(eye, image, &led_target, anchor_q, None, params));
         match found {
             Ok(s) => spots.push(s),
             Err(e) => missing.push((led, e.to_string())),

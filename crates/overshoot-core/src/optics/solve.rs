@@ -14,7 +14,7 @@
 //! decreases, then Broyden's rank-one update
 //! `J ← J + (Δf − J Δq) Δqᵀ / (Δqᵀ Δq)` (superlinear convergence without extra
 //! traces); `J` is recomputed by finite differences when the residual does not
-//! at least quarter in a step or the line search fails. The
+//! at least halve in a step or the line search fails. The
 //! solution `q*` is the spot centre at the eye (telecentric imaging: the spot
 //! sits where the accepted ray leaves the eye, whatever the focus).
 
@@ -72,7 +72,7 @@ pub fn plane_hit(
     plane_y: f64,
     q: [f64; 2],
 ) -> Result<([f64; 2], TracedRay), TraceFailure> {
-    let traced = eye.trace(image, &eye.camera_ray(q[0], q[1]), None)?;
+    let traced = eye.trace_geometry(image, &eye.camera_ray(q[0], q[1]))?;
     let (o, d) = (traced.exit.origin, traced.exit.dir);
     if d.y <= 1e-9 {
         // The ray leaves away from the LEDs.
@@ -121,7 +121,7 @@ pub fn solve2(j: &[[f64; 2]; 2], v: [f64; 2]) -> Option<[f64; 2]> {
         .max(j[1][1].abs())
         .max(j[0][1].abs())
         .max(j[1][0].abs());
-    if !(det.abs() > 1e-14 * scale * scale) {
+    if det.is_nan() || det.abs() <= 1e-14 * scale * scale {
         return None;
     }
     Some([
@@ -130,18 +130,28 @@ pub fn solve2(j: &[[f64; 2]; 2], v: [f64; 2]) -> Option<[f64; 2]> {
     ])
 }
 
-/// Find the accepted ray of LED `led` at `led_xz` for `image`, from the aim
-/// `guess` and (optionally) a Jacobian estimate there.
+/// The LED a ray must reach.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LedTarget {
+    /// Index of the LED in the illuminator.
+    pub led: usize,
+    /// World (x, z) of the LED, m.
+    pub xz_m: [f64; 2],
+    /// World y of the LED plane, m.
+    pub plane_y_m: f64,
+}
+
+/// Find the accepted ray of `target` for `image`, from the aim `guess` and
+/// (optionally) a Jacobian estimate there.
 pub fn find_spot(
     eye: &PlacedEye,
     image: PurkinjeImage,
-    led: usize,
-    led_xz: [f64; 2],
-    plane_y: f64,
+    target: &LedTarget,
     guess: [f64; 2],
     jacobian_guess: Option<[[f64; 2]; 2]>,
     params: &SolverParams,
 ) -> Result<SpotSolution, OpticsError> {
+    let (led, led_xz, plane_y) = (target.led, target.xz_m, target.plane_y_m);
     let fail =
         |iterations: usize, residual_m: f64, reason: &'static str| OpticsError::NoConvergence {
             led,
@@ -197,7 +207,7 @@ pub fn find_spot(
                 traced = tn;
                 f = fn_;
                 // A stale Jacobian shows as slow convergence: refresh it.
-                if ratio > 0.25 && norm(f) > params.tolerance_m {
+                if ratio > 0.5 && norm(f) > params.tolerance_m {
                     j = jacobian(eye, image, plane_y, q, h, params.fd_step_m).ok_or_else(|| {
                         fail(iterations, norm(f), "no finite-difference Jacobian")
                     })?;
@@ -223,6 +233,14 @@ pub fn find_spot(
             None => return Err(fail(iterations, norm(f), "line search found no decrease")),
         }
     }
+    // The converged ray once more, with its Fresnel factors.
+    let traced = eye
+        .trace(image, &eye.camera_ray(q[0], q[1]), None)
+        .map(|t| TracedRay {
+            exit: traced.exit,
+            throughput: t.throughput,
+        })
+        .unwrap_or(traced);
     Ok(SpotSolution {
         led,
         image,

@@ -143,6 +143,27 @@ impl PlacedEye {
         &self,
         image: PurkinjeImage,
         ray: &Ray,
+        record: Option<&mut Vec<Vec3>>,
+    ) -> Result<TracedRay, TraceFailure> {
+        self.trace_impl::<true>(image, ray, record)
+    }
+
+    /// [`Self::trace`] without the Fresnel factors (throughput stays 1): the
+    /// geometry alone, for the root finder's inner loop.
+    #[inline]
+    pub fn trace_geometry(
+        &self,
+        image: PurkinjeImage,
+        ray: &Ray,
+    ) -> Result<TracedRay, TraceFailure> {
+        self.trace_impl::<false>(image, ray, None)
+    }
+
+    #[inline]
+    fn trace_impl<const FRESNEL: bool>(
+        &self,
+        image: PurkinjeImage,
+        ray: &Ray,
         mut record: Option<&mut Vec<Vec3>>,
     ) -> Result<TracedRay, TraceFailure> {
         let mut o = ray.origin;
@@ -159,7 +180,9 @@ impl PlacedEye {
                 points.push(p);
             }
             if is_mirror {
-                throughput *= fresnel_reflectance(&d, &n, self.media[si], self.media[si + 1]);
+                if FRESNEL {
+                    throughput *= fresnel_reflectance(&d, &n, self.media[si], self.media[si + 1]);
+                }
                 d = reflect(&d, &n);
             } else {
                 // Going in (i < m): from medium si to si + 1; coming out: the reverse.
@@ -168,7 +191,9 @@ impl PlacedEye {
                 } else {
                     (self.media[si + 1], self.media[si])
                 };
-                throughput *= 1.0 - fresnel_reflectance(&d, &n, n1, n2);
+                if FRESNEL {
+                    throughput *= 1.0 - fresnel_reflectance(&d, &n, n1, n2);
+                }
                 d = refract(&d, &n, n1, n2).ok_or(TraceFailure::TotalInternalReflection(id))?;
             }
             o = p;

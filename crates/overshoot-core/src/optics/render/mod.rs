@@ -52,7 +52,10 @@ impl PoseHistory {
                 allowed: "at least one time, one pose per time",
             });
         }
-        if let Some(w) = times_s.windows(2).find(|w| !(w[1] > w[0])) {
+        if let Some(w) = times_s
+            .windows(2)
+            .find(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
             return Err(OpticsError::OutOfRange {
                 name: "pose history time",
                 value: w[1],
@@ -280,33 +283,44 @@ impl Renderer {
         }
     }
 
-    /// Background, shot noise and read noise, in place (levels; reproducible per frame).
+    /// Background, shot noise and read noise, in place (levels). Rows are
+    /// processed in parallel, each with its own generator seeded from
+    /// (seed, frame, row), so a frame is reproducible whatever the thread count.
     fn add_background_and_noise(&self, frame: &mut Frame, index: usize) {
+        use rayon::prelude::*;
         let p = &self.params;
-        let full_well = p.full_well_electrons as f32;
         let read = (p.read_noise_electrons / p.full_well_electrons) as f32;
         let read2 = read * read;
-        let inv_fw = 1.0 / full_well;
+        let inv_fw = 1.0 / p.full_well_electrons as f32;
         let bg = p.background as f32;
-        let mut rng =
-            SplitMix64::new(p.noise_seed ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
-        for v in frame.data.iter_mut() {
-            let level = (*v + bg).max(0.0);
-            let sigma = (level * inv_fw + read2).sqrt();
-            *v = level + sigma * rng.normal();
-        }
+        let frame_seed = p.noise_seed ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03);
+        frame
+            .data
+            .par_chunks_mut(frame.width)
+            .enumerate()
+            .for_each(|(row, line)| {
+                let mut rng =
+                    SplitMix64::new(frame_seed ^ (row as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+                for v in line.iter_mut() {
+                    let level = (*v + bg).max(0.0);
+                    let sigma = (level * inv_fw + read2).sqrt();
+                    *v = level + sigma * rng.normal();
+                }
+            });
     }
 
     /// Quantise levels to `bits` (8 or 16), clipping at 0 and full scale.
     pub fn quantize(frame: &Frame, bits: u32, out: &mut Vec<u16>) {
+        use rayon::prelude::*;
         let max = ((1u32 << bits) - 1) as f32;
-        out.clear();
-        out.extend(
-            frame
-                .data
-                .iter()
-                .map(|&v| (v * max + 0.5).clamp(0.0, max) as u16),
-        );
+        out.resize(frame.data.len(), 0);
+        out.par_chunks_mut(frame.width.max(1))
+            .zip(frame.data.par_chunks(frame.width.max(1)))
+            .for_each(|(o, d)| {
+                for (o, &v) in o.iter_mut().zip(d) {
+                    *o = (v * max + 0.5).clamp(0.0, max) as u16;
+                }
+            });
     }
 }
 

@@ -76,17 +76,46 @@ pub fn write_sequence(
 ) -> Result<Vec<FrameTruth>, OpticsError> {
     std::fs::create_dir_all(dir).map_err(|e| write_err(dir, e))?;
     let bits = renderer.params.png_bit_depth;
-    let mut frame = Frame::new(renderer.width, renderer.height);
-    let mut pixels = Vec::new();
+    let (width, height) = (renderer.width, renderer.height);
+    let mut frame = Frame::new(width, height);
     let mut truth = Vec::with_capacity(frames);
-    for k in 0..frames {
-        progress.check().map_err(|e| write_err(dir, e))?;
-        truth.push(renderer.render_frame(history, k, t0_s, &mut frame));
-        Renderer::quantize(&frame, bits, &mut pixels);
-        let path: PathBuf = dir.join(format!("frame_{k:05}.png"));
-        write_png(&path, renderer.width, renderer.height, bits, &pixels)?;
-        progress.report((k + 1) as f64 / frames as f64, "rendering frames");
-    }
+    // PNG encoding runs on a second thread, one frame behind the renderer.
+    let (to_writer, from_renderer) = std::sync::mpsc::sync_channel::<(PathBuf, Vec<u16>)>(2);
+    let (recycle, reuse) = std::sync::mpsc::channel::<Vec<u16>>();
+    std::thread::scope(|scope| -> Result<(), OpticsError> {
+        let writer = scope.spawn(move || -> Result<(), OpticsError> {
+            for (path, pixels) in from_renderer {
+                write_png(&path, width, height, bits, &pixels)?;
+                recycle.send(pixels).ok();
+            }
+            Ok(())
+        });
+        let mut result = Ok(());
+        for k in 0..frames {
+            if let Err(e) = progress.check() {
+                result = Err(write_err(dir, e));
+                break;
+            }
+            truth.push(renderer.render_frame(history, k, t0_s, &mut frame));
+            let mut pixels = reuse.try_recv().unwrap_or_default();
+            Renderer::quantize(&frame, bits, &mut pixels);
+            if to_writer
+                .send((dir.join(format!("frame_{k:05}.png")), pixels))
+                .is_err()
+            {
+                break; // the writer stopped on an error, reported below
+            }
+            progress.report((k + 1) as f64 / frames as f64, "rendering frames");
+        }
+        drop(to_writer);
+        let written = writer.join().unwrap_or_else(|_| {
+            Err(OpticsError::Write {
+                path: dir.display().to_string(),
+                message: "the PNG writer thread panicked".into(),
+            })
+        });
+        result.and(written)
+    })?;
     let meta = SequenceMetadata {
         frame_rate_hz: renderer.frame_rate_hz,
         exposure_s: renderer.exposure_s,

@@ -48,7 +48,7 @@ pub fn splat(frame: &mut Frame, pixel_m: f64, spot: &SpotShape, scale: f64) {
     // Pixel rows grow with −z: the off-diagonal term changes sign.
     let (a, b, d) = (sxx, -sxy, szz);
     let det = a * d - b * b;
-    if !(det > 0.0) {
+    if det.is_nan() || det <= 0.0 {
         return;
     }
     let (ia, ib, id) = (d / det, -b / det, a / det);
