@@ -148,6 +148,18 @@ fn run_optics(args: BenchArgs) -> Result<()> {
         encode.push(t.elapsed().as_secs_f64());
     }
     std::fs::remove_dir_all(&dir).ok();
+    // The optical part of a frame: spots and bundles at every exposure sample.
+    let samples = renderer.params.exposure_samples as usize;
+    let mut optical = Vec::new();
+    for k in 0..21 {
+        let t = Instant::now();
+        for j in 0..samples {
+            let pose = history.at((k * samples + j) as f64 * 1e-4);
+            std::hint::black_box(renderer.spot_shapes(&pose));
+        }
+        optical.push(t.elapsed().as_secs_f64());
+    }
+    let optical_ms = median(optical) * 1e3;
     let render_ms = median(render) * 1e3;
     let png_ms = median(encode) * 1e3;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -166,6 +178,7 @@ fn run_optics(args: BenchArgs) -> Result<()> {
             "plane_sweep_ms": sweep_ms,
             "plane_sweep_poses": 81,
             "render_frame_ms": render_ms,
+            "render_frame_optical_part_ms": optical_ms,
             "exposure_samples": renderer.params.exposure_samples,
             "png_write_ms": png_ms,
             "frames_per_s_render_and_write": 1e3 / (render_ms + png_ms),
@@ -191,6 +204,7 @@ fn run_optics(args: BenchArgs) -> Result<()> {
         "  one rendered frame:          {render_ms:8.2} ms   (target < 20 ms; {} exposure samples)",
         renderer.params.exposure_samples
     );
+    println!("    of which spots + bundles:  {optical_ms:8.2} ms");
     println!("  PNG encode + write:          {png_ms:8.2} ms");
     println!(
         "  render + write:              {:8.1} frames/s (target >= 50)",

@@ -92,7 +92,7 @@ impl PlacedConic {
         let d = p - self.vertex;
         let t = d.dot(&self.axis);
         let g = d * self.curvature + self.axis * (self.curvature * self.conic * t - 1.0);
-        g.normalize()
+        g * (1.0 / g.norm())
     }
 
     /// The implicit function F(p) (zero on the surface), m.

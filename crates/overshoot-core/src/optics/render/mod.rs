@@ -293,6 +293,7 @@ impl Renderer {
         let read2 = read * read;
         let inv_fw = 1.0 / p.full_well_electrons as f32;
         let bg = p.background as f32;
+        let sigma_bg = (bg * inv_fw + read2).sqrt();
         let frame_seed = p.noise_seed ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03);
         frame
             .data
@@ -302,9 +303,14 @@ impl Renderer {
                 let mut rng =
                     SplitMix64::new(frame_seed ^ (row as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
                 for v in line.iter_mut() {
-                    let level = (*v + bg).max(0.0);
-                    let sigma = (level * inv_fw + read2).sqrt();
-                    *v = level + sigma * rng.normal();
+                    if *v == 0.0 {
+                        // Most pixels hold only the background: one σ for all of them.
+                        *v = bg + sigma_bg * rng.normal();
+                    } else {
+                        let level = (*v + bg).max(0.0);
+                        let sigma = (level * inv_fw + read2).sqrt();
+                        *v = level + sigma * rng.normal();
+                    }
                 }
             });
     }
