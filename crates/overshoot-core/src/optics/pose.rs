@@ -45,6 +45,14 @@ impl EyePose {
     }
 }
 
+/// Globe angle relative to the camera while the stage has turned the eye by
+/// `rotation_rad` of a total `total_rad` (CCW about +z): the eye faces the
+/// camera at the end of the rotation, so `globe = rotation − total`
+/// (−90° at the start of the study's rotation, 0 when it stops).
+pub fn globe_rad_during_rotation(rotation_rad: f64, total_rad: f64) -> f64 {
+    rotation_rad - total_rad
+}
+
 /// A rigid motion of the plane z = const: rotation about z through `center`, then a shift.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanarRigid {
@@ -82,6 +90,13 @@ impl PlanarRigid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_globe_faces_the_camera_when_the_rotation_ends() {
+        let total = 90f64.to_radians();
+        assert_eq!(globe_rad_during_rotation(total, total), 0.0);
+        assert!((globe_rad_during_rotation(0.0, total) + total).abs() < 1e-15);
+    }
 
     #[test]
     fn positive_angles_turn_the_axis_towards_minus_x() {

@@ -2,7 +2,8 @@
 //!
 //! A scene (`format = 1`) holds the geometry of the eye, the materials, the
 //! zonules, the humors, the IOP, the rotation profile, the damping function
-//! C(t), the optics (indices, illuminator, camera) and the mesh settings.
+//! C(t), the optics (indices, illuminator, camera), the mesh settings and the
+//! rendered-frame settings (`[render]`, optional: defaults when absent).
 //! Dimensioned values are strings with their unit (`"950 kPa"`, see
 //! [`quantity`]); dimensionless ones are plain numbers.
 //!

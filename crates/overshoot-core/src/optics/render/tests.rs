@@ -149,3 +149,46 @@ fn bad_history_is_a_typed_error() {
     assert!(PoseHistory::new(vec![0.0, 0.0], vec![EyePose::default(); 2]).is_err());
     assert!(PoseHistory::new(vec![], vec![]).is_err());
 }
+
+#[test]
+fn a_sequence_writes_pngs_and_metadata_with_the_truth() {
+    let mut scene = Scene::porcine_default();
+    scene.camera.width_px = 160;
+    scene.camera.height_px = 128;
+    scene.render.png_bit_depth = 16;
+    let r = Renderer::new(&scene).unwrap();
+    let dir = std::env::temp_dir().join(format!("overshoot-render-{}", std::process::id()));
+    let history = still(EyePose::from_deg_mm(1.0, 0.2, 0.0));
+    let truth = output::write_sequence(
+        &r,
+        &history,
+        0.0,
+        2,
+        &dir,
+        &crate::progress::Progress::none(),
+    )
+    .unwrap();
+    assert_eq!(truth.len(), 2);
+    for k in 0..2 {
+        let img = image::open(dir.join(format!("frame_{k:05}.png"))).unwrap();
+        assert_eq!((img.width(), img.height()), (160, 128));
+        assert!(matches!(img, image::DynamicImage::ImageLuma16(_)));
+    }
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("metadata.json")).unwrap()).unwrap();
+    assert_eq!(meta["frame_rate_hz"], 640.0);
+    assert!((meta["pixel_at_eye_um"].as_f64().unwrap() - 20.0).abs() < 1e-9);
+    let frames = meta["frames"].as_array().unwrap();
+    assert_eq!(frames.len(), 2);
+    assert_eq!(frames[0]["spots"].as_array().unwrap().len(), 28);
+    assert_eq!(frames[0]["circles"].as_array().unwrap().len(), 4);
+    let dx = frames[0]["dx_mm"].as_f64().unwrap();
+    let exact = dx_p4_p1_m(
+        &r.rx,
+        &EyePose::from_deg_mm(1.0, 0.2, 0.0),
+        &SolverParams::default(),
+    )
+    .unwrap();
+    assert!((dx - exact * 1e3).abs() < 1e-12);
+    std::fs::remove_dir_all(&dir).ok();
+}
