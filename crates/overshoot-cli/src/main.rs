@@ -30,8 +30,14 @@ enum Command {
     PurkinjePlane(commands::purkinje::PlaneArgs),
     /// Render camera frames (PNG sequence + metadata.json) of the Purkinje pattern for a pose history.
     PurkinjeRender(commands::purkinje::RenderArgs),
-    /// Print benchmark medians (`bench optics`).
-    Bench(commands::bench_optics::BenchArgs),
+    /// Mesh a scene's eye (or import a Gmsh file) and print the statistics.
+    Mesh(commands::mesh::MeshArgs),
+    /// Detect P1/P4 in a recording; write the trace CSV and the overshoot features.
+    AnalyzeVideo(commands::analyze_video::AnalyzeVideoArgs),
+    /// Run the FSI solver on a benchmark case and write CSV/JSON/ParaView output.
+    Simulate(commands::simulate::SimulateArgs),
+    /// Benchmarks printing medians (`bench optics`, `bench video`, `bench video-accuracy`, ...).
+    Bench(commands::bench::BenchArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -42,7 +48,10 @@ fn main() -> std::process::ExitCode {
         Command::Purkinje(args) => commands::purkinje::run(args),
         Command::PurkinjePlane(args) => commands::purkinje::run_plane(args),
         Command::PurkinjeRender(args) => commands::purkinje::run_render(args),
-        Command::Bench(args) => commands::bench_optics::run(args),
+        Command::Mesh(args) => commands::mesh::run(args),
+        Command::AnalyzeVideo(args) => commands::analyze_video::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
+        Command::Bench(args) => commands::bench::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,0 +1,32 @@
+//! `overshoot-cli bench <what>`: one entry point for every benchmark. Each
+//! prints medians over repeated runs of the real code path (release build).
+
+use anyhow::Result;
+use clap::{Args, Subcommand};
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+#[derive(Subcommand)]
+pub enum BenchWhat {
+    /// Ray tracer per pose, plane sweep and one rendered frame.
+    Optics(super::bench_optics::BenchOpticsArgs),
+    /// Detection throughput (frames/s) on 1280×1024 8-bit frames.
+    Video(super::bench_video::BenchVideoArgs),
+    /// Δx accuracy versus noise, spot loss, blur, shape and clutter.
+    VideoAccuracy(super::bench_video::BenchAccuracyArgs),
+    /// FSI solver: assembly, factorisation, refactorisation and step times at three mesh sizes.
+    Fsi(super::bench_fsi::BenchFsiArgs),
+}
+
+pub fn run(args: BenchArgs) -> Result<()> {
+    match args.what {
+        BenchWhat::Optics(a) => super::bench_optics::run(a),
+        BenchWhat::Video(a) => super::bench_video::video(a),
+        BenchWhat::VideoAccuracy(a) => super::bench_video::accuracy(a),
+        BenchWhat::Fsi(a) => super::bench_fsi::run(a),
+    }
+}

@@ -1,0 +1,121 @@
+//! # Monolithic fluid–structure solver in the rotating eye frame
+//!
+//! ## Unknowns and frame
+//!
+//! All equations are written in coordinates fixed to the rigid sclera,
+//! which rotates with angular velocity `Ω(t) = ω(t) e_z` and acceleration
+//! `α(t) = ω'(t)` about the point `x_c` (`rotation_centre_m`). One
+//! continuous velocity field `v` — the velocity **relative to the rotating
+//! frame** — lives on the whole conforming mesh (fluid and solid regions);
+//! rigid regions move with the frame (`v = 0` there, exactly). A solid's
+//! displacement relative to the frame is `u = ∫ v dt`. Rotation enters only
+//! through the known inertial body force per unit mass
+//!
+//! ```text
+//! f = −α e_z × r − 2 Ω × v − Ω × (Ω × r),   r = x − x_c
+//!   = (α r_y + 2ω v_y + ω² r_x,  −α r_x − 2ω v_x + ω² r_y).
+//! ```
+//!
+//! ## Strong form
+//!
+//! ```text
+//! fluid:  ρ (∂v/∂t + (v·∇)v) = ∇·σ + ρ f,  σ = 2μ ε(v) − p I,  ∇·v = 0
+//! solid:  ρ ∂v/∂t = ∇·σ + ρ f,  σ = 2G ε(u) + 2η(t) ε(v) − p I,  p = −λ ∇·u
+//! ```
+//!
+//! (plane strain, `G = E/(2(1+ν))`, `λ = Eν/((1+ν)(1−2ν))`, `η(t)` the
+//! Kelvin–Voigt damping C(t) in the damped regions — by default the zonules
+//! — and 0 elsewhere; damping may also be placed in fluid regions, where it
+//! adds to μ). The solid pressure is an independent unknown, so
+//! `ν → 0.5` (λ → ∞) gives the incompressible limit without locking.
+//! Velocity continuity across fluid–solid interfaces is built into the
+//! single field; traction balance `σ_f n = σ_s n` is the natural interface
+//! condition of the weak form. Pressure is discontinuous across region
+//! groups (one P1 field for all fluid regions, one per solid region).
+//!
+//! ## Weak form (per test pair `(w, q)`)
+//!
+//! ```text
+//! ∫ ρ ∂v/∂t·w + ∫ 2μ ε(v):ε(w) + ∫ 2G ε(u):ε(w) + ∫ 2η ε(v):ε(w) − ∫ p ∇·w
+//!    = ∫ ρ f·w − ∫_fluid ρ (v·∇)v·w
+//! −∫_fluid q ∇·v = 0,      −∫_solid q ∇·u − ∫_solid q p/λ = 0
+//! ```
+//!
+//! Discretisation: Taylor–Hood P2/P1 (inf–sup stable for the Stokes and the
+//! mixed-elasticity blocks), isoparametric P2 geometry where boundaries are
+//! curved, 7-point degree-5 quadrature.
+//!
+//! ## Time scheme (θ-method, θ ∈ [½, 1], default ½)
+//!
+//! With `v^θ = θ v^{n+1} + (1−θ) v^n`, `u^{n+1} = u^n + Δt v^θ` and elastic
+//! forces at `u^{n+θ} = u^n + θ Δt v^θ`:
+//!
+//! ```text
+//! [ M/Δt + θ(A + η_k D) + θ²Δt K   −Bᵀ            ] [v^{n+1}]   [ M v^n/Δt − (1−θ)(A + η_k D) v^n − K w + F* ]
+//! [ −B                              −P_s/(θ²Δt)   ] [p      ] = [ B_s w / (θ²Δt)                              ]
+//! w = u^n + θ(1−θ)Δt v^n
+//! ```
+//!
+//! `M` ρ-mass, `A` fluid viscosity, `D` unit Kelvin–Voigt operator, `K`
+//! solid shear stiffness, `B` divergence, `P_s` solid pressure mass with
+//! weight 1/λ. `F*` holds the explicit terms at `t^{n+θ}`: Euler and
+//! centrifugal forces (exact functions of time), Coriolis and convection
+//! with the extrapolated `v* = v^n + θ(v^n − v^{n−1})`, and the remainder
+//! `(η(t) − η_k) D v^n ≤ 0` of the damping (η_k ≥ η(t) keeps the split
+//! stable). The matrix depends only on
+//! `(Δt, θ, η_k)`: it is factorised once (faer sparse LU, symbolic part
+//! kept) and numerically refactorised only when C(t) leaves the band
+//! `|C − η_k| ≤ tol·η_k` (`DampingParams::level_tolerance`). For θ = ½ the
+//! scheme conserves the discrete energy, and the budget
+//! ([`output::EnergyStep`]) closes to round-off.
+//!
+//! ## IOP
+//!
+//! With linear kinematics on a fixed mesh, the static state under the IOP
+//! (fluid pressure IOP, solids in equilibrium with it) superposes exactly:
+//! it adds a constant pressure and a static displacement that do not change
+//! the dynamics. The solver therefore starts at rest in that equilibrium
+//! and computes perturbations; reported fluid pressure is a perturbation,
+//! the total is `iop_pa + p`. (With geometric nonlinearity, not implemented
+//! yet, the pre-stress would stiffen the solids and must be computed.)
+//!
+//! ## Verification figures (measured on the shared 2-core box, branch `fsi`)
+//!
+//! | check | result | command |
+//! |---|---|---|
+//! | Stokes MMS, P2/P1, h = 1/8…1/32 | velocity L2 order 2.92, 2.97; pressure 3.07, 3.27 (superconvergent on the structured mesh) | `cargo test -p overshoot-core --lib stokes_taylor_hood_orders -- --nocapture` |
+//! | elasticity MMS, λ/G = 10⁴ (ν ≈ 0.49995) | displacement order 2.92, 2.97; pressure 2.96, 2.60 — no locking | `… near_incompressible_elasticity_does_not_lock` |
+//! | spin-up vs Bessel series, r = 0.3/0.6/0.9 R, t = 0.02…0.1 R²/ν | worst 0.48 % (at 0.9 R, polygonal wall) | `… spin_up_matches_bessel_series` |
+//! | energy budget, toy eye, θ = ½, damping C(t) with 12 refactorisations | closure 1.9·10⁻¹² | `… energy_budget_closes_and_lens_lags` |
+//! | Turek–Hron CFD1 (49k unknowns) | drag 14.2964 (+0.04 %), lift 1.1192 (+0.02 %) | `… turek_hron_cfd1 -- --ignored` |
+//! | Turek–Hron CFD2 (49k unknowns) | drag 136.830 (+0.10 %), lift 10.570 (+0.38 %) | `… turek_hron_cfd2 -- --ignored` |
+//! | Turek–Hron FSI1 (56k unknowns, Δt 5 ms, θ 0.6, 12 s) | drag 14.283 (−0.08 %), lift 1.1187, tip u_x 0.02374 mm (+4.6 %), tip u_y 1.579 mm (+92 %: fixed mesh, see the test doc) | `… turek_hron_fsi1 -- --ignored` |
+//! | no rotation | \|u\| < 10⁻¹² m | `… no_rotation_nothing_moves` |
+//! | rigid (glued) lens | zero relative motion exactly | `… glued_lens_follows_the_globe` |
+//!
+//! ## Units
+//!
+//! SI throughout: m, s, kg, Pa; the 2D model carries energies in J/m and
+//! forces in N/m (per metre of depth).
+
+// Numeric kernels index several arrays by the same dof index on purpose.
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod benchmarks;
+pub mod error;
+pub mod interp;
+pub mod locate;
+pub mod operators;
+pub mod output;
+pub mod params;
+pub mod rotation;
+pub mod solver;
+pub mod steady;
+pub mod vtk;
+
+pub use error::FsiError;
+pub use output::{FieldFrame, FsiOutput, NoControl, RunControl};
+pub use params::{BoundaryCondition, DampingParams, FsiParams, Material, RegionParams, TimeParams};
+pub use rotation::RotationProfile;
+pub use solver::FsiSolver;
