@@ -30,6 +30,9 @@ use std::sync::Arc;
 pub struct AppOptions {
     /// Open this scene instead of the built-in porcine eye.
     pub scene_path: Option<PathBuf>,
+    /// Leave wall-clock timings out of the status texts, so image snapshots
+    /// do not depend on the machine's speed.
+    pub hide_timings: bool,
 }
 
 const VIEW_SETTINGS_KEY: &str = "overshoot.mesh_view";
@@ -60,6 +63,7 @@ pub struct OvershootApp {
     dialogs: FileDialogs,
     commands: Vec<Command>,
     window_title: String,
+    hide_timings: bool,
 }
 
 impl OvershootApp {
@@ -101,6 +105,7 @@ impl OvershootApp {
             dialogs: FileDialogs::default(),
             commands: Vec::new(),
             window_title: String::new(),
+            hide_timings: options.hide_timings,
         };
         if let Some(path) = options.scene_path {
             app.commands.push(Command::OpenScene(path));
@@ -188,7 +193,10 @@ impl OvershootApp {
             self.status.ui(
                 ui,
                 StatusInfo {
-                    mesh: self.mesh.as_deref().map(|m| (&m.summary, m.seconds)),
+                    mesh: self
+                        .mesh
+                        .as_deref()
+                        .map(|m| (&m.summary, (!self.hide_timings).then_some(m.seconds))),
                     remeshing: remeshing.clone(),
                     cancelling: self.worker.is_cancelling(),
                     scene_path: self.scene_path.as_deref(),
@@ -245,9 +253,14 @@ impl OvershootApp {
         if let Some(event) = self.worker.poll() {
             match event {
                 WorkerEvent::Finished(product) => {
+                    let time = if self.hide_timings {
+                        String::new()
+                    } else {
+                        format!(" in {:.2} s", product.seconds)
+                    };
                     self.status.message = Some(Message::info(format!(
-                        "meshed: {} elements in {:.2} s",
-                        product.summary.elements, product.seconds
+                        "meshed: {} elements{time}",
+                        product.summary.elements
                     )));
                     self.mesh = Some(Arc::from(product));
                     self.mesh_generation += 1;

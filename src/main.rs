@@ -17,6 +17,14 @@ fn main() -> eframe::Result {
     eframe::run_native(
         "overshoot",
         native_options,
-        Box::new(move |cc| Ok(Box::new(OvershootApp::new(cc, AppOptions { scene_path })))),
+        Box::new(move |cc| {
+            Ok(Box::new(OvershootApp::new(
+                cc,
+                AppOptions {
+                    scene_path,
+                    ..AppOptions::default()
+                },
+            )))
+        }),
     )
 }

@@ -20,6 +20,14 @@ fn snapshot_options() -> SnapshotOptions {
     SnapshotOptions::new().threshold(1.5).max_failed_pixels(600)
 }
 
+/// The app without wall-clock timings on screen (they vary between runs).
+fn snapshot_app() -> AppOptions {
+    AppOptions {
+        hide_timings: true,
+        ..AppOptions::default()
+    }
+}
+
 #[test]
 fn opens_the_default_scene_and_shows_its_mesh() {
     let mut harness = app_harness(AppOptions::default());
@@ -213,14 +221,14 @@ fn save_open_recent_and_a_broken_file() {
 
 #[test]
 fn snapshot_default_scene_by_region() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(snapshot_app());
     wait_for_mesh(&mut harness, 0);
     harness.snapshot_options("default_scene_region", &snapshot_options());
 }
 
 #[test]
 fn snapshot_default_scene_by_quality() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(snapshot_app());
     harness.state_mut().mesh_view_mut().settings.color_mode = ColorMode::Quality;
     wait_for_mesh(&mut harness, 0);
     harness.snapshot_options("default_scene_quality", &snapshot_options());
@@ -228,7 +236,7 @@ fn snapshot_default_scene_by_quality() {
 
 #[test]
 fn snapshot_refused_value() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(snapshot_app());
     wait_for_mesh(&mut harness, 0);
     type_into_field(&mut harness, "Lens thickness", "7 MPa");
     harness.run_steps(2);

@@ -154,10 +154,10 @@ impl MeshView {
                 camera.zoom_about(factor, anchor, rect);
             }
         }
-        if response.double_clicked() {
-            if let Some((min, max)) = vertices::bounds_mm(product) {
-                *camera = Camera::fit(min, max, rect);
-            }
+        if response.double_clicked()
+            && let Some((min, max)) = vertices::bounds_mm(product)
+        {
+            *camera = Camera::fit(min, max, rect);
         }
         let camera = *camera;
 

@@ -38,7 +38,8 @@ impl Message {
 
 /// What the status bar shows this frame.
 pub struct StatusInfo<'a> {
-    pub mesh: Option<(&'a MeshSummary, f64)>,
+    /// The mesh statistics and, unless hidden, how long meshing took (s).
+    pub mesh: Option<(&'a MeshSummary, Option<f64>)>,
     pub remeshing: Option<JobProgress>,
     pub cancelling: bool,
     pub scene_path: Option<&'a Path>,
@@ -56,14 +57,16 @@ impl StatusBar {
         ui.horizontal(|ui| {
             match info.mesh {
                 Some((s, seconds)) => {
+                    let time = seconds
+                        .map(|t| format!(" · meshed in {t:.2} s"))
+                        .unwrap_or_default();
                     ui.label(format!(
-                        "{} elements · {} nodes · quality min {:.3} mean {:.3} · {} regions · meshed in {:.2} s",
+                        "{} elements · {} nodes · quality min {:.3} mean {:.3} · {} regions{time}",
                         s.elements,
                         s.nodes,
                         s.quality_min,
                         s.quality_mean,
                         s.regions.len(),
-                        seconds
                     ))
                     .on_hover_text(
                         s.regions
@@ -105,7 +108,10 @@ impl StatusBar {
                 if let Some(message) = &self.message {
                     ui.separator();
                     if message.level == MessageLevel::Error
-                        && ui.small_button("Dismiss").on_hover_text("hide this message").clicked()
+                        && ui
+                            .small_button("Dismiss")
+                            .on_hover_text("hide this message")
+                            .clicked()
                     {
                         commands.push(Command::DismissMessage);
                     }
@@ -113,10 +119,8 @@ impl StatusBar {
                         MessageLevel::Info => ui.visuals().text_color(),
                         MessageLevel::Error => Color32::from_rgb(200, 30, 30),
                     };
-                    ui.add(
-                        egui::Label::new(RichText::new(&message.text).color(color)).truncate(),
-                    )
-                    .on_hover_text(&message.text);
+                    ui.add(egui::Label::new(RichText::new(&message.text).color(color)).truncate())
+                        .on_hover_text(&message.text);
                 }
             });
         });

@@ -36,10 +36,11 @@ pub fn wait_for_mesh(harness: &mut Harness<'_, OvershootApp>, after: u64) {
         if app.mesh_generation() > after && !app.is_remeshing() {
             break;
         }
-        if !app.is_remeshing() && app.mesh_generation() <= after {
-            if let Some(m) = app.message() {
-                panic!("remesh ended without a new mesh: {}", m.text);
-            }
+        if !app.is_remeshing()
+            && app.mesh_generation() <= after
+            && let Some(m) = app.message()
+        {
+            panic!("remesh ended without a new mesh: {}", m.text);
         }
         assert!(start.elapsed() < timeout, "no mesh after {timeout:?}");
         std::thread::sleep(Duration::from_millis(10));
