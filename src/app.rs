@@ -64,6 +64,8 @@ pub struct OvershootApp {
     commands: Vec<Command>,
     window_title: String,
     hide_timings: bool,
+    /// A command that would drop unsaved edits, waiting for the user's answer.
+    confirm_discard: Option<Command>,
 }
 
 impl OvershootApp {
@@ -106,6 +108,7 @@ impl OvershootApp {
             commands: Vec::new(),
             window_title: String::new(),
             hide_timings: options.hide_timings,
+            confirm_discard: None,
         };
         if let Some(path) = options.scene_path {
             app.commands.push(Command::OpenScene(path));
@@ -225,6 +228,8 @@ impl OvershootApp {
             );
         });
 
+        self.discard_dialog(&ctx);
+
         let commands = std::mem::take(&mut self.commands);
         for command in commands {
             self.apply(command, &ctx);
@@ -234,6 +239,43 @@ impl OvershootApp {
             self.start_remesh(&ctx);
         }
         self.update_title(&ctx);
+    }
+
+    /// Whether the "discard unsaved changes?" question is on screen.
+    pub fn is_asking_to_discard(&self) -> bool {
+        self.confirm_discard.is_some()
+    }
+
+    /// Ask before a command drops unsaved edits.
+    fn discard_dialog(&mut self, ctx: &egui::Context) {
+        let Some(pending) = &self.confirm_discard else {
+            return;
+        };
+        let mut answer = None;
+        let modal = egui::Modal::new(egui::Id::unique("confirm_discard")).show(ctx, |ui| {
+            ui.set_max_width(360.0);
+            ui.heading("Discard unsaved changes?");
+            ui.label("The scene has edits that are not saved. Save them first (File > Save), or discard them.");
+            ui.add_space(6.0);
+            ui.horizontal(|ui| {
+                if ui.button("Discard changes").clicked() {
+                    answer = Some(true);
+                }
+                if ui.button("Keep editing").clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+        if modal.should_close() && answer.is_none() {
+            answer = Some(false);
+        }
+        match answer {
+            Some(true) => self
+                .commands
+                .push(Command::DiscardChangesAnd(Box::new(pending.clone()))),
+            Some(false) => self.commands.push(Command::KeepEditing),
+            None => {}
+        }
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
@@ -315,8 +357,17 @@ impl OvershootApp {
             .or_else(|| std::env::current_dir().ok())
     }
 
-    /// Apply one command: the only place app state changes.
+    /// Apply one command: the only place app state changes. Commands that
+    /// would drop unsaved edits wait for the user's answer first.
     fn apply(&mut self, command: Command, ctx: &egui::Context) {
+        if self.dirty && matches!(command, Command::NewDefaultScene | Command::OpenScene(_)) {
+            self.confirm_discard = Some(command);
+            return;
+        }
+        self.apply_confirmed(command, ctx);
+    }
+
+    fn apply_confirmed(&mut self, command: Command, ctx: &egui::Context) {
         let repaint = {
             let ctx = ctx.clone();
             move || ctx.request_repaint()
@@ -401,6 +452,11 @@ impl OvershootApp {
                 self.worker.cancel();
             }
             Command::DismissMessage => self.status.message = None,
+            Command::DiscardChangesAnd(command) => {
+                self.confirm_discard = None;
+                self.apply_confirmed(*command, ctx);
+            }
+            Command::KeepEditing => self.confirm_discard = None,
         }
     }
 

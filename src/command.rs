@@ -40,4 +40,9 @@ pub enum Command {
     CancelRemesh,
     /// Dismiss the status message.
     DismissMessage,
+    /// Run a command that would replace an edited, unsaved scene, after the
+    /// user agreed to lose the edits.
+    DiscardChangesAnd(Box<Command>),
+    /// Keep the edited scene: forget the command that asked to replace it.
+    KeepEditing,
 }

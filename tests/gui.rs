@@ -20,6 +20,32 @@ fn snapshot_options() -> SnapshotOptions {
     SnapshotOptions::new().threshold(1.5).max_failed_pixels(600)
 }
 
+#[test]
+fn replacing_an_edited_scene_asks_first() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    type_into_field(&mut harness, "Lens thickness", "7.1");
+    assert!(harness.state().is_dirty());
+
+    harness.state_mut().submit(Command::NewDefaultScene);
+    // The modal fades in over a few frames.
+    harness.run_steps(4);
+    assert!(harness.state().is_asking_to_discard());
+    harness.get_by_label("Discard unsaved changes?");
+    harness.get_by_label("Keep editing").click_accesskit();
+    harness.run_steps(2);
+    assert!(!harness.state().is_asking_to_discard());
+    assert!((harness.state().scene().geometry.lens_thickness.si() - 7.1e-3).abs() < 1e-12);
+
+    harness.state_mut().submit(Command::NewDefaultScene);
+    harness.run_steps(4);
+    harness.get_by_label("Discard changes").click_accesskit();
+    harness.run_steps(2);
+    let app = harness.state();
+    assert!(!app.is_dirty());
+    assert!((app.scene().geometry.lens_thickness.si() - 7.4e-3).abs() < 1e-12);
+}
+
 /// The app without wall-clock timings on screen (they vary between runs).
 fn snapshot_app() -> AppOptions {
     AppOptions {
