@@ -591,6 +591,8 @@ mod tests {
         assert!(e.contains("out of range"), "{e}");
         let e = apply_edit(&scene, &field("geometry.lens_anterior_depth"), "9 mm").unwrap_err();
         assert!(e.contains("inconsistent"), "{e}");
+        let e = apply_edit(&scene, &field("geometry.lens_thickness"), "10").unwrap_err();
+        assert!(e.contains("no conic of apical radius"), "{e}");
         let e = apply_edit(&scene, &field("materials.lens.poisson_ratio"), "0.49 mm").unwrap_err();
         assert!(e.contains("not a number"), "{e}");
     }

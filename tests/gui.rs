@@ -137,6 +137,12 @@ fn out_of_range_and_inconsistent_values_are_refused() {
     harness.get_by_label_contains("inconsistent geometry");
     assert_eq!(harness.state().scene(), &scene_before);
 
+    // In range, but the eye cannot be built: no posterior lens conic
+    // reaches the equator that deep.
+    type_into_field(&mut harness, "Lens thickness", "10");
+    harness.get_by_label_contains("no conic of apical radius");
+    assert_eq!(harness.state().scene(), &scene_before);
+
     // Typing a valid value clears the message and is accepted.
     type_into_field(&mut harness, "Lens thickness", "7.2");
     assert!(
