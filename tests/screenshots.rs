@@ -10,6 +10,7 @@ mod common;
 
 use common::{app_harness, type_into_field, wait_for_mesh};
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
 use overshoot::command::ColorMode;
 use overshoot::mesh_view::Camera;
 use overshoot::{AppOptions, OvershootApp};
@@ -79,9 +80,30 @@ fn screenshots() {
     });
     shoot(&mut harness, "04_zonules_quality_zoom");
 
-    // 5. A refused value: the message sits next to the field, the scene is kept.
+    // 5. Remeshing with the paper preset (~48k elements): the progress bar
+    //    and Cancel in the status bar, the last mesh still shown.
+    harness.state_mut().mesh_view_mut().settings.color_mode = ColorMode::Region;
+    harness.state_mut().mesh_view_mut().fit();
+    harness.get_by_label("paper").scroll_to_me();
+    harness.run_steps(2);
+    harness.get_by_label("paper").click_accesskit();
+    // Let the worker report some progress, then take the picture mid-way.
+    for _ in 0..15 {
+        harness.step();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    if harness.state().is_remeshing() {
+        let image = harness.render().expect("renders");
+        if let Some(dir) = output_dir() {
+            image.save(dir.join("05_remeshing_progress.png")).unwrap();
+        }
+    }
+    let generation = harness.state().mesh_generation();
+    wait_for_mesh(&mut harness, generation);
+
+    // 6. A refused value: the message sits next to the field, the scene is kept.
     harness.state_mut().mesh_view_mut().settings.color_mode = ColorMode::Region;
     harness.state_mut().mesh_view_mut().fit();
     type_into_field(&mut harness, "Lens thickness", "7 MPa");
-    shoot(&mut harness, "05_refused_value");
+    shoot(&mut harness, "06_refused_value");
 }
