@@ -30,6 +30,9 @@ use std::sync::Arc;
 pub struct AppOptions {
     /// Open this scene instead of the built-in porcine eye.
     pub scene_path: Option<PathBuf>,
+    /// Leave wall-clock timings out of the status texts, so image snapshots
+    /// do not depend on the machine's speed.
+    pub hide_timings: bool,
 }
 
 const VIEW_SETTINGS_KEY: &str = "overshoot.mesh_view";
@@ -60,6 +63,9 @@ pub struct OvershootApp {
     dialogs: FileDialogs,
     commands: Vec<Command>,
     window_title: String,
+    hide_timings: bool,
+    /// A command that would drop unsaved edits, waiting for the user's answer.
+    confirm_discard: Option<Command>,
 }
 
 impl OvershootApp {
@@ -101,6 +107,8 @@ impl OvershootApp {
             dialogs: FileDialogs::default(),
             commands: Vec::new(),
             window_title: String::new(),
+            hide_timings: options.hide_timings,
+            confirm_discard: None,
         };
         if let Some(path) = options.scene_path {
             app.commands.push(Command::OpenScene(path));
@@ -188,7 +196,10 @@ impl OvershootApp {
             self.status.ui(
                 ui,
                 StatusInfo {
-                    mesh: self.mesh.as_deref().map(|m| (&m.summary, m.seconds)),
+                    mesh: self
+                        .mesh
+                        .as_deref()
+                        .map(|m| (&m.summary, (!self.hide_timings).then_some(m.seconds))),
                     remeshing: remeshing.clone(),
                     cancelling: self.worker.is_cancelling(),
                     scene_path: self.scene_path.as_deref(),
@@ -217,6 +228,8 @@ impl OvershootApp {
             );
         });
 
+        self.discard_dialog(&ctx);
+
         let commands = std::mem::take(&mut self.commands);
         for command in commands {
             self.apply(command, &ctx);
@@ -226,6 +239,43 @@ impl OvershootApp {
             self.start_remesh(&ctx);
         }
         self.update_title(&ctx);
+    }
+
+    /// Whether the "discard unsaved changes?" question is on screen.
+    pub fn is_asking_to_discard(&self) -> bool {
+        self.confirm_discard.is_some()
+    }
+
+    /// Ask before a command drops unsaved edits.
+    fn discard_dialog(&mut self, ctx: &egui::Context) {
+        let Some(pending) = &self.confirm_discard else {
+            return;
+        };
+        let mut answer = None;
+        let modal = egui::Modal::new(egui::Id::unique("confirm_discard")).show(ctx, |ui| {
+            ui.set_max_width(360.0);
+            ui.heading("Discard unsaved changes?");
+            ui.label("The scene has edits that are not saved. Save them first (File > Save), or discard them.");
+            ui.add_space(6.0);
+            ui.horizontal(|ui| {
+                if ui.button("Discard changes").clicked() {
+                    answer = Some(true);
+                }
+                if ui.button("Keep editing").clicked() {
+                    answer = Some(false);
+                }
+            });
+        });
+        if modal.should_close() && answer.is_none() {
+            answer = Some(false);
+        }
+        match answer {
+            Some(true) => self
+                .commands
+                .push(Command::DiscardChangesAnd(Box::new(pending.clone()))),
+            Some(false) => self.commands.push(Command::KeepEditing),
+            None => {}
+        }
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
@@ -245,9 +295,14 @@ impl OvershootApp {
         if let Some(event) = self.worker.poll() {
             match event {
                 WorkerEvent::Finished(product) => {
+                    let time = if self.hide_timings {
+                        String::new()
+                    } else {
+                        format!(" in {:.2} s", product.seconds)
+                    };
                     self.status.message = Some(Message::info(format!(
-                        "meshed: {} elements in {:.2} s",
-                        product.summary.elements, product.seconds
+                        "meshed: {} elements{time}",
+                        product.summary.elements
                     )));
                     self.mesh = Some(Arc::from(product));
                     self.mesh_generation += 1;
@@ -302,8 +357,17 @@ impl OvershootApp {
             .or_else(|| std::env::current_dir().ok())
     }
 
-    /// Apply one command: the only place app state changes.
+    /// Apply one command: the only place app state changes. Commands that
+    /// would drop unsaved edits wait for the user's answer first.
     fn apply(&mut self, command: Command, ctx: &egui::Context) {
+        if self.dirty && matches!(command, Command::NewDefaultScene | Command::OpenScene(_)) {
+            self.confirm_discard = Some(command);
+            return;
+        }
+        self.apply_confirmed(command, ctx);
+    }
+
+    fn apply_confirmed(&mut self, command: Command, ctx: &egui::Context) {
         let repaint = {
             let ctx = ctx.clone();
             move || ctx.request_repaint()
@@ -388,6 +452,11 @@ impl OvershootApp {
                 self.worker.cancel();
             }
             Command::DismissMessage => self.status.message = None,
+            Command::DiscardChangesAnd(command) => {
+                self.confirm_discard = None;
+                self.apply_confirmed(*command, ctx);
+            }
+            Command::KeepEditing => self.confirm_discard = None,
         }
     }
 

@@ -21,6 +21,40 @@ fn snapshot_options() -> SnapshotOptions {
 }
 
 #[test]
+fn replacing_an_edited_scene_asks_first() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    type_into_field(&mut harness, "Lens thickness", "7.1");
+    assert!(harness.state().is_dirty());
+
+    harness.state_mut().submit(Command::NewDefaultScene);
+    // The modal fades in over a few frames.
+    harness.run_steps(4);
+    assert!(harness.state().is_asking_to_discard());
+    harness.get_by_label("Discard unsaved changes?");
+    harness.get_by_label("Keep editing").click_accesskit();
+    harness.run_steps(2);
+    assert!(!harness.state().is_asking_to_discard());
+    assert!((harness.state().scene().geometry.lens_thickness.si() - 7.1e-3).abs() < 1e-12);
+
+    harness.state_mut().submit(Command::NewDefaultScene);
+    harness.run_steps(4);
+    harness.get_by_label("Discard changes").click_accesskit();
+    harness.run_steps(2);
+    let app = harness.state();
+    assert!(!app.is_dirty());
+    assert!((app.scene().geometry.lens_thickness.si() - 7.4e-3).abs() < 1e-12);
+}
+
+/// The app without wall-clock timings on screen (they vary between runs).
+fn snapshot_app() -> AppOptions {
+    AppOptions {
+        hide_timings: true,
+        ..AppOptions::default()
+    }
+}
+
+#[test]
 fn opens_the_default_scene_and_shows_its_mesh() {
     let mut harness = app_harness(AppOptions::default());
     wait_for_mesh(&mut harness, 0);
@@ -101,6 +135,12 @@ fn out_of_range_and_inconsistent_values_are_refused() {
 
     type_into_field(&mut harness, "Lens anterior depth", "9");
     harness.get_by_label_contains("inconsistent geometry");
+    assert_eq!(harness.state().scene(), &scene_before);
+
+    // In range, but the eye cannot be built: no posterior lens conic
+    // reaches the equator that deep.
+    type_into_field(&mut harness, "Lens thickness", "10");
+    harness.get_by_label_contains("no conic of apical radius");
     assert_eq!(harness.state().scene(), &scene_before);
 
     // Typing a valid value clears the message and is accepted.
@@ -213,14 +253,14 @@ fn save_open_recent_and_a_broken_file() {
 
 #[test]
 fn snapshot_default_scene_by_region() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(snapshot_app());
     wait_for_mesh(&mut harness, 0);
     harness.snapshot_options("default_scene_region", &snapshot_options());
 }
 
 #[test]
 fn snapshot_default_scene_by_quality() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(snapshot_app());
     harness.state_mut().mesh_view_mut().settings.color_mode = ColorMode::Quality;
     wait_for_mesh(&mut harness, 0);
     harness.snapshot_options("default_scene_quality", &snapshot_options());
@@ -228,7 +268,7 @@ fn snapshot_default_scene_by_quality() {
 
 #[test]
 fn snapshot_refused_value() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(snapshot_app());
     wait_for_mesh(&mut harness, 0);
     type_into_field(&mut harness, "Lens thickness", "7 MPa");
     harness.run_steps(2);
