@@ -1,7 +1,7 @@
 //! `overshoot-cli bench optics [scene]`: medians of the optics hot paths —
 //! one pose (P1..P4 of every LED), the plane sweep, one rendered frame.
 
-use super::optics::load_prescription;
+use super::optics::{emit, load_prescription};
 use anyhow::Result;
 use clap::Args;
 use overshoot_core::optics::render::raster::Frame;
@@ -171,7 +171,7 @@ pub fn run(args: BenchOpticsArgs) -> Result<()> {
             "available_threads": threads,
             "profile": if cfg!(debug_assertions) { "debug" } else { "release" },
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        emit(&serde_json::to_string_pretty(&out)?)?;
         return Ok(());
     }
     let cpu =

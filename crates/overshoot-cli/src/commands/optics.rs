@@ -18,6 +18,17 @@ pub struct OpticsArgs {
     pub json: bool,
 }
 
+/// Print `text` and a newline to stdout; a closed pipe (`… | head`) ends the
+/// output quietly instead of panicking like `println!`.
+pub fn emit(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => Ok(other?),
+    }
+}
+
 pub fn load_prescription(path: &std::path::Path) -> Result<(Scene, Prescription)> {
     let scene = Scene::load(path)?;
     let rx = Prescription::from_scene(&scene)
@@ -87,7 +98,7 @@ pub fn prescription_json(rx: &Prescription) -> serde_json::Value {
 pub fn run(args: OpticsArgs) -> Result<()> {
     let (_, rx) = load_prescription(&args.scene)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&prescription_json(&rx))?);
+        emit(&serde_json::to_string_pretty(&prescription_json(&rx))?)?;
         return Ok(());
     }
     println!(

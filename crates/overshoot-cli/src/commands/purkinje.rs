@@ -1,7 +1,7 @@
 //! `overshoot-cli purkinje` and `purkinje-plane`: exact Purkinje spots, circle
 //! centres and Δx_P4−P1 for one pose; the plane of the study's eq. 4.
 
-use super::optics::load_prescription;
+use super::optics::{emit, load_prescription};
 use anyhow::Result;
 use clap::Args;
 use overshoot_core::optics::render::{PoseHistory, Renderer, output::write_sequence};
@@ -113,7 +113,7 @@ pub fn run(args: PurkinjeArgs) -> Result<()> {
             "dx_mm": dx.as_ref().ok().map(|d| d * 1e3),
             "dx_error": dx.as_ref().err().map(|e| e.to_string()),
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        emit(&serde_json::to_string_pretty(&out)?)?;
         return Ok(());
     }
     for p in &pattern.images {
@@ -165,7 +165,7 @@ pub fn run_plane(args: PlaneArgs) -> Result<()> {
         if args.samples {
             out["samples"] = serde_json::to_value(&fit.samples)?;
         }
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        emit(&serde_json::to_string_pretty(&out)?)?;
         return Ok(());
     }
     println!(
