@@ -196,7 +196,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     let every = args.vtu_every;
     let out = {
         let mut sink = |f: &overshoot_core::fsi::FieldFrame| {
-            if every > 0 && frame_no % every == 0 && io_err.is_none() {
+            if every > 0 && frame_no.is_multiple_of(every) && io_err.is_none() {
                 let name = format!("fields_{frame_no:05}.vtu");
                 if let Err(e) = write(out_dir.join(&name), &vtk::vtu_string(&mesh, f)) {
                     io_err = Some(e);
