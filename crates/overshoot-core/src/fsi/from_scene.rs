@@ -125,7 +125,7 @@ pub fn params_from_scene(
             .iter()
             .map(|p| (p.time.si(), p.value.si()))
             .collect(),
-        level_tolerance: 0.1,
+        level_tolerance: 0.5,
     };
     let pr = &geometry.probes;
     let probes = [

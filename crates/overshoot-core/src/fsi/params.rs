@@ -68,7 +68,9 @@ pub struct DampingParams {
     /// The matrix keeps a piecewise-constant level `C_k ≥ C(t)`; the
     /// remainder `C(t) − C_k ≤ 0` is explicit (on `v^n`), and the matrix is
     /// refactorised with `C_k = (1 + tol/2) C(t)` when `C(t) > C_k` or
-    /// `C(t) < C_k/(1 + tol)`. Default 0.1, allowed (0, 0.5].
+    /// `C(t) < C_k/(1 + tol)`. The explicit part is then at most
+    /// `tol/(1 + tol)` of the implicit one, which keeps stiff modes damped
+    /// (amplification → −1 + 2·tol/(1 + tol) for θ = ½). Default 0.5, allowed (0, 1].
     pub level_tolerance: f64,
 }
 
@@ -81,7 +83,7 @@ impl DampingParams {
         Self {
             regions,
             control_points: vec![(0.0, 100.0), (0.0813, 5.0), (0.125, 400.0), (0.2, 400.0)],
-            level_tolerance: 0.1,
+            level_tolerance: 0.5,
         }
     }
 
@@ -401,8 +403,8 @@ impl FsiParams {
             range(
                 "damping.level_tolerance",
                 d.level_tolerance,
-                d.level_tolerance > 0.0 && d.level_tolerance <= 0.5,
-                "(0, 0.5]",
+                d.level_tolerance > 0.0 && d.level_tolerance <= 1.0,
+                "(0, 1]",
             )?;
             if d.control_points.is_empty() {
                 return Err(ParamError::BadControlPoints(
