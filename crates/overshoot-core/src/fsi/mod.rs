@@ -92,7 +92,7 @@
 //! | Turek–Hron FSI1 (56k unknowns, Δt 5 ms, θ 0.6, 12 s) | drag 14.283 (−0.08 %), lift 1.1187, tip u_x 0.02374 mm (+4.6 %), tip u_y 1.579 mm (+92 %: fixed mesh, see the test doc) | `… turek_hron_fsi1 -- --ignored` |
 //! | no rotation | \|u\| < 10⁻¹² m | `… no_rotation_nothing_moves` |
 //! | rigid (glued) lens | zero relative motion exactly | `… glued_lens_follows_the_globe` |
-//! | porcine scene, coarse (8816 triangles, 40 285 unknowns), Stokes (convection off), 0–0.14 s | peak |dec| 0.018 mm, |tilt| 0.88°; after the stop dec −0.0104 mm / tilt −0.78° at 0.096 s; eq. 4 proxy −0.0074 mm (paper −0.2477, experiment −0.2621: 25–35× too small); energy closure 4.7·10⁻¹¹; 131 factorisations, 383 s wall | `overshoot-cli simulate scenes/porcine_ex_vivo_2024.toml --preset coarse --convection false --end-s 0.14 --out DIR` (plot: `screenshots/fsi_porcine_coarse_lens_pose.png`) |
+//! | porcine scene, coarse (8816 triangles, 40 285 unknowns), Stokes (convection off), 0–0.14 s | peak |dec| 0.018 mm, |tilt| 0.88°; after the stop dec −0.0104 mm / tilt −0.78° at 0.096 s; eq. 4 proxy −0.0074 mm (paper −0.2477, experiment −0.2621: 25–35× too small); energy closure 2·10⁻¹⁰; 33 factorisations (damping tolerance 0.5; 0.1 gave 131 and the same pose to 4 digits), 101 s wall | `overshoot-cli simulate scenes/porcine_ex_vivo_2024.toml --preset coarse --convection false --end-s 0.14 --out DIR` (plot: `screenshots/fsi_porcine_coarse_lens_pose.png`) |
 //!
 //! ## Units
 //!
