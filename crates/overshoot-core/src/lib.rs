@@ -19,6 +19,7 @@ pub mod fem;
 pub mod fsi;
 pub mod geometry;
 pub mod imaging;
+pub mod interp;
 pub mod mesh;
 pub mod optics;
 pub mod progress;

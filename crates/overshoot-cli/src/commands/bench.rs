@@ -33,3 +33,27 @@ pub fn run(args: BenchArgs) -> Result<()> {
         BenchWhat::Fsi(a) => super::bench_fsi::run(a),
     }
 }
+
+/// Median of `samples` (mean of the two middle values for an even count;
+/// NaN when empty), the figure every benchmark reports.
+pub fn median(mut samples: Vec<f64>) -> f64 {
+    samples.sort_by(f64::total_cmp);
+    let n = samples.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => samples[n / 2],
+        _ => 0.5 * (samples[n / 2 - 1] + samples[n / 2]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::median;
+
+    #[test]
+    fn median_of_odd_even_and_empty() {
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert!(median(vec![]).is_nan());
+    }
+}

@@ -6,6 +6,7 @@
 
 use std::time::Instant;
 
+use super::bench::median;
 use anyhow::Result;
 use clap::Args;
 use overshoot_core::fem::SparseLu;
@@ -26,11 +27,6 @@ pub struct BenchFsiArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() { 0.0 } else { v[v.len() / 2] }
 }
 
 pub fn run(args: BenchFsiArgs) -> Result<()> {

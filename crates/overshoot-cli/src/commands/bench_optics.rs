@@ -1,6 +1,7 @@
 //! `overshoot-cli bench optics [scene]`: medians of the optics hot paths —
 //! one pose (P1..P4 of every LED), the plane sweep, one rendered frame.
 
+use super::bench::median;
 use super::optics::{emit, load_prescription};
 use anyhow::Result;
 use clap::Args;
@@ -39,16 +40,6 @@ fn timed<T>(f: impl FnOnce() -> T) -> (T, f64, Option<f64>) {
     let wall = t.elapsed().as_secs_f64();
     let cpu = cpu0.and_then(|c0| thread_cpu_s().map(|c1| c1 - c0));
     (out, wall, cpu)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 pub fn run(args: BenchOpticsArgs) -> Result<()> {

@@ -4,6 +4,7 @@
 //! Δx error versus noise, spot loss, blur, shape and clutter on frames of the
 //! imaging test renderer with exact truth.
 
+use super::bench::median;
 use anyhow::{Context, Result};
 use clap::Args;
 use overshoot_core::imaging::accuracy::standard_sweeps;
@@ -51,11 +52,6 @@ fn cpu_seconds() -> Option<f64> {
     let f: Vec<&str> = rest.split_whitespace().collect();
     let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
     Some(ticks / 100.0)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    v[v.len() / 2]
 }
 
 pub fn video(a: BenchVideoArgs) -> Result<()> {

@@ -106,7 +106,6 @@
 pub mod benchmarks;
 pub mod error;
 pub mod from_scene;
-pub mod interp;
 pub mod locate;
 pub mod operators;
 pub mod output;

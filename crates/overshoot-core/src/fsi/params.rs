@@ -7,8 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::interp::Pchip;
 use super::rotation::RotationProfile;
+use crate::interp::Pchip;
 use crate::mesh::TriMesh;
 
 /// Constitutive model of one region.

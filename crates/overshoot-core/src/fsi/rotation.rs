@@ -20,7 +20,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::interp::Pchip;
+use crate::interp::Pchip;
 
 /// How the globe rotates.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -192,49 +192,5 @@ fn parse_error(file: &Path, text: &str, e: &toml::de::Error) -> SceneError {
     }
 }
 
-/// Monotone piecewise-cubic Hermite interpolation (Fritsch–Carlson) of the
-/// points `(xs[i], ys[i])` at `x`; constant beyond the ends. `xs` increases.
-pub fn monotone_cubic(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let n = xs.len();
-    match n {
-        0 => return 0.0,
-        1 => return ys[0],
-        _ => {}
-    }
-    if x <= xs[0] {
-        return ys[0];
-    }
-    if x >= xs[n - 1] {
-        return ys[n - 1];
-    }
-    let k = xs.partition_point(|&xi| xi <= x) - 1;
-    let secant = |i: usize| (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]);
-    let tangent = |i: usize| -> f64 {
-        if i == 0 {
-            return 0.0;
-        }
-        if i == n - 1 {
-            return 0.0;
-        }
-        let (d0, d1) = (secant(i - 1), secant(i));
-        if d0 * d1 <= 0.0 {
-            0.0
-        } else {
-            // Weighted harmonic mean keeps the interpolant monotone.
-            let (h0, h1) = (xs[i] - xs[i - 1], xs[i + 1] - xs[i]);
-            let (w0, w1) = (2.0 * h1 + h0, h1 + 2.0 * h0);
-            (w0 + w1) / (w0 / d0 + w1 / d1)
-        }
-    };
-    let h = xs[k + 1] - xs[k];
-    let s = (x - xs[k]) / h;
-    let (m0, m1) = (tangent(k) * h, tangent(k + 1) * h);
-    let (s2, s3) = (s * s, s * s * s);
-    (2.0 * s3 - 3.0 * s2 + 1.0) * ys[k]
-        + (s3 - 2.0 * s2 + s) * m0
-        + (-2.0 * s3 + 3.0 * s2) * ys[k + 1]
-        + (s3 - s2) * m1
-}
-
 #[cfg(test)]
 mod tests;

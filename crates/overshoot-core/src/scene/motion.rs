@@ -156,10 +156,11 @@ impl DampingParams {
         }
     }
 
-    /// C(t) in Pa·s: monotone piecewise-cubic (Fritsch–Carlson) through the points.
+    /// C(t) in Pa·s: monotone piecewise-cubic (PCHIP, [`crate::interp::Pchip`])
+    /// through the points, held constant outside them.
     pub fn value_pa_s(&self, t_s: f64) -> f64 {
         let ts: Vec<f64> = self.points.iter().map(|p| p.time.si()).collect();
         let cs: Vec<f64> = self.points.iter().map(|p| p.value.si()).collect();
-        crate::scene::monotone_cubic(&ts, &cs, t_s)
+        crate::interp::Pchip::new(&ts, &cs).value(t_s)
     }
 }

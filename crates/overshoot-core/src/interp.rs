@@ -1,5 +1,6 @@
 //! Monotone piecewise-cubic Hermite interpolation (Fritsch–Carlson PCHIP),
-//! used for measured rotation profiles and for the damping function C(t).
+//! shared by measured rotation profiles and the damping function C(t) (the
+//! scene, the solver and the views all evaluate C(t) through this one curve).
 //! Outside the sample range the first/last value is held constant.
 
 use crate::fem::quadrature::gauss_legendre_unit;
