@@ -19,6 +19,13 @@ scripts/check-headless-core.sh
 step "clippy"
 cargo clippy --workspace --all-targets --locked -- -D warnings
 
+# winit/wgpu want a private runtime directory; CI shells often have none.
+if [ -z "${XDG_RUNTIME_DIR:-}" ] || [ ! -d "${XDG_RUNTIME_DIR}" ]; then
+  XDG_RUNTIME_DIR=$(mktemp -d -t overshoot-xdg.XXXXXX)
+  chmod 700 "$XDG_RUNTIME_DIR"
+  export XDG_RUNTIME_DIR
+fi
+
 step "tests"
 # GUI tests render through wgpu on Mesa's software Vulkan (lavapipe); no display needed.
 cargo test --workspace --locked
