@@ -179,7 +179,7 @@ fn a_remesh_can_be_cancelled_and_the_last_mesh_stays() {
     );
     harness.step();
     assert!(harness.state().is_remeshing());
-    harness.get_by_label("Cancel").click_accesskit();
+    harness.get_by_label("Cancel").click();
     let start = std::time::Instant::now();
     while harness.state().is_remeshing() {
         assert!(
@@ -273,4 +273,16 @@ fn snapshot_refused_value() {
     type_into_field(&mut harness, "Lens thickness", "7 MPa");
     harness.run_steps(2);
     harness.snapshot_options("refused_value", &snapshot_options());
+}
+
+#[test]
+fn pointer_clicks_reach_the_view_toolbar() {
+    let mut harness = app_harness(AppOptions::default());
+    wait_for_mesh(&mut harness, 0);
+    harness.get_by_label("Quality").click();
+    harness.run_steps(3);
+    assert_eq!(
+        harness.state_mut().mesh_view_mut().settings.color_mode,
+        ColorMode::Quality
+    );
 }

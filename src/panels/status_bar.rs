@@ -82,14 +82,9 @@ impl StatusBar {
             }
             if let Some(p) = &info.remeshing {
                 ui.separator();
-                ui.add(
-                    egui::ProgressBar::new(p.fraction as f32)
-                        .desired_width(160.0)
-                        .show_percentage(),
-                );
-                ui.label(format!("{} ({:.1} s)", p.stage, p.elapsed_secs));
+                // Cancel first: its place does not move while the texts after it change width.
                 if info.cancelling {
-                    ui.label("cancelling…");
+                    ui.add_enabled(false, egui::Button::new("Cancel"));
                 } else if ui
                     .button("Cancel")
                     .on_hover_text("stop remeshing; the last mesh stays")
@@ -97,6 +92,17 @@ impl StatusBar {
                 {
                     commands.push(Command::CancelRemesh);
                 }
+                ui.add(
+                    egui::ProgressBar::new(p.fraction as f32)
+                        .desired_width(160.0)
+                        .show_percentage(),
+                );
+                let state = if info.cancelling {
+                    "cancelling…"
+                } else {
+                    &p.stage
+                };
+                ui.label(format!("{state} ({:.1} s)", p.elapsed_secs));
             }
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 let file = match info.scene_path {
