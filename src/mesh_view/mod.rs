@@ -212,7 +212,11 @@ impl MeshView {
     /// A banner at the top of the view while remeshing or after a failure.
     fn paint_status(&self, painter: &egui::Painter, rect: Rect, status: &ViewStatus) {
         let text = if let Some(p) = &status.remeshing {
-            format!("Remeshing… {:.0} %  {}", p.fraction * 100.0, p.stage)
+            format!(
+                "Remeshing… {:.0} %  {}",
+                (p.fraction * 100.0).floor(),
+                p.stage
+            )
         } else if let Some(error) = status.error {
             format!("Remesh failed, showing the last mesh: {error}")
         } else {
