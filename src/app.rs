@@ -409,6 +409,9 @@ impl OvershootApp {
                 }
                 Err(error) => {
                     // The current scene stays; the message names file, line and field.
+                    if !path.exists() {
+                        self.recent.remove(&path);
+                    }
                     self.status.message = Some(Message::error(format!("cannot open: {error}")));
                 }
             },
