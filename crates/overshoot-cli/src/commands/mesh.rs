@@ -13,6 +13,7 @@ use overshoot_core::mesh::{self, MeshStats, TriMesh};
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::{MeshPreset, Scene};
 use serde::Serialize;
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -55,13 +56,17 @@ fn make(args: &MeshArgs) -> Result<(TriMesh, Option<MeshPreset>)> {
         let mesh = mesh::gmsh::read_msh_file(path)?;
         return Ok((mesh, None));
     }
-    let scene = match &args.scene {
-        Some(path) => Scene::load(path)?,
-        None => Scene::porcine_default(),
+    let (scene, dir) = match &args.scene {
+        Some(path) => (
+            Scene::load(path)?,
+            path.parent().map(PathBuf::from).unwrap_or_default(),
+        ),
+        None => (Scene::porcine_default(), PathBuf::from(".")),
     };
     let preset = args.preset.unwrap_or(scene.mesh.preset);
-    let mesh = mesh::generate_eye_mesh(&scene, preset, &Progress::none())?;
-    Ok((mesh, Some(preset)))
+    let mesh = mesh::mesh_for_scene(&scene, &dir, preset, &Progress::none())?;
+    let preset = scene.mesh.import.is_none().then_some(preset);
+    Ok((mesh, preset))
 }
 
 pub fn run(args: MeshArgs) -> Result<()> {
@@ -93,12 +98,14 @@ pub fn run(args: MeshArgs) -> Result<()> {
         runs_seconds: if args.repeat > 1 { times } else { Vec::new() },
         preset,
     };
+    let mut text = String::new();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report).context("JSON")?);
+        text = serde_json::to_string_pretty(&report).context("JSON")?;
+        text.push('\n');
     } else {
         let s = &report.stats;
-        println!(
-            "{} elements, {} nodes, quality min {:.3} mean {:.3}, {:.3} s{}",
+        text.push_str(&format!(
+            "{} elements, {} nodes, quality min {:.3} mean {:.3}, {:.3} s{}\n",
             s.elements,
             s.nodes,
             s.quality_min,
@@ -109,14 +116,19 @@ pub fn run(args: MeshArgs) -> Result<()> {
             } else {
                 String::new()
             }
-        );
+        ));
         for (name, r) in &s.regions {
-            println!(
-                "  {name:<18} {:>7} elements {:>10.4} mm²",
+            text.push_str(&format!(
+                "  {name:<18} {:>7} elements {:>10.4} mm²\n",
                 r.elements,
                 r.area_m2 * 1e6
-            );
+            ));
         }
+    }
+    // A closed pipe (`| head`) is not an error.
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(e.into()),
+        _ => {}
     }
     Ok(())
 }

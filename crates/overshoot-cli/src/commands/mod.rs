@@ -2,9 +2,12 @@
 
 pub mod analyze_video;
 pub mod bench;
+pub mod bench_fsi;
+pub mod bench_mesh;
 pub mod bench_optics;
 pub mod bench_video;
 pub mod mesh;
 pub mod optics;
 pub mod purkinje;
 pub mod scene;
+pub mod simulate;

@@ -68,7 +68,7 @@ impl PlacedConic {
             roots = if r1 <= r2 { [r1, r2] } else { [r2, r1] };
         }
         for s in roots {
-            if !(s > MIN_DISTANCE_M) {
+            if s.is_nan() || s <= MIN_DISTANCE_M {
                 continue;
             }
             let p = origin + dir * s;
@@ -92,7 +92,7 @@ impl PlacedConic {
         let d = p - self.vertex;
         let t = d.dot(&self.axis);
         let g = d * self.curvature + self.axis * (self.curvature * self.conic * t - 1.0);
-        g.normalize()
+        g * (1.0 / g.norm())
     }
 
     /// The implicit function F(p) (zero on the surface), m.

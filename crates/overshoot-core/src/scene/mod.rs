@@ -2,7 +2,8 @@
 //!
 //! A scene (`format = 1`) holds the geometry of the eye, the materials, the
 //! zonules, the humors, the IOP, the rotation profile, the damping function
-//! C(t), the optics (indices, illuminator, camera) and the mesh settings.
+//! C(t), the optics (indices, illuminator, camera), the mesh settings and the
+//! rendered-frame settings (`[render]`, optional: defaults when absent).
 //! Dimensioned values are strings with their unit (`"950 kPa"`, see
 //! [`quantity`]); dimensionless ones are plain numbers.
 //!
@@ -146,13 +147,13 @@ impl Scene {
         v.finish()?;
         // Values in range may still not build an eye together (the built-in
         // geometry is skipped when the scene imports a Gmsh mesh).
-        if self.mesh.import.is_none() {
-            if let Err(e) = crate::geometry::EyeGeometry::from_scene(self) {
-                return Err(SceneError::Inconsistent {
-                    location: Validator::new(file, source).locate(&e.field),
-                    reason: e.reason,
-                });
-            }
+        if self.mesh.import.is_none()
+            && let Err(e) = crate::geometry::EyeGeometry::from_scene(self)
+        {
+            return Err(SceneError::Inconsistent {
+                location: Validator::new(file, source).locate(&e.field),
+                reason: e.reason,
+            });
         }
         Ok(())
     }
