@@ -1,7 +1,7 @@
 //! Regenerates `screenshots/*.png` from the real app (headless, wgpu):
 //!
 //! ```sh
-//! OVERSHOOT_WRITE_SCREENSHOTS=1 cargo test --release -p overshoot --test screenshots
+//! OVERSHOOT_WRITE_SCREENSHOTS=1 cargo test -p overshoot --test screenshots
 //! ```
 //!
 //! Without the variable the test only checks that every screenshot renders.
