@@ -48,12 +48,6 @@ pub enum BuildError {
     Failed(String),
 }
 
-/// Check that `scene` builds as an eye (beyond `Scene::validate`'s ranges);
-/// the message names the reason.
-pub fn check_geometry(scene: &Scene) -> Result<(), String> {
-    backend::check_geometry(scene)
-}
-
 /// Mesh `scene` with its own mesh settings (or import the Gmsh file it
 /// names, relative to `scene_dir`), reporting to `progress`.
 pub fn build(
@@ -73,16 +67,6 @@ mod backend {
     use super::*;
     use overshoot_core::geometry::EyeGeometry;
     use overshoot_core::mesh::{self, MeshError};
-
-    pub fn check_geometry(scene: &Scene) -> Result<(), String> {
-        if scene.mesh.import.is_some() {
-            // An imported mesh does not need the parametric eye.
-            return Ok(());
-        }
-        EyeGeometry::from_scene(scene)
-            .map(|_| ())
-            .map_err(|e| format!("cannot build the eye: {e}"))
-    }
 
     fn failed(error: MeshError) -> BuildError {
         match error {

@@ -111,9 +111,9 @@ fn parse_number(text: &str) -> Result<f64, String> {
 
 /// Build the scene that results from typing `text` into `field`, or say why not.
 ///
-/// The candidate must parse, pass `Scene::validate` (every range and
-/// consistency rule of the core) and, through [`crate::mesh_source::check_geometry`],
-/// build as an eye. On refusal the message is meant to sit next to the field.
+/// The candidate must parse and pass `Scene::validate` (every range and
+/// consistency rule of the core, including that the values build an eye).
+/// On refusal the message is meant to sit next to the field.
 pub fn apply_edit(scene: &Scene, field: &FieldSpec, text: &str) -> Result<Scene, String> {
     let mut candidate = scene.clone();
     match field.kind {
@@ -132,7 +132,6 @@ pub fn apply_edit(scene: &Scene, field: &FieldSpec, text: &str) -> Result<Scene,
     if let Err(error) = candidate.validate() {
         return Err(describe_scene_error(&error, field.key));
     }
-    crate::mesh_source::check_geometry(&candidate)?;
     Ok(candidate)
 }
 
