@@ -89,6 +89,26 @@ fn trapezoid(angle: f64, peak: f64, acc: f64, dec: f64) -> (f64, f64, f64, f64) 
 }
 
 impl RotationProfile {
+    /// (t_accel, t_cruise, t_decel) in s and the peak ω in rad/s of a
+    /// trapezoidal profile; all zero for any other profile.
+    fn trapezoid_phases(&self) -> (f64, f64, f64, f64) {
+        match self {
+            Self::Trapezoidal {
+                angle_deg,
+                peak_deg_s,
+                accel_deg_s2,
+                decel_deg_s2,
+                ..
+            } => trapezoid(
+                angle_deg.to_radians(),
+                peak_deg_s.to_radians(),
+                accel_deg_s2.to_radians(),
+                decel_deg_s2.to_radians(),
+            ),
+            _ => (0.0, 0.0, 0.0, 0.0),
+        }
+    }
+
     /// Reads `t_s, theta_deg` or `t_s, omega_deg_s` lines (comments `#` and a
     /// non-numeric header line are skipped).
     pub fn from_csv_str(text: &str, quantity: CsvQuantity) -> Result<Self, RotationCsvError> {
@@ -152,19 +172,8 @@ impl RotationProfile {
         match self {
             Self::None => 0.0,
             Self::Constant { omega_rad_s } => *omega_rad_s,
-            Self::Trapezoidal {
-                angle_deg,
-                peak_deg_s,
-                accel_deg_s2,
-                decel_deg_s2,
-                start_s,
-            } => {
-                let (ta, tc, td, wp) = trapezoid(
-                    angle_deg.to_radians(),
-                    peak_deg_s.to_radians(),
-                    accel_deg_s2.to_radians(),
-                    decel_deg_s2.to_radians(),
-                );
+            Self::Trapezoidal { start_s, .. } => {
+                let (ta, tc, td, wp) = self.trapezoid_phases();
                 let s = t - start_s;
                 if s <= 0.0 || s >= ta + tc + td {
                     0.0
@@ -184,19 +193,8 @@ impl RotationProfile {
     pub fn alpha_rad_s2(&self, t: f64) -> f64 {
         match self {
             Self::None | Self::Constant { .. } => 0.0,
-            Self::Trapezoidal {
-                angle_deg,
-                peak_deg_s,
-                accel_deg_s2,
-                decel_deg_s2,
-                start_s,
-            } => {
-                let (ta, tc, td, wp) = trapezoid(
-                    angle_deg.to_radians(),
-                    peak_deg_s.to_radians(),
-                    accel_deg_s2.to_radians(),
-                    decel_deg_s2.to_radians(),
-                );
+            Self::Trapezoidal { start_s, .. } => {
+                let (ta, tc, td, wp) = self.trapezoid_phases();
                 let s = t - start_s;
                 if s <= 0.0 || s >= ta + tc + td {
                     0.0
@@ -217,19 +215,8 @@ impl RotationProfile {
         match self {
             Self::None => 0.0,
             Self::Constant { omega_rad_s } => omega_rad_s * t.max(0.0),
-            Self::Trapezoidal {
-                angle_deg,
-                peak_deg_s,
-                accel_deg_s2,
-                decel_deg_s2,
-                start_s,
-            } => {
-                let (ta, tc, td, wp) = trapezoid(
-                    angle_deg.to_radians(),
-                    peak_deg_s.to_radians(),
-                    accel_deg_s2.to_radians(),
-                    decel_deg_s2.to_radians(),
-                );
+            Self::Trapezoidal { start_s, .. } => {
+                let (ta, tc, td, wp) = self.trapezoid_phases();
                 let s = (t - start_s).clamp(0.0, ta + tc + td);
                 if s < ta {
                     0.5 * wp * s * s / ta
@@ -249,19 +236,8 @@ impl RotationProfile {
         match self {
             Self::None => 0.0,
             Self::Constant { .. } => f64::INFINITY,
-            Self::Trapezoidal {
-                angle_deg,
-                peak_deg_s,
-                accel_deg_s2,
-                decel_deg_s2,
-                start_s,
-            } => {
-                let (ta, tc, td, _) = trapezoid(
-                    angle_deg.to_radians(),
-                    peak_deg_s.to_radians(),
-                    accel_deg_s2.to_radians(),
-                    decel_deg_s2.to_radians(),
-                );
+            Self::Trapezoidal { start_s, .. } => {
+                let (ta, tc, td, _) = self.trapezoid_phases();
                 start_s + ta + tc + td
             }
             Self::Sampled { t_s, .. } => *t_s.last().unwrap_or(&0.0),
