@@ -210,6 +210,27 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// The members of `kept` whose angle about the circle centre `(cx, cy)` lies
+/// on the LED angle grid (within `angle_tol_deg`); all of them when the grid
+/// check is off (`led_step_deg = 0`) or fewer than 3 spots remain.
+fn keep_on_angle_grid(
+    spots: &[Spot],
+    kept: Vec<usize>,
+    cx: f64,
+    cy: f64,
+    p: &RingParams,
+) -> Vec<usize> {
+    if !(p.led_step_deg > 0.0 && kept.len() >= 3) {
+        return kept;
+    }
+    let ar = angle_grid_residuals(spots, &kept, cx, cy, p.led_step_deg);
+    kept.iter()
+        .zip(&ar)
+        .filter(|(_, a)| a.abs() <= p.angle_tol_deg)
+        .map(|(&i, _)| i)
+        .collect()
+}
+
 /// Deviation of each point's angle (about `c`) from the best-fitting grid
 /// θ = φ + k·step [deg]; φ from the circular mean of the angles modulo step.
 fn angle_grid_residuals(
@@ -262,16 +283,7 @@ fn refine(
             .filter(|(_, r)| r.abs() <= thr)
             .map(|(&i, _)| i)
             .collect();
-        if p.led_step_deg > 0.0 && kept.len() >= 3 {
-            let ar =
-                angle_grid_residuals(spots, &kept, fit.circle.cx, fit.circle.cy, p.led_step_deg);
-            kept = kept
-                .iter()
-                .zip(&ar)
-                .filter(|(_, a)| a.abs() <= p.angle_tol_deg)
-                .map(|(&i, _)| i)
-                .collect();
-        }
+        kept = keep_on_angle_grid(spots, kept, fit.circle.cx, fit.circle.cy, p);
         // Re-admit pool spots on the refined circle with similar flux.
         let lm = median(kept.iter().map(|&i| spots[i].flux.max(1e-9).ln()).collect());
         for &i in pool {
@@ -286,16 +298,7 @@ fn refine(
                 kept.push(i);
             }
         }
-        if p.led_step_deg > 0.0 && kept.len() >= 3 {
-            let ar =
-                angle_grid_residuals(spots, &kept, fit.circle.cx, fit.circle.cy, p.led_step_deg);
-            kept = kept
-                .iter()
-                .zip(&ar)
-                .filter(|(_, a)| a.abs() <= p.angle_tol_deg)
-                .map(|(&i, _)| i)
-                .collect();
-        }
+        kept = keep_on_angle_grid(spots, kept, fit.circle.cx, fit.circle.cy, p);
         if kept.len() > p.n_leds {
             let c = fit.circle;
             kept.sort_by(|&a, &b| {
