@@ -14,7 +14,7 @@ use super::bench::median;
 use super::bench_fsi_porcine::{PorcinePreset, PorcineSweep};
 use anyhow::Result;
 use clap::Args;
-use overshoot_core::fem::SparseLu;
+use overshoot_core::fem::{LinearSolverKind, SparseLu};
 use overshoot_core::fsi::benchmarks::eye_checks;
 use overshoot_core::fsi::{FsiSolver, RotationProfile};
 
@@ -58,6 +58,26 @@ pub struct BenchFsiArgs {
     /// Porcine mode: write each row's lens_pose.csv under this directory.
     #[arg(long)]
     pub write_pose: Option<PathBuf>,
+    /// Porcine mode: sparse factorisations to sweep (`ldlt`, `lu`), run side
+    /// by side; default the scene's.
+    #[arg(long, value_delimiter = ',', value_enum)]
+    pub linear_solver: Vec<LinearSolverArg>,
+}
+
+/// `--linear-solver` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum LinearSolverArg {
+    Ldlt,
+    Lu,
+}
+
+impl From<LinearSolverArg> for LinearSolverKind {
+    fn from(a: LinearSolverArg) -> Self {
+        match a {
+            LinearSolverArg::Ldlt => LinearSolverKind::Ldlt,
+            LinearSolverArg::Lu => LinearSolverKind::Lu,
+        }
+    }
 }
 
 pub fn run(args: BenchFsiArgs) -> Result<()> {
@@ -72,6 +92,7 @@ pub fn run(args: BenchFsiArgs) -> Result<()> {
             end_s: args.end_s,
             convection: args.convection,
             write_pose: args.write_pose,
+            linear_solver: args.linear_solver.into_iter().map(Into::into).collect(),
             json: args.json,
         });
     }

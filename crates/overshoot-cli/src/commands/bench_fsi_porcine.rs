@@ -14,6 +14,7 @@ use std::time::Instant;
 use super::bench::median;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
+use overshoot_core::fem::LinearSolverKind;
 use overshoot_core::fsi::porcine::{PAPER_TABLE2_EXPERIMENT, PAPER_TABLE2_SIMULATION, summarise};
 use overshoot_core::fsi::{FsiParams, FsiSolver, Material, NoControl};
 use overshoot_core::mesh::TriMesh;
@@ -38,6 +39,8 @@ pub struct PorcineSweep {
     pub convection: Option<bool>,
     /// Write `<dir>/<row label>/lens_pose.csv` (the columns of `simulate`).
     pub write_pose: Option<PathBuf>,
+    /// Sparse factorisations to compare; empty = the scene's.
+    pub linear_solver: Vec<LinearSolverKind>,
     pub json: bool,
 }
 
@@ -143,6 +146,11 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
     } else {
         sweep.single_factorisation.clone()
     };
+    let solver_list = if sweep.linear_solver.is_empty() {
+        vec![base.linear_solver]
+    } else {
+        sweep.linear_solver.clone()
+    };
     let c_max = base.damping.as_ref().map_or(0.0, |d| d.c_max_pa_s());
     let t_stop = base.rotation.end_s();
     if !sweep.json {
@@ -162,8 +170,12 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
     let mut rows = Vec::new();
     for &e_kpa in &e_list {
         for &dt_ms in &dt_list {
-            for &single in &single_list {
+            for (&single, &kind) in single_list
+                .iter()
+                .flat_map(|s| solver_list.iter().map(move |k| (s, k)))
+            {
                 let mut p = base.clone();
+                p.linear_solver = kind;
                 set_zonule_modulus(&mut p, e_kpa * 1e3);
                 p.time.dt_s = dt_ms * 1e-3;
                 // keep the output on the study's 0.4 ms grid where the step allows
@@ -210,6 +222,9 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                     "zonule_e_kpa": e_kpa,
                     "dt_ms": dt_ms,
                     "single_factorisation": single,
+                    "linear_solver": kind,
+                    "factor_entries": st.factor_entries,
+                    "refinement_steps": st.refinement_steps,
                     "convection": p.convection,
                     "end_s": p.time.end_s,
                     "unknowns": st.n_unknowns,
@@ -231,10 +246,13 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                 });
                 if !sweep.json {
                     println!(
-                        "E {:7.2} kPa  dt {:5.3} ms  single {:5}  unknowns {:6}  steps {:5}  wall {:7.2} s  cpu {:7.2} s  factor {:3}× {:6.2} s (first {:.3} s)  step {:6.2} ms (without refactorisations {:6.2} ms, LU solve {:6.2} ms)  closure {:.1e}  rss {:6.0} MiB | dec {:+.5} mm @ {:.4} s  tilt {:+.4}° @ {:.4} s  eq4 {:+.5} mm @ {:.4} s  Y_peak {} t½ {} t¼ {}",
+                        "E {:7.2} kPa  dt {:5.3} ms  single {:5}  {:?} ({:.2}M entries, {} refinements)  unknowns {:6}  steps {:5}  wall {:7.2} s  cpu {:7.2} s  factor {:3}× {:6.2} s (first {:.3} s)  step {:6.2} ms (without refactorisations {:6.2} ms, solve {:6.2} ms)  closure {:.1e}  rss {:6.0} MiB | dec {:+.5} mm @ {:.4} s  tilt {:+.4}° @ {:.4} s  eq4 {:+.5} mm @ {:.4} s  Y_peak {} t½ {} t¼ {}",
                         e_kpa,
                         dt_ms,
                         single,
+                        kind,
+                        st.factor_entries as f64 * 1e-6,
+                        st.refinement_steps,
                         st.n_unknowns,
                         st.steps,
                         row["wall_median_s"].as_f64().unwrap_or(f64::NAN),

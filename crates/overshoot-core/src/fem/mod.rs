@@ -35,6 +35,7 @@
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod element;
+pub mod ldlt;
 pub mod local;
 pub mod quadrature;
 pub mod solve;
@@ -44,7 +45,8 @@ pub mod svk;
 pub mod test_meshes;
 
 pub use element::{ElementGeometry, QuadPoint};
+pub use ldlt::SparseLdlt;
 pub use quadrature::TriQuadrature;
-pub use solve::{SolveError, SparseLu};
+pub use solve::{LinearSolverKind, SolveError, SparseLu};
 pub use space::{P1GroupSpace, P2Space};
 pub use sparse::{CsrMatrix, Triplets};

@@ -100,6 +100,13 @@ impl CsrMatrix {
             .sum()
     }
 
+    /// Entry `(i, j)` (0 where none is stored; columns are sorted per row).
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let row = &self.col[self.row_ptr[i]..self.row_ptr[i + 1]];
+        row.binary_search(&j)
+            .map_or(0.0, |k| self.val[self.row_ptr[i] + k])
+    }
+
     /// Number of stored entries.
     pub fn nnz(&self) -> usize {
         self.val.len()

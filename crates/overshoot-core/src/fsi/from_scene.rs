@@ -143,6 +143,7 @@ pub fn params_from_scene(
         iop_pa: scene.pressure.iop.si(),
         convection: sim.convection,
         geometric_nonlinearity: sim.geometric_nonlinearity,
+        linear_solver: sim.linear_solver,
         probes,
         lens: lens_region.map(|region| LensPoseParams {
             region,

@@ -61,6 +61,18 @@ pub fn ramp(t: f64, ramp_s: f64) -> f64 {
     }
 }
 
+/// The symmetric form of the step system (see
+/// [`Operators::symmetric_system`]).
+#[derive(Debug, Clone)]
+pub struct SymmetricSystem {
+    /// Symmetric matrix, identity on the prescribed unknowns.
+    pub matrix: CsrMatrix,
+    /// Eliminated entries (free row, prescribed column).
+    pub lift: CsrMatrix,
+    /// Expected LDLᵀ pivot sign per unknown (+1 velocity / prescribed, −1 pressure).
+    pub pivot_signs: Vec<i8>,
+}
+
 /// All assembled operators.
 #[derive(Clone, Debug)]
 pub struct Operators {
@@ -406,15 +418,74 @@ impl Operators {
     /// with Dirichlet rows (and a pinned pressure row) replaced by identity.
     /// The sparsity pattern does not depend on `dt`, `theta` or `eta`.
     pub fn system_matrix(&self, dt: f64, theta: f64, eta: f64) -> CsrMatrix {
-        let n_v = self.n_v;
-        let n = self.n();
-        let fixed = |i: usize| self.dirichlet.is_fixed[i] || self.pinned == Some(i);
-        let mut t = Triplets::new(n, n);
-        let mut put = |i: usize, j: usize, v: f64| {
-            if !fixed(i) {
+        let mut t = Triplets::new(self.n(), self.n());
+        self.for_each_system_entry(dt, theta, eta, |i, j, v| {
+            if !self.is_fixed_unknown(i) {
                 t.entries.push((i, j, v));
             }
-        };
+        });
+        self.push_fixed_identity(&mut t);
+        CsrMatrix::from_triplets(&t)
+    }
+
+    /// The same system with the prescribed unknowns eliminated from rows
+    /// **and** columns (identity on them), which keeps it symmetric, and the
+    /// eliminated column entries `lift` (rows free, columns fixed): the
+    /// right-hand side of the free rows must be reduced by `lift · g` for
+    /// prescribed values `g`.
+    pub fn symmetric_system(&self, dt: f64, theta: f64, eta: f64) -> SymmetricSystem {
+        let n = self.n();
+        let mut t = Triplets::new(n, n);
+        let mut lift = Triplets::new(n, n);
+        self.for_each_system_entry(dt, theta, eta, |i, j, v| {
+            match (self.is_fixed_unknown(i), self.is_fixed_unknown(j)) {
+                (false, false) => t.entries.push((i, j, v)),
+                (false, true) => lift.entries.push((i, j, v)),
+                _ => {}
+            }
+        });
+        self.push_fixed_identity(&mut t);
+        let n_v2 = 2 * self.n_v;
+        let pivot_signs = (0..n)
+            .map(|i| {
+                if i < n_v2 || self.is_fixed_unknown(i) {
+                    1
+                } else {
+                    -1
+                }
+            })
+            .collect();
+        SymmetricSystem {
+            matrix: CsrMatrix::from_triplets(&t),
+            lift: CsrMatrix::from_triplets(&lift),
+            pivot_signs,
+        }
+    }
+
+    /// Whether unknown `i` is prescribed (a Dirichlet velocity or the pinned
+    /// pressure).
+    pub fn is_fixed_unknown(&self, i: usize) -> bool {
+        (i < 2 * self.n_v && self.dirichlet.is_fixed[i]) || self.pinned == Some(i)
+    }
+
+    fn push_fixed_identity(&self, t: &mut Triplets) {
+        for i in 0..self.n() {
+            if self.is_fixed_unknown(i) {
+                t.entries.push((i, i, 1.0));
+            }
+        }
+    }
+
+    /// Every entry `(i, j, value)` of the unconstrained system matrix
+    /// (duplicates are summed by the caller's triplet assembly).
+    fn for_each_system_entry(
+        &self,
+        dt: f64,
+        theta: f64,
+        eta: f64,
+        mut put: impl FnMut(usize, usize, f64),
+    ) {
+        let n_v = self.n_v;
         let (m, a, d, k, b, pm) = (
             &self.mass,
             &self.visc,
@@ -451,12 +522,6 @@ impl Operators {
                 );
             }
         }
-        for i in 0..n {
-            if fixed(i) {
-                t.entries.push((i, i, 1.0));
-            }
-        }
-        CsrMatrix::from_triplets(&t)
     }
 
     /// Prescribed value of every fixed velocity unknown at time `t`.

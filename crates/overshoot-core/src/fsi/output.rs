@@ -122,6 +122,12 @@ pub struct RunStats {
     pub factor_s: f64,
     pub step_s: f64,
     pub total_s: f64,
+    /// Stored entries of the sparse factors (L for LDLᵀ, L + U for LU).
+    #[serde(default)]
+    pub factor_entries: usize,
+    /// Iterative-refinement steps the LDLᵀ solves needed.
+    #[serde(default)]
+    pub refinement_steps: usize,
 }
 
 /// Everything a run produces except field frames (streamed to a sink).

@@ -8,6 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::rotation::RotationProfile;
+use crate::fem::LinearSolverKind;
 use crate::interp::Pchip;
 use crate::mesh::TriMesh;
 
@@ -208,6 +209,9 @@ pub struct FsiParams {
     /// St. Venant–Kirchhoff solids (`F = I + ∇u`) through an explicit
     /// stress remainder on the linear matrix (see [`super::nonlinear`]).
     pub geometric_nonlinearity: bool,
+    /// Sparse factorisation of the step matrix (LDLᵀ by default).
+    #[serde(default)]
+    pub linear_solver: LinearSolverKind,
     pub boundary_conditions: Vec<BoundaryCondition>,
     pub probes: Vec<Probe>,
     /// Boundaries over which the fluid force (drag, lift) is integrated.
@@ -229,6 +233,7 @@ impl Default for FsiParams {
             iop_pa: 15.0 * 133.322,
             convection: false,
             geometric_nonlinearity: false,
+            linear_solver: LinearSolverKind::default(),
             boundary_conditions: Vec::new(),
             probes: Vec::new(),
             force_boundaries: Vec::new(),

@@ -4,9 +4,9 @@
 
 use std::time::Instant;
 
+use crate::fem::SolveError;
 use crate::fem::local;
 use crate::fem::space::P2Space;
-use crate::fem::{SolveError, SparseLu};
 use crate::mesh::TriMesh;
 
 use super::error::FsiError;
@@ -18,6 +18,8 @@ use super::output::{
     ProbeSample, RunControl, RunStats,
 };
 use super::params::FsiParams;
+use super::products::StateProducts;
+use super::step_solver::StepSolver;
 
 /// State of the discrete system at one time level.
 #[derive(Clone, Debug)]
@@ -55,7 +57,7 @@ const NL_PICARD_ITERATIONS: usize = 2;
 pub struct FsiSolver {
     pub params: FsiParams,
     pub ops: Operators,
-    lu: SparseLu,
+    lu: StepSolver,
     eta_level: f64,
     pub state: FsiState,
     fluid_elems: Vec<usize>,
@@ -73,6 +75,9 @@ pub struct FsiSolver {
     /// `(step, kinetic, elastic)` of the current state, so each step
     /// evaluates the energies of the new level only.
     energy_cache: Option<(usize, f64, f64)>,
+    /// Operator products of the current state (see [`super::products`]);
+    /// recomputed when their step does not match the state's.
+    products: Option<StateProducts>,
     /// Wall time spent in the triangular solves (s), for the benchmarks.
     solve_s: f64,
     /// `Bᵀ` restricted to the fixed velocity rows (for the wall work).
@@ -105,8 +110,13 @@ impl FsiSolver {
             fixed_level.unwrap_or_else(|| d.c_pa_s(0.0) * (1.0 + 0.5 * d.level_tolerance))
         });
         let clock = Instant::now();
-        let lu =
-            SparseLu::factor(&ops.system_matrix(params.time.dt_s, params.time.theta, eta_level))?;
+        let lu = StepSolver::factor(
+            &ops,
+            params.linear_solver,
+            params.time.dt_s,
+            params.time.theta,
+            eta_level,
+        )?;
         let factor_s = clock.elapsed().as_secs_f64();
         let n_v = ops.n_v;
         // at rest in the inertial frame: relative velocity −Ω(0) × (x − x_c)
@@ -178,6 +188,7 @@ impl FsiSolver {
                 n_unknowns: ops.n(),
                 n_velocity_dofs: 2 * n_v,
                 n_pressure_dofs: n_p,
+                factor_entries: lu.factor_entries(),
                 factorisations: 1,
                 assemble_s,
                 factor_s,
@@ -209,6 +220,7 @@ impl FsiSolver {
             extra_load: None,
             fixed_level: fixed_level.is_some(),
             energy_cache: None,
+            products: None,
             solve_s: 0.0,
             div_t_fixed: Vec::new(),
             params,
@@ -230,12 +242,11 @@ impl FsiSolver {
         e
     }
 
-    fn elastic_j(&self, u: &[f64], p_level: &[f64]) -> f64 {
-        let mut ku = vec![0.0; u.len()];
-        self.ops.stiff.mul_vec(u, &mut ku);
+    /// Elastic energy `½ u·K u + ½ p·P p` with `ku = K u` given.
+    fn elastic_j(&self, ku: &[f64], u: &[f64], p_level: &[f64]) -> f64 {
         let mut pp = vec![0.0; p_level.len()];
         self.ops.pmass.mul_vec(p_level, &mut pp);
-        0.5 * dot(u, &ku) + 0.5 * dot(p_level, &pp)
+        0.5 * dot(u, ku) + 0.5 * dot(p_level, &pp)
     }
 
     /// `∫ ρ (v·∇)v · φ` over fluid triangles.
@@ -273,6 +284,10 @@ impl FsiSolver {
                 .map(|(a, b)| a + th * (a - b))
                 .collect()
         };
+        let prod = match self.products.take() {
+            Some(p) if p.step == st.step => p,
+            _ => StateProducts::of_state(&self.ops, &self.state),
+        };
         // damping level: refactor when C(t) leaves the tolerance band
         let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
         if let Some(d) = self.params.damping.as_ref().filter(|_| !self.fixed_level) {
@@ -282,8 +297,7 @@ impl FsiSolver {
             if eta > self.eta_level || eta < self.eta_level / (1.0 + d.level_tolerance) {
                 self.eta_level = eta * (1.0 + 0.5 * d.level_tolerance);
                 let c = Instant::now();
-                self.lu
-                    .refactor(&self.ops.system_matrix(dt, th, self.eta_level))?;
+                self.lu.refactor(&self.ops, dt, th, self.eta_level)?;
                 self.output.stats.factor_s += c.elapsed().as_secs_f64();
                 self.output.stats.factorisations += 1;
             }
@@ -291,24 +305,21 @@ impl FsiSolver {
         let ops = &self.ops;
         let st = &self.state;
         let eta_l = self.eta_level;
-        // w = u^n + θ(1−θ)Δt v^n  (so that u^{n+θ} = w + θ²Δt v^{n+1})
-        let w: Vec<f64> =
-            st.u.iter()
-                .zip(&st.v)
-                .map(|(u, v)| u + th * (1.0 - th) * dt * v)
-                .collect();
         let mut forces = vec![0.0; 2 * n_v]; // F_body + F_Coriolis − N − (η − η_l) D v*
         // Euler and centrifugal: F = ρ(α y + ω² x, −α x + ω² y)
         for i in 0..n_v {
             forces[i] += alpha * ops.gy[i] + omega * omega * ops.gx[i];
             forces[n_v + i] += -alpha * ops.gx[i] + omega * omega * ops.gy[i];
         }
-        // Coriolis −2ρ Ω × v* = 2ρω (v_y, −v_x)
+        // Coriolis −2ρ Ω × v* = 2ρω (v_y, −v_x), with M v* from the kept
+        // products (v* = v + θ(v − v_prev) is linear in them)
         if omega != 0.0 {
-            ops.mass
-                .mul_vec_add(2.0 * omega, &v_star[n_v..], &mut forces[..n_v]);
-            ops.mass
-                .mul_vec_add(-2.0 * omega, &v_star[..n_v], &mut forces[n_v..]);
+            let extrapolate = if st.step == 0 { 0.0 } else { th };
+            for i in 0..n_v {
+                let mvs = |j: usize| prod.mv[j] + extrapolate * (prod.mv[j] - prod.mv_prev[j]);
+                forces[i] += 2.0 * omega * mvs(n_v + i);
+                forces[n_v + i] -= 2.0 * omega * mvs(i);
+            }
         }
         if let Some(load) = &self.extra_load {
             for t in 0..ops.elem.len() {
@@ -350,35 +361,28 @@ impl FsiSolver {
                 *f -= ci;
             }
         }
-        let mut damp_expl = vec![0.0; 2 * n_v];
+        let damp_expl: Vec<f64> = if eta != eta_l {
+            prod.dv.iter().map(|d| (eta - eta_l) * d).collect()
+        } else {
+            vec![0.0; 2 * n_v]
+        };
         if eta != eta_l {
-            ops.damp.mul_vec(&st.v, &mut damp_expl);
-            for x in &mut damp_expl {
-                *x *= eta - eta_l;
-            }
             for (f, d) in forces.iter_mut().zip(&damp_expl) {
                 *f -= d;
             }
         }
+        // M v/Δt − (1−θ)(A + η_l D) v − K w + forces, K w = K u + θ(1−θ)Δt K v
+        let w_coef = th * (1.0 - th) * dt;
         let mut rhs = vec![0.0; n];
-        for c in 0..2 {
-            let r = c * n_v..(c + 1) * n_v;
-            ops.mass
-                .mul_vec_add(1.0 / dt, &st.v[r.clone()], &mut rhs[r]);
+        for i in 0..2 * n_v {
+            rhs[i] = prod.mv[i] / dt
+                - (1.0 - th) * (prod.av[i] + eta_l * prod.dv[i])
+                - (prod.ku[i] + w_coef * prod.kv[i])
+                + forces[i];
         }
-        ops.visc
-            .mul_vec_add(-(1.0 - th), &st.v, &mut rhs[..2 * n_v]);
-        ops.damp
-            .mul_vec_add(-(1.0 - th) * eta_l, &st.v, &mut rhs[..2 * n_v]);
-        ops.stiff.mul_vec_add(-1.0, &w, &mut rhs[..2 * n_v]);
-        for (r, f) in rhs.iter_mut().zip(&forces) {
-            *r += f;
-        }
-        let mut bw = vec![0.0; n_p];
-        ops.div.mul_vec(&w, &mut bw);
         for k in 0..n_p {
             rhs[2 * n_v + k] = if ops.p_solid[k] {
-                bw[k] / (th * th * dt)
+                (prod.bu[k] + w_coef * prod.bv[k]) / (th * th * dt)
             } else {
                 0.0
             };
@@ -457,12 +461,11 @@ impl FsiSolver {
                 }
             })
             .collect();
-        // energy budget
-        let mut av = vec![0.0; 2 * n_v];
-        ops.visc.mul_vec(&vth, &mut av);
+        // energy budget, from the products of the new level
+        let next = prod.advance(ops, v1, &u1, dt, th);
+        let av = StateProducts::blend(&next.av, &prod.av, th);
         let viscous_j = dt * dot(&vth, &av);
-        let mut dv = vec![0.0; 2 * n_v];
-        ops.damp.mul_vec(&vth, &mut dv);
+        let dv = StateProducts::blend(&next.dv, &prod.dv, th);
         let damping_j = dt * (eta_l * dot(&vth, &dv) + dot(&vth, &damp_expl));
         let body_work_j = dt * dot(&vth, &body);
         let convection_j = conv.as_ref().map_or(0.0, |c| dt * dot(&vth, c));
@@ -490,10 +493,13 @@ impl FsiSolver {
                 .sum::<f64>();
         let (kinetic0, elastic0) = match self.energy_cache {
             Some((step, k, e)) if step == st.step => (k, e),
-            _ => (self.kinetic_j(&st.v), self.elastic_j(&st.u, &st.p_level)),
+            _ => (
+                0.5 * dot(&st.v, &prod.mv),
+                self.elastic_j(&prod.ku, &st.u, &st.p_level),
+            ),
         };
-        let kinetic_j = self.kinetic_j(v1);
-        let elastic_j = self.elastic_j(&u1, &pl1);
+        let kinetic_j = 0.5 * dot(v1, &next.mv);
+        let elastic_j = self.elastic_j(&next.ku, &u1, &pl1);
         let residual_j = (kinetic_j - kinetic0) + (elastic_j - elastic0) + viscous_j + damping_j
             - body_work_j
             + convection_j
@@ -530,6 +536,7 @@ impl FsiSolver {
         };
         self.state = new_state;
         self.energy_cache = Some((self.state.step, kinetic_j, elastic_j));
+        self.products = Some(next);
         self.last_r = r;
         self.energy_in_j += rec.body_work_j.abs() + rec.wall_work_j.abs();
         let total = kinetic_j + elastic_j;
@@ -549,6 +556,7 @@ impl FsiSolver {
             fh.samples.push(s);
         }
         self.output.stats.steps += 1;
+        self.output.stats.refinement_steps = self.lu.refinements();
         self.output.stats.step_s += clock.elapsed().as_secs_f64();
         Ok(rec)
     }
@@ -734,8 +742,7 @@ impl FsiSolver {
         }
         let c = Instant::now();
         let (dt, th) = (self.params.time.dt_s, self.params.time.theta);
-        self.lu
-            .refactor(&self.ops.system_matrix(dt, th, eta_pa_s))?;
+        self.lu.refactor(&self.ops, dt, th, eta_pa_s)?;
         self.output.stats.factor_s += c.elapsed().as_secs_f64();
         self.output.stats.factorisations += 1;
         self.eta_level = eta_pa_s;
@@ -746,6 +753,11 @@ impl FsiSolver {
     /// Wall time spent so far in the triangular solves of the steps (s).
     pub fn solve_time_s(&self) -> f64 {
         self.solve_s
+    }
+
+    /// Iterative-refinement steps the LDLᵀ solves needed so far.
+    pub fn refinement_steps(&self) -> usize {
+        self.lu.refinements()
     }
 
     /// Sets an extra body force (counted as body work in the energy budget).

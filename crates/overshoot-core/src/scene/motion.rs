@@ -69,6 +69,10 @@ pub struct SimulationParams {
     pub geometric_nonlinearity: bool,
     /// Convective term of Navier–Stokes (off: unsteady Stokes).
     pub convection: bool,
+    /// Sparse factorisation of the step matrix: "ldlt" (default, symmetric,
+    /// half the memory) or "lu" (the reference).
+    #[serde(default)]
+    pub linear_solver: crate::fem::LinearSolverKind,
 }
 
 impl SimulationParams {

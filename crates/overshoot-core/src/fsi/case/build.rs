@@ -655,6 +655,7 @@ pub(super) fn build(ctx: &Ctx, file: CaseFile) -> Result<Case, CaseError> {
         iop_pa: file.physics.iop.si(),
         convection: file.physics.convection,
         geometric_nonlinearity: false,
+        linear_solver: file.physics.linear_solver,
         boundary_conditions,
         probes,
         force_boundaries,

@@ -278,6 +278,9 @@ pub struct PhysicsSpec {
     pub rotation_centre: PointSpec,
     #[serde(default = "ten")]
     pub energy_growth_limit: f64,
+    /// Sparse factorisation of the transient step matrix: "ldlt" or "lu".
+    #[serde(default)]
+    pub linear_solver: crate::fem::LinearSolverKind,
 }
 
 impl Default for PhysicsSpec {
@@ -287,6 +290,7 @@ impl Default for PhysicsSpec {
             iop: zero_pa(),
             rotation_centre: origin(),
             energy_growth_limit: ten(),
+            linear_solver: crate::fem::LinearSolverKind::default(),
         }
     }
 }

@@ -1,0 +1,475 @@
+//! Sparse symmetric-indefinite LDLᵀ solves (faer 0.24 supernodal Cholesky
+//! machinery) for the symmetric saddle-point systems of the FSI solver.
+//!
+//! ## Why not LU
+//!
+//! The FSI step matrix `[A Bᵀ; B −C]` (A symmetric positive definite on the
+//! velocities, C symmetric positive semi-definite on the pressures) is
+//! symmetric once the prescribed unknowns are eliminated from rows *and*
+//! columns. A symmetric factorisation stores one triangle (half of LU's
+//! factors), orders by approximate minimum degree on the symmetric pattern
+//! (less fill than the column ordering of an unsymmetric LU) and its
+//! triangular solves — the dominant per-step cost — touch half the memory.
+//!
+//! ## Pivots without pivoting
+//!
+//! LDLᵀ without pivoting exists for any symmetric quasi-definite matrix, but
+//! the incompressible-fluid pressure block is zero, so a pressure pivot may
+//! be (numerically) zero when it is eliminated before its velocity
+//! neighbours. The caller gives the expected sign of every pivot (+1 for a
+//! velocity or an identity row, −1 for a pressure); faer's *signed dynamic
+//! regularisation* replaces a pivot of the wrong sign or of magnitude below
+//! `ε · scale` by `±δ · scale`. The factorisation is then that of a slightly
+//! perturbed matrix, so solves are checked against the exact matrix and
+//! refined until the normwise backward error is below [`REFINE_TOLERANCE`].
+//! The check costs a product with the matrix (about a tenth of a solve at
+//! 40k unknowns), so it is made on every solve only until a factorisation
+//! has proven itself: the first [`VERIFIED_SOLVES`] solves after each
+//! (re)factorisation, then every [`CHECK_INTERVAL`]-th; a check that needs
+//! refinement puts the factorisation back on probation. The count of
+//! refinement steps is reported.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::ldlt::factor::{LdltParams, LdltRegularization};
+use faer::sparse::SparseColMat;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky,
+};
+use faer::{Conj, MatMut, Par, Side, Spec};
+
+use super::solve::SolveError;
+use super::sparse::CsrMatrix;
+
+/// Normwise backward error below which a solve is accepted.
+pub const REFINE_TOLERANCE: f64 = 1e-14;
+/// Refinement steps after which a solve gives up (reported as an error).
+pub const MAX_REFINEMENTS: usize = 8;
+/// Solves after a (re)factorisation that are always checked.
+pub const VERIFIED_SOLVES: usize = 4;
+/// After probation, every this many solves is checked.
+pub const CHECK_INTERVAL: usize = 16;
+/// Pivots below `PIVOT_EPSILON · scale` (or of the wrong sign) are replaced.
+const PIVOT_EPSILON: f64 = 1e-13;
+/// Replacement magnitude of a regularised pivot, relative to `scale`.
+const PIVOT_DELTA: f64 = 1e-9;
+
+/// A symmetric LDLᵀ factorisation whose symbolic part is reused.
+pub struct SparseLdlt {
+    symbolic: SymbolicCholesky<usize>,
+    factor_values: Vec<f64>,
+    signs: Vec<i8>,
+    /// Symmetric diagonal scaling `S`: the factorised matrix is `S A S`.
+    scaling: Vec<f64>,
+    matrix: CsrMatrix,
+    /// ‖A‖∞ (largest absolute row sum).
+    matrix_norm: f64,
+    /// Refinement steps taken by all solves so far.
+    refinements: std::cell::Cell<usize>,
+    /// Solves since the factorisation was last put on probation.
+    solves_since_probation: std::cell::Cell<usize>,
+}
+
+impl std::fmt::Debug for SparseLdlt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SparseLdlt")
+            .field("n", &self.matrix.nrows)
+            .field("factor_nnz", &self.factor_values.len())
+            .finish()
+    }
+}
+
+/// Lower triangle of `S A S` in CSC (`A` symmetric: the upper triangle of
+/// the CSR rows, read as columns).
+fn scaled_lower_triangle_csc(
+    a: &CsrMatrix,
+    s: &[f64],
+) -> Result<SparseColMat<usize, f64>, SolveError> {
+    let mut trip = Vec::with_capacity(a.nnz() / 2 + a.nrows);
+    for i in 0..a.nrows {
+        for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+            let j = a.col[k];
+            if j >= i {
+                trip.push(faer::sparse::Triplet::new(j, i, s[i] * a.val[k] * s[j]));
+            }
+        }
+    }
+    SparseColMat::try_new_from_triplets(a.nrows, a.ncols, &trip)
+        .map_err(|e| SolveError::Build(format!("{e:?}")))
+}
+
+/// Symmetric scaling that brings the pivots near ±1: `1/√|a_ii|` for the
+/// positive (velocity) unknowns; for the negative (pressure) ones the
+/// magnitude of their Schur-complement pivot is estimated by
+/// `|a_ii| + Σ_j a_ij² / |a_jj|` over the positive neighbours `j`.
+fn pivot_scaling(a: &CsrMatrix, signs: &[i8]) -> Vec<f64> {
+    let diag: Vec<f64> = (0..a.nrows).map(|i| a.get(i, i).abs()).collect();
+    (0..a.nrows)
+        .map(|i| {
+            let mut d = diag[i];
+            if signs[i] < 0 {
+                for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+                    let j = a.col[k];
+                    if j != i && signs[j] > 0 && diag[j] > 0.0 {
+                        d += a.val[k] * a.val[k] / diag[j];
+                    }
+                }
+            }
+            if d > 0.0 && d.is_finite() {
+                1.0 / d.sqrt()
+            } else {
+                1.0
+            }
+        })
+        .collect()
+}
+
+fn max_abs(x: &[f64]) -> f64 {
+    x.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
+}
+
+/// ‖A‖∞, the largest absolute row sum.
+fn row_sum_norm(a: &CsrMatrix) -> f64 {
+    (0..a.nrows)
+        .map(|i| {
+            (a.row_ptr[i]..a.row_ptr[i + 1])
+                .map(|k| a.val[k].abs())
+                .sum::<f64>()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Largest |diagonal| of `a` (the scale of the regularisation thresholds).
+fn diagonal_scale(a: &CsrMatrix) -> f64 {
+    let mut s: f64 = 0.0;
+    for i in 0..a.nrows {
+        for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+            if a.col[k] == i {
+                s = s.max(a.val[k].abs());
+            }
+        }
+    }
+    if s > 0.0 { s } else { 1.0 }
+}
+
+/// Checks that `a` is square and numerically symmetric (relative 1e-12).
+fn check_symmetric(a: &CsrMatrix) -> Result<(), SolveError> {
+    if a.nrows != a.ncols {
+        return Err(SolveError::Build(format!(
+            "LDLᵀ needs a square matrix, got {}×{}",
+            a.nrows, a.ncols
+        )));
+    }
+    let scale = diagonal_scale(a);
+    for i in 0..a.nrows {
+        for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+            let j = a.col[k];
+            let aji = a.get(j, i);
+            if (a.val[k] - aji).abs() > 1e-12 * scale {
+                return Err(SolveError::Build(format!(
+                    "LDLᵀ needs a symmetric matrix: a[{i},{j}] = {:e} but a[{j},{i}] = {aji:e}",
+                    a.val[k]
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+impl SparseLdlt {
+    /// Symbolic (AMD ordering, supernodal structure) and numeric
+    /// factorisation of the symmetric matrix `a`; `signs[i]` is the expected
+    /// sign of pivot `i` (+1 or −1).
+    pub fn factor(a: &CsrMatrix, signs: Vec<i8>) -> Result<Self, SolveError> {
+        check_symmetric(a)?;
+        if signs.len() != a.nrows {
+            return Err(SolveError::Build(format!(
+                "{} pivot signs for {} unknowns",
+                signs.len(),
+                a.nrows
+            )));
+        }
+        let scaling = pivot_scaling(a, &signs);
+        let lower = scaled_lower_triangle_csc(a, &scaling)?;
+        let symbolic = factorize_symbolic_cholesky(
+            lower.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| SolveError::Symbolic(format!("{e:?}")))?;
+        let mut this = Self {
+            factor_values: vec![0.0; symbolic.len_val()],
+            symbolic,
+            signs,
+            scaling,
+            matrix_norm: row_sum_norm(a),
+            matrix: a.clone(),
+            refinements: std::cell::Cell::new(0),
+            solves_since_probation: std::cell::Cell::new(0),
+        };
+        this.numeric(&lower)?;
+        Ok(this)
+    }
+
+    fn numeric(&mut self, lower: &SparseColMat<usize, f64>) -> Result<(), SolveError> {
+        let scale = 1.0; // the scaled matrix has pivots of order one
+        let params: Spec<LdltParams, f64> = Default::default();
+        let par = Par::Seq;
+        let mut mem = MemBuffer::try_new(
+            self.symbolic
+                .factorize_numeric_ldlt_scratch::<f64>(par, params),
+        )
+        .map_err(|e| SolveError::Numeric(format!("out of memory: {e:?}")))?;
+        // without the signed regularisation the porcine matrix meets an
+        // exact zero pivot (a fluid pressure eliminated before its velocities)
+        let regularization = LdltRegularization {
+            dynamic_regularization_signs: Some(&self.signs),
+            dynamic_regularization_delta: PIVOT_DELTA * scale,
+            dynamic_regularization_epsilon: PIVOT_EPSILON * scale,
+        };
+        self.factor_values.fill(0.0);
+        self.solves_since_probation.set(0);
+        self.symbolic
+            .factorize_numeric_ldlt::<f64>(
+                &mut self.factor_values,
+                lower.as_ref(),
+                Side::Lower,
+                regularization,
+                par,
+                MemStack::new(&mut mem),
+                params,
+            )
+            .map_err(|e| SolveError::Numeric(format!("{e:?}")))?;
+        Ok(())
+    }
+
+    /// Numeric refactorisation of a matrix with the same pattern.
+    pub fn refactor(&mut self, a: &CsrMatrix) -> Result<(), SolveError> {
+        if a.row_ptr != self.matrix.row_ptr || a.col != self.matrix.col {
+            return Err(SolveError::PatternChanged);
+        }
+        self.matrix = a.clone();
+        self.matrix_norm = row_sum_norm(a);
+        self.scaling = pivot_scaling(a, &self.signs);
+        let lower = scaled_lower_triangle_csc(a, &self.scaling)?;
+        self.numeric(&lower)
+    }
+
+    /// `b ← A⁻¹ b` through the factors of `S A S`: `x = S (S A S)⁻¹ S b`.
+    fn solve_factor(&self, b: &mut [f64]) {
+        for (bi, si) in b.iter_mut().zip(&self.scaling) {
+            *bi *= si;
+        }
+        self.solve_scaled(b);
+        for (bi, si) in b.iter_mut().zip(&self.scaling) {
+            *bi *= si;
+        }
+    }
+
+    fn solve_scaled(&self, b: &mut [f64]) {
+        let par = Par::Seq;
+        let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1, par));
+        let ldlt = LdltRef::new(&self.symbolic, &self.factor_values);
+        let n = b.len();
+        ldlt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(b, n, 1),
+            par,
+            MemStack::new(&mut mem),
+        );
+    }
+
+    /// Solves `A x = b` in place (`b` becomes `x`), refining against the
+    /// exact matrix until the normwise backward error
+    /// `‖b − A x‖∞ / (‖A‖∞ ‖x‖∞ + ‖b‖∞)` is below [`REFINE_TOLERANCE`].
+    pub fn solve_in_place(&self, b: &mut [f64]) -> Result<(), SolveError> {
+        let n = self.matrix.nrows;
+        if b.len() != n {
+            return Err(SolveError::RhsLength {
+                got: b.len(),
+                expected: n,
+            });
+        }
+        let k = self.solves_since_probation.get();
+        self.solves_since_probation.set(k + 1);
+        if k >= VERIFIED_SOLVES && !k.is_multiple_of(CHECK_INTERVAL) {
+            self.solve_factor(b);
+            return if b.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                Err(SolveError::NonFinite)
+            };
+        }
+        let rhs = b.to_vec();
+        let b_norm = max_abs(&rhs);
+        self.solve_factor(b);
+        if b_norm == 0.0 {
+            return Ok(());
+        }
+        let mut r = vec![0.0; n];
+        let mut last_error = f64::INFINITY;
+        for _ in 0..=MAX_REFINEMENTS {
+            self.matrix.mul_vec(b, &mut r);
+            for (ri, bi) in r.iter_mut().zip(&rhs) {
+                *ri = bi - *ri;
+            }
+            let backward_error = max_abs(&r) / (self.matrix_norm * max_abs(b) + b_norm);
+            if !backward_error.is_finite() {
+                return Err(SolveError::NonFinite);
+            }
+            if backward_error <= REFINE_TOLERANCE {
+                return Ok(());
+            }
+            if backward_error > 0.5 * last_error {
+                break; // stagnated above the tolerance
+            }
+            last_error = backward_error;
+            self.solves_since_probation.set(0);
+            self.solve_factor(&mut r);
+            for (xi, di) in b.iter_mut().zip(&r) {
+                *xi += di;
+            }
+            self.refinements.set(self.refinements.get() + 1);
+        }
+        Err(SolveError::Numeric(format!(
+            "LDLᵀ iterative refinement stalled at a backward error of {last_error:e} (tolerance {REFINE_TOLERANCE:e})"
+        )))
+    }
+
+    /// Number of unknowns.
+    pub fn n(&self) -> usize {
+        self.matrix.nrows
+    }
+
+    /// Stored entries of the factor L (including the diagonal D).
+    pub fn factor_nnz(&self) -> usize {
+        self.factor_values.len()
+    }
+
+    /// Refinement steps taken by all solves so far.
+    pub fn refinements(&self) -> usize {
+        self.refinements.get()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fem::sparse::Triplets;
+
+    fn csr(n: usize, entries: &[(usize, usize, f64)]) -> CsrMatrix {
+        let mut t = Triplets::new(n, n);
+        for &(i, j, v) in entries {
+            t.push(i, j, v);
+        }
+        CsrMatrix::from_triplets(&t)
+    }
+
+    /// A Stokes-like saddle point: SPD velocity block, zero pressure block.
+    fn saddle_point() -> CsrMatrix {
+        csr(
+            5,
+            &[
+                (0, 0, 4.0),
+                (0, 1, -1.0),
+                (1, 0, -1.0),
+                (1, 1, 4.0),
+                (1, 2, -1.0),
+                (2, 1, -1.0),
+                (2, 2, 4.0),
+                (3, 3, 1.0), // an identity (prescribed) row
+                (0, 4, 1.0),
+                (4, 0, 1.0),
+                (2, 4, -1.0),
+                (4, 2, -1.0),
+            ],
+        )
+    }
+
+    #[test]
+    fn solves_a_saddle_point_with_a_zero_pressure_block_to_round_off() {
+        let a = saddle_point();
+        let ldlt = SparseLdlt::factor(&a, vec![1, 1, 1, 1, -1]).unwrap();
+        let x = [1.0, -2.0, 0.5, 3.0, -0.25];
+        let mut b = vec![0.0; 5];
+        a.mul_vec(&x, &mut b);
+        ldlt.solve_in_place(&mut b).unwrap();
+        for (bi, xi) in b.iter().zip(x) {
+            assert!((bi - xi).abs() < 1e-13, "{bi} vs {xi}");
+        }
+        assert!(ldlt.factor_nnz() >= 5);
+    }
+
+    #[test]
+    fn refactorisation_with_new_values_solves_the_new_matrix() {
+        let a = saddle_point();
+        let mut ldlt = SparseLdlt::factor(&a, vec![1, 1, 1, 1, -1]).unwrap();
+        let mut a2 = a.clone();
+        for (k, v) in a2.val.iter_mut().enumerate() {
+            if a.col[k] < 3 && *v > 3.0 {
+                *v *= 3.0; // stiffer velocity block, same pattern
+            }
+        }
+        ldlt.refactor(&a2).unwrap();
+        let x = [0.3, 0.1, -0.7, 1.0, 2.0];
+        let mut b = vec![0.0; 5];
+        a2.mul_vec(&x, &mut b);
+        // more solves than the probation period: the unchecked ones too
+        for _ in 0..(VERIFIED_SOLVES + 3) {
+            let mut y = b.clone();
+            ldlt.solve_in_place(&mut y).unwrap();
+            for (yi, xi) in y.iter().zip(x) {
+                assert!((yi - xi).abs() < 1e-13);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_input_is_refused_with_a_message() {
+        let unsym = csr(2, &[(0, 0, 1.0), (0, 1, 2.0), (1, 1, 1.0)]);
+        let e = SparseLdlt::factor(&unsym, vec![1, 1]).unwrap_err();
+        assert!(e.to_string().contains("symmetric"), "{e}");
+        let a = saddle_point();
+        let e = SparseLdlt::factor(&a, vec![1; 3]).unwrap_err();
+        assert!(e.to_string().contains("3 pivot signs for 5"), "{e}");
+        let mut ldlt = SparseLdlt::factor(&a, vec![1, 1, 1, 1, -1]).unwrap();
+        assert!(ldlt.solve_in_place(&mut [0.0; 4]).is_err());
+        let other = csr(
+            5,
+            &[
+                (0, 0, 1.0),
+                (1, 1, 1.0),
+                (2, 2, 1.0),
+                (3, 3, 1.0),
+                (4, 4, -1.0),
+            ],
+        );
+        assert!(matches!(
+            ldlt.refactor(&other),
+            Err(SolveError::PatternChanged)
+        ));
+    }
+
+    #[test]
+    fn a_singular_system_is_an_error_not_a_wrong_answer() {
+        // two identical pressure constraints: the pressure is not unique and
+        // B has dependent rows, so no factorisation can satisfy every b
+        let a = csr(
+            4,
+            &[
+                (0, 0, 2.0),
+                (1, 1, 2.0),
+                (0, 2, 1.0),
+                (2, 0, 1.0),
+                (0, 3, 1.0),
+                (3, 0, 1.0),
+            ],
+        );
+        let result = SparseLdlt::factor(&a, vec![1, 1, -1, -1]).and_then(|l| {
+            let mut b = vec![0.0, 0.0, 1.0, 2.0]; // inconsistent constraints
+            l.solve_in_place(&mut b)
+        });
+        assert!(result.is_err(), "{result:?}");
+    }
+}

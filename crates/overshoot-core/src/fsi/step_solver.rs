@@ -1,0 +1,195 @@
+//! The linear solver of the time step: one factorisation of the step
+//! matrix, reused until the damping level changes.
+//!
+//! Two interchangeable back ends ([`LinearSolverKind`], switchable from the
+//! scene's `[simulation] linear_solver`):
+//!
+//! - **LDLᵀ** (default): the prescribed unknowns are eliminated from rows
+//!   and columns ([`Operators::symmetric_system`]), which keeps the saddle
+//!   point matrix symmetric; faer's supernodal LDLᵀ with signed pivot
+//!   regularisation and iterative refinement ([`SparseLdlt`]). The
+//!   eliminated columns move to the right-hand side (`b_f −= A_fc g`).
+//! - **LU**: the row-constrained matrix ([`Operators::system_matrix`]) with
+//!   faer's sparse LU and partial pivoting ([`SparseLu`]) — the reference.
+//!
+//! Both solve the same equations; `tests` compares them step by step.
+
+use crate::fem::{CsrMatrix, LinearSolverKind, SolveError, SparseLdlt, SparseLu};
+
+use super::operators::Operators;
+
+/// A factorised step matrix.
+pub(crate) enum StepSolver {
+    Lu(SparseLu),
+    Ldlt { ldlt: SparseLdlt, lift: CsrMatrix },
+}
+
+impl StepSolver {
+    /// Assembles and factorises the step matrix for `(dt, θ, η)`.
+    pub(crate) fn factor(
+        ops: &Operators,
+        kind: LinearSolverKind,
+        dt_s: f64,
+        theta: f64,
+        eta_pa_s: f64,
+    ) -> Result<Self, SolveError> {
+        Ok(match kind {
+            LinearSolverKind::Lu => {
+                Self::Lu(SparseLu::factor(&ops.system_matrix(dt_s, theta, eta_pa_s))?)
+            }
+            LinearSolverKind::Ldlt => {
+                let sys = ops.symmetric_system(dt_s, theta, eta_pa_s);
+                Self::Ldlt {
+                    ldlt: SparseLdlt::factor(&sys.matrix, sys.pivot_signs)?,
+                    lift: sys.lift,
+                }
+            }
+        })
+    }
+
+    /// Numeric refactorisation for a new damping level (same pattern).
+    pub(crate) fn refactor(
+        &mut self,
+        ops: &Operators,
+        dt_s: f64,
+        theta: f64,
+        eta_pa_s: f64,
+    ) -> Result<(), SolveError> {
+        match self {
+            Self::Lu(lu) => lu.refactor(&ops.system_matrix(dt_s, theta, eta_pa_s)),
+            Self::Ldlt { ldlt, lift } => {
+                let sys = ops.symmetric_system(dt_s, theta, eta_pa_s);
+                *lift = sys.lift;
+                ldlt.refactor(&sys.matrix)
+            }
+        }
+    }
+
+    /// Solves the step system in place. `x` holds the right-hand side of
+    /// the free rows and the prescribed values at the prescribed unknowns
+    /// (as the row-constrained system expects); it becomes the solution.
+    pub(crate) fn solve_in_place(&self, x: &mut [f64]) -> Result<(), SolveError> {
+        match self {
+            Self::Lu(lu) => lu.solve_in_place(x),
+            Self::Ldlt { ldlt, lift } => {
+                if lift.nnz() > 0 {
+                    // the prescribed values, read before they are lifted
+                    let mut g = vec![0.0; x.len()];
+                    let mut any = false;
+                    for i in 0..lift.nrows {
+                        for k in lift.row_ptr[i]..lift.row_ptr[i + 1] {
+                            let j = lift.col[k];
+                            if x[j] != 0.0 {
+                                g[j] = x[j];
+                                any = true;
+                            }
+                        }
+                    }
+                    if any {
+                        lift.mul_vec_add(-1.0, &g, x);
+                    }
+                }
+                ldlt.solve_in_place(x)
+            }
+        }
+    }
+
+    /// Stored entries of the factor L of LDLᵀ; 0 for LU (faer 0.24 does not
+    /// expose the size of its supernodal LU factors).
+    pub(crate) fn factor_entries(&self) -> usize {
+        match self {
+            Self::Lu(_) => 0,
+            Self::Ldlt { ldlt, .. } => ldlt.factor_nnz(),
+        }
+    }
+
+    /// Refinement steps the LDLᵀ back end needed so far (0 for LU).
+    pub(crate) fn refinements(&self) -> usize {
+        match self {
+            Self::Lu(_) => 0,
+            Self::Ldlt { ldlt, .. } => ldlt.refinements(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fsi::benchmarks::channel_mesh::{ChannelResolution, channel_mesh};
+    use crate::fsi::benchmarks::eye_checks;
+    use crate::fsi::benchmarks::turek_hron::channel_params;
+    use crate::fsi::params::FsiParams;
+    use crate::fsi::rotation::RotationProfile;
+    use crate::fsi::solver::FsiSolver;
+    use crate::mesh::TriMesh;
+
+    fn run(
+        mesh: &TriMesh,
+        mut params: FsiParams,
+        kind: LinearSolverKind,
+        steps: usize,
+    ) -> FsiSolver {
+        params.linear_solver = kind;
+        let mut s = FsiSolver::new(mesh, params).unwrap();
+        for _ in 0..steps {
+            s.step().unwrap();
+        }
+        s
+    }
+
+    fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+        let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs())).max(1e-300);
+        a.iter()
+            .zip(b)
+            .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+            / scale
+    }
+
+    #[test]
+    fn ldlt_and_lu_give_the_same_steps_on_the_rotating_toy_eye() {
+        let mesh = eye_checks::toy_eye_mesh(8);
+        let mut params = eye_checks::toy_eye_params(
+            eye_checks::lens_material(),
+            RotationProfile::default(),
+            1.0,
+            0.5,
+        );
+        params.time.dt_s = 2e-4;
+        params.damping = Some(eye_checks::lens_damping());
+        let lu = run(&mesh, params.clone(), LinearSolverKind::Lu, 40);
+        let ldlt = run(&mesh, params, LinearSolverKind::Ldlt, 40);
+        let dv = max_rel_diff(&lu.state.v, &ldlt.state.v);
+        let du = max_rel_diff(&lu.state.u, &ldlt.state.u);
+        let dp = max_rel_diff(&lu.state.p, &ldlt.state.p);
+        // Both back ends solve each step to a backward error of ~1e-15; the
+        // step matrix's condition number (~1e8: stiff lens next to water)
+        // lets their forward errors differ by ~3e-7 of the largest value
+        // (measured), so agreement is asserted at 1e-5.
+        assert!(
+            dv < 1e-5 && du < 1e-5 && dp < 1e-5,
+            "dv {dv:e} du {du:e} dp {dp:e}"
+        );
+        assert!(
+            lu.state.u.iter().any(|u| u.abs() > 1e-9),
+            "the eye must move"
+        );
+    }
+
+    #[test]
+    fn ldlt_moves_prescribed_inflow_to_the_right_hand_side_like_lu() {
+        // parabolic inflow with a time ramp: nonzero prescribed values, so
+        // the eliminated columns (`lift`) carry the forcing
+        let mesh = channel_mesh(ChannelResolution::level(0), false).unwrap();
+        let mut params = channel_params(0.2, false);
+        params.time.dt_s = 0.05;
+        let lu = run(&mesh, params.clone(), LinearSolverKind::Lu, 15);
+        let ldlt = run(&mesh, params, LinearSolverKind::Ldlt, 15);
+        let dv = max_rel_diff(&lu.state.v, &ldlt.state.v);
+        let dp = max_rel_diff(&lu.state.p, &ldlt.state.p);
+        assert!(dv < 1e-8 && dp < 1e-8, "dv {dv:e} dp {dp:e}");
+        assert!(
+            ldlt.state.v.iter().any(|v| v.abs() > 0.05),
+            "the flow must start"
+        );
+    }
+}
