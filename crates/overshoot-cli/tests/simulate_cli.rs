@@ -117,6 +117,26 @@ fn transient_spin_up_writes_the_file_set() {
     assert!(closure < 1e-6, "energy closure {closure}");
     let pvd = std::fs::read_to_string(dir.join("fields.pvd")).unwrap();
     assert!(pvd.contains("fields_00001.vtu"), "{pvd}");
+    // stresses per triangle: the spinning-up fluid has viscous shear
+    let vtu = std::fs::read_to_string(dir.join("fields_00001.vtu")).unwrap();
+    let block = |name: &str| -> Vec<f64> {
+        let start = vtu
+            .find(&format!("Name=\"{name}\""))
+            .unwrap_or_else(|| panic!("{name} missing"));
+        let body = &vtu[start..];
+        let body = &body[body.find('>').unwrap() + 1..body.find("</DataArray>").unwrap()];
+        body.split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect()
+    };
+    let vm = block("von_mises_pa");
+    let sigma = block("stress_pa");
+    assert_eq!(sigma.len(), 9 * vm.len());
+    assert!(vm.iter().all(|x| x.is_finite() && *x >= 0.0));
+    assert!(
+        vm.iter().any(|x| *x > 0.0),
+        "no viscous stress in a spinning-up fluid"
+    );
 }
 
 fn run_bad(name: &str, text: &str) -> String {

@@ -170,7 +170,7 @@ fn run_case_file(
         }
         .into(),
     );
-    let mut series = VtuSeries::new(&args.out, &case.mesh, args.vtu_every);
+    let mut series = VtuSeries::new(&args.out, &case.mesh, &case.params, args.vtu_every);
     let run = run_case(&case, bar, &mut |f| series.push(f))?;
     write_csvs(&args.out, &run.output, &run.group_forces)?;
     summarise(summary, &case.mesh, &run.output, &run.group_forces, &series);
@@ -221,8 +221,8 @@ fn run_scene(args: &SimulateArgs, bar: &Bar, summary: &mut Map<String, Value>) -
     }
     summary.insert("kind".into(), "scene".into());
     summary.insert("preset".into(), format!("{preset:?}").to_lowercase().into());
-    let mut solver = FsiSolver::new(&mesh, params)?;
-    let mut series = VtuSeries::new(&args.out, &mesh, args.vtu_every);
+    let mut solver = FsiSolver::new(&mesh, params.clone())?;
+    let mut series = VtuSeries::new(&args.out, &mesh, &params, args.vtu_every);
     let out = solver.run(bar, &mut |f| series.push(f))?;
     write_csvs(&args.out, &out, &out.forces)?;
     summarise(summary, &mesh, &out, &out.forces, &series);

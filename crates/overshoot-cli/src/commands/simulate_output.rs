@@ -8,7 +8,8 @@
 //!   group (case files) or per boundary (scenes); only when forces are requested.
 //! * `energy.csv` — the per-step energy budget (transient runs).
 //! * `fields.pvd` + `fields_NNNNN.vtu` — ParaView series (displacement,
-//!   velocity, pressure; TODO: stress once `fsi::stress` exists).
+//!   velocity, pressure at the vertices; Cauchy stress tensor and von Mises
+//!   stress per triangle, see `fsi::stress`).
 //! * `summary.json` — see [`summarise`].
 
 use std::fmt::Write as _;
@@ -16,7 +17,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use overshoot_core::fsi::output::ForceHistory;
-use overshoot_core::fsi::{FieldFrame, FsiOutput, vtk};
+use overshoot_core::fsi::stress::element_stresses;
+use overshoot_core::fsi::{FieldFrame, FsiOutput, FsiParams, vtk};
 use overshoot_core::mesh::{RegionKind, TriMesh};
 use serde_json::{Map, Value, json};
 
@@ -28,6 +30,8 @@ pub fn write(path: PathBuf, text: &str) -> Result<()> {
 pub struct VtuSeries<'a> {
     dir: &'a Path,
     mesh: &'a TriMesh,
+    /// Materials and damping for the stresses written with each frame.
+    params: &'a FsiParams,
     every: usize,
     frame_no: usize,
     entries: Vec<(f64, String)>,
@@ -41,7 +45,7 @@ pub struct VtuSeries<'a> {
 
 impl<'a> VtuSeries<'a> {
     /// Writes every `every`-th frame (0 = none).
-    pub fn new(dir: &'a Path, mesh: &'a TriMesh, every: usize) -> Self {
+    pub fn new(dir: &'a Path, mesh: &'a TriMesh, params: &'a FsiParams, every: usize) -> Self {
         let mut solid_vertex = vec![false; mesh.nodes.len()];
         for (t, tri) in mesh.triangles.iter().enumerate() {
             let solid = mesh
@@ -58,6 +62,7 @@ impl<'a> VtuSeries<'a> {
             solid_vertex,
             dir,
             mesh,
+            params,
             every,
             frame_no: 0,
             entries: Vec::new(),
@@ -83,7 +88,15 @@ impl<'a> VtuSeries<'a> {
             .fold(self.peak_displacement_m, f64::max);
         if self.every > 0 && self.frame_no.is_multiple_of(self.every) && self.error.is_none() {
             let name = format!("fields_{:05}.vtu", self.frame_no);
-            if let Err(e) = write(self.dir.join(&name), &vtk::vtu_string(self.mesh, f)) {
+            let written = element_stresses(self.mesh, self.params, f)
+                .with_context(|| format!("stresses of the frame at t = {} s", f.t_s))
+                .and_then(|st| {
+                    write(
+                        self.dir.join(&name),
+                        &vtk::vtu_string(self.mesh, f, Some(&st)),
+                    )
+                });
+            if let Err(e) = written {
                 self.error = Some(e);
             }
             self.entries.push((f.t_s, name));

@@ -1,18 +1,24 @@
 //! ParaView output: one ASCII `.vtu` (unstructured grid, linear triangles
 //! on the mesh vertices) per [`FieldFrame`] and a `.pvd` collection that
-//! lists them with their times.
-//!
-//! TODO: write the stress tensor once `fsi::stress` exists (not on main
-//! yet; the frames carry no stress to write).
+//! lists them with their times. With element stresses
+//! ([`super::stress::element_stresses`]) the cells also carry the Cauchy
+//! stress (`stress_pa`, a 9-component tensor that ParaView shows as one:
+//! `σxx σxy 0 / σxy σyy 0 / 0 0 σzz`, plane strain) and `von_mises_pa`.
 
 use std::fmt::Write;
 
 use super::output::FieldFrame;
+use super::stress::ElementStress;
 use crate::mesh::TriMesh;
 
 /// The `.vtu` text of one frame: displacement (m), velocity (m/s),
-/// pressure perturbation (Pa) at the vertices, region index per triangle.
-pub fn vtu_string(mesh: &TriMesh, frame: &FieldFrame) -> String {
+/// pressure perturbation (Pa) at the vertices, region index per triangle,
+/// and the triangles' stresses (Pa) when given (one per triangle).
+pub fn vtu_string(
+    mesh: &TriMesh,
+    frame: &FieldFrame,
+    stresses: Option<&[ElementStress]>,
+) -> String {
     let (np, nc) = (mesh.nodes.len(), mesh.triangles.len());
     let mut s = String::with_capacity(64 * (np + nc));
     let _ = writeln!(s, "<?xml version=\"1.0\"?>");
@@ -85,10 +91,26 @@ pub fn vtu_string(mesh: &TriMesh, frame: &FieldFrame) -> String {
     for r in &mesh.triangle_region {
         let _ = write!(s, "{r} ");
     }
-    let _ = writeln!(
-        s,
-        "\n</DataArray></CellData></Piece></UnstructuredGrid></VTKFile>"
-    );
+    let _ = writeln!(s, "\n</DataArray>");
+    if let Some(st) = stresses.filter(|st| st.len() == nc) {
+        let _ = writeln!(
+            s,
+            "<DataArray type=\"Float64\" Name=\"stress_pa\" NumberOfComponents=\"9\" format=\"ascii\">"
+        );
+        for e in st {
+            let [xx, yy, xy] = e.sigma_pa;
+            let _ = writeln!(s, "{xx:e} {xy:e} 0 {xy:e} {yy:e} 0 0 0 {:e}", e.sigma_zz_pa);
+        }
+        let _ = writeln!(
+            s,
+            "</DataArray><DataArray type=\"Float64\" Name=\"von_mises_pa\" format=\"ascii\">"
+        );
+        for e in st {
+            let _ = writeln!(s, "{:e}", e.von_mises_pa);
+        }
+        let _ = writeln!(s, "</DataArray>");
+    }
+    let _ = writeln!(s, "</CellData></Piece></UnstructuredGrid></VTKFile>");
     s
 }
 
@@ -102,4 +124,42 @@ pub fn pvd_string(entries: &[(f64, String)]) -> String {
     }
     s.push_str("</Collection>\n</VTKFile>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fem::test_meshes::unit_square;
+
+    #[test]
+    fn stresses_are_written_as_a_tensor_and_von_mises_per_cell() {
+        let mesh = unit_square(2);
+        let n = mesh.nodes.len();
+        let frame = FieldFrame {
+            t_s: 0.0,
+            globe_angle_rad: 0.0,
+            displacement_m: vec![[0.0; 2]; n],
+            velocity_m_s: vec![[0.0; 2]; n],
+            pressure_pa: vec![0.0; n],
+        };
+        let plain = vtu_string(&mesh, &frame, None);
+        assert!(!plain.contains("stress_pa"));
+        let st: Vec<ElementStress> = (0..mesh.triangles.len())
+            .map(|t| ElementStress {
+                sigma_pa: [1.0, 2.0, t as f64],
+                sigma_zz_pa: -3.0,
+                von_mises_pa: 4.0,
+                pressure_pa: 0.0,
+            })
+            .collect();
+        let s = vtu_string(&mesh, &frame, Some(&st));
+        assert!(s.contains("Name=\"stress_pa\" NumberOfComponents=\"9\""));
+        assert!(
+            s.contains("1e0 1e0 0 1e0 2e0 0 0 0 -3e0"),
+            "triangle 1's tensor"
+        );
+        assert_eq!(s.matches("\n4e0").count(), mesh.triangles.len());
+        // a stress list that does not match the mesh is not written
+        assert!(!vtu_string(&mesh, &frame, Some(&st[1..])).contains("stress_pa"));
+    }
 }
