@@ -2,72 +2,91 @@
 //! linear elasticity of the FSI solver.
 //!
 //! With `H = ∇u`, `F = I + H`, Green strain `E = ε + ½HᵀH` and
-//! `S = 2G E + λ tr(E) I`, the first Piola stress is `P = F S`. The linear
-//! mixed model carries `σ_lin = 2G ε − p I` with the pressure unknown
-//! `p = −λ tr ε`; so `λ tr E = −p + (λ/2)|H|²` and
+//! `S = 2G E + λ tr(E) I`, the first Piola stress is `P = F S`. The mixed
+//! model keeps the pressure unknown as the volumetric stress, now of the
+//! Green strain: `p = −λ tr E`, so `S = 2G E − p I` exactly (no λ left in
+//! the stress). Against the linear mixed model (`σ_lin = 2G ε − p I`,
+//! `p = −λ tr ε`) the remainders are
 //!
 //! ```text
-//! N(u, p) = P − σ_lin = G HᵀH + (λ/2)|H|² I + H S,
-//! S = 2G ε + G HᵀH + (−p + (λ/2)|H|²) I.
+//! momentum:   N(H, p) = P − σ_lin = G HᵀH + H S,   S = 2G ε + G HᵀH − p I
+//! constraint: tr E − tr ε = ½ |H|²   (so −∫ q (∇·u + ½|H|²) − ∫ q p/λ = 0)
 //! ```
 //!
-//! [`svk_remainder_p2`] integrates `∫ N : ∇φ_a e_c` over one element. The
-//! remainder is quadratic and higher in `H`: zero for `u = 0`, and for a
-//! rigid rotation `u = (R − I)x` it cancels the spurious linear stress
-//! exactly (`E = 0` ⇒ `P = 0`). Units: stresses in Pa, the vector in N/m.
+//! Keeping `λ` out of the explicit stress matters: the earlier form
+//! `N ∋ (λ/2)|H|² I` made the lagged remainder's stiffness λ|H| — for
+//! ν = 0.49 (λ = 49 G) comparable to the implicit G at 2 % strain — and the
+//! porcine run diverged within 13 steps. In the mixed form the remainder's
+//! stiffness is `O(G|H| + |p|)` and the incompressibility stays implicit.
+//!
+//! [`svk_remainder_p2`] integrates `∫ N : ∇φ_a e_c` and `∫ ψ_k ½|H|²` over
+//! one element. Both are quadratic and higher in `H`: zero for `u = 0`, and
+//! for a rigid rotation `u = (R − I)x` (E = 0, so p = 0) the momentum
+//! remainder cancels the spurious linear stress exactly (`P = 0`) and the
+//! constraint remainder cancels the spurious `∇·u`. Units: stresses in Pa,
+//! the force vector in N/m, the constraint vector in m.
 
 use super::element::QuadPoint;
 use super::local::eval_vector;
 
-/// `N(H, p)` of the module doc (Pa), `n[c][d]` = row `c`, column `d`.
-pub fn svk_remainder_stress(h: [[f64; 2]; 2], p: f64, shear: f64, lambda: f64) -> [[f64; 2]; 2] {
+/// `N(H, p)` of the module doc (Pa), `n[c][d]` = row `c`, column `d`;
+/// `p` the mixed pressure `−λ tr E`.
+pub fn svk_remainder_stress(h: [[f64; 2]; 2], p: f64, shear: f64) -> [[f64; 2]; 2] {
     let mut hth = [[0.0; 2]; 2];
     for i in 0..2 {
         for j in 0..2 {
             hth[i][j] = h[0][i] * h[0][j] + h[1][i] * h[1][j];
         }
     }
-    let h2 = h[0][0].powi(2) + h[0][1].powi(2) + h[1][0].powi(2) + h[1][1].powi(2);
-    let iso = -p + 0.5 * lambda * h2;
     let mut s = [[0.0; 2]; 2];
     for i in 0..2 {
         for j in 0..2 {
             let eps = 0.5 * (h[i][j] + h[j][i]);
-            s[i][j] = 2.0 * shear * eps + shear * hth[i][j] + if i == j { iso } else { 0.0 };
+            s[i][j] = 2.0 * shear * eps + shear * hth[i][j] - if i == j { p } else { 0.0 };
         }
     }
     let mut n = [[0.0; 2]; 2];
     for i in 0..2 {
         for j in 0..2 {
             let hs = h[i][0] * s[0][j] + h[i][1] * s[1][j];
-            n[i][j] = shear * hth[i][j] + if i == j { 0.5 * lambda * h2 } else { 0.0 } + hs;
+            n[i][j] = shear * hth[i][j] + hs;
         }
     }
     n
 }
 
-/// `∫ N(∇u, p) : ∇φ_a e_c` on one element: `u` the local P2 displacement,
-/// `p` the local P1 solid pressure (the `−λ tr ε` unknown).
+/// The volumetric remainder `tr E − tr ε = ½|H|²`.
+pub fn svk_volumetric_remainder(h: [[f64; 2]; 2]) -> f64 {
+    0.5 * (h[0][0].powi(2) + h[0][1].powi(2) + h[1][0].powi(2) + h[1][1].powi(2))
+}
+
+/// Both remainders on one element: `∫ N(∇u, p) : ∇φ_a e_c` (12 velocity
+/// entries, N/m) and `∫ ψ_k ½|∇u|²` (3 pressure entries, m); `u` the local
+/// P2 displacement, `p` the local P1 solid pressure (`−λ tr E`).
 pub fn svk_remainder_p2(
     qps: &[QuadPoint],
     shear: f64,
-    lambda: f64,
     u: &[f64; 12],
     p: &[f64; 3],
-) -> [f64; 12] {
+) -> ([f64; 12], [f64; 3]) {
     let mut r = [0.0; 12];
+    let mut c = [0.0; 3];
     for q in qps {
         let (_, h) = eval_vector(q, u);
         let pq = p[0] * q.phi1[0] + p[1] * q.phi1[1] + p[2] * q.phi1[2];
-        let n = svk_remainder_stress(h, pq, shear, lambda);
+        let n = svk_remainder_stress(h, pq, shear);
         for a in 0..6 {
             let g = q.dphi2[a];
-            for c in 0..2 {
-                r[c * 6 + a] += q.jxw * (n[c][0] * g[0] + n[c][1] * g[1]);
+            for k in 0..2 {
+                r[k * 6 + a] += q.jxw * (n[k][0] * g[0] + n[k][1] * g[1]);
             }
         }
+        let vol = svk_volumetric_remainder(h);
+        for k in 0..3 {
+            c[k] += q.jxw * q.phi1[k] * vol;
+        }
     }
-    r
+    (r, c)
 }
 
 #[cfg(test)]
@@ -100,8 +119,8 @@ mod tests {
     fn remainder_plus_linear_is_svk_piola() {
         let (g, l) = (3.0e5, 1.5e7);
         let h = [[0.4, -0.25], [0.15, -0.1]];
-        let p = -l * (h[0][0] + h[1][1]);
-        let n = svk_remainder_stress(h, p, g, l);
+        let p = -l * (h[0][0] + h[1][1] + svk_volumetric_remainder(h));
+        let n = svk_remainder_stress(h, p, g);
         let exact = svk_piola(h, g, l);
         for i in 0..2 {
             for j in 0..2 {
@@ -117,24 +136,28 @@ mod tests {
         }
     }
 
-    /// A rigid rotation by 30°: SVK is stress-free, the linear model is not.
+    /// A rigid rotation by 30°: SVK is stress-free, the linear model is not
+    /// (its spurious stress is `2G ε`, here 0.27 G on the diagonal).
     #[test]
     fn rigid_rotation_is_stress_free() {
         let (g, l) = (3.0e5, 1.5e7);
         let (s, c) = 30f64.to_radians().sin_cos();
         let h = [[c - 1.0, -s], [s, c - 1.0]];
-        let p = -l * (h[0][0] + h[1][1]);
-        let n = svk_remainder_stress(h, p, g, l);
+        // E = 0: the mixed pressure −λ tr E vanishes, tr ε does not
+        let tr_e = h[0][0] + h[1][1] + svk_volumetric_remainder(h);
+        assert!(tr_e.abs() < 1e-15 && (h[0][0] + h[1][1]).abs() > 0.2);
+        let p = -l * tr_e;
+        let n = svk_remainder_stress(h, p, g);
         for i in 0..2 {
             for j in 0..2 {
                 let lin = g * (h[i][j] + h[j][i]) - if i == j { p } else { 0.0 };
                 assert!(
-                    (lin + n[i][j]).abs() < 1e-9 * l,
+                    (lin + n[i][j]).abs() < 1e-9 * g,
                     "{i}{j}: {}",
                     lin + n[i][j]
                 );
                 if i == j {
-                    assert!(lin.abs() > 0.1 * l, "linear stress should be spurious here");
+                    assert!(lin.abs() > 0.1 * g, "linear stress should be spurious here");
                 }
             }
         }

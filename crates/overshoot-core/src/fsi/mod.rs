@@ -83,9 +83,13 @@
 //!
 //! ## Geometric nonlinearity (switch `geometric_nonlinearity`)
 //!
-//! St. Venant–Kirchhoff solids, `P = (I + ∇u) S(E)`, enter as an explicit
-//! remainder `N = P − σ_lin` on the right-hand side at the extrapolated
-//! θ-point; the matrix stays the linear one ([`nonlinear`], [`crate::fem::svk`]).
+//! St. Venant–Kirchhoff solids, `P = (I + ∇u) S(E)`, enter as explicit
+//! remainders (momentum `N = P − σ_lin`, constraint `½|∇u|²` with the mixed
+//! pressure `−λ tr E`) on the right-hand side at the extrapolated θ-point,
+//! corrected by Picard iterations; the matrix stays the linear one
+//! ([`nonlinear`], [`crate::fem::svk`]). **Limitation:** on the porcine
+//! scene the run diverges at ≈ 5–6 ms, where the untensioned zonule bands
+//! have deflected to |∇u| ≈ 0.2 (docs/porcine-gap.md, section 4).
 //!
 //! ## Damping factorisation modes
 //!

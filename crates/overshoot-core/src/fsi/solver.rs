@@ -343,7 +343,7 @@ impl FsiSolver {
                     .map(|(u, v)| u + th * dt * v)
                     .collect();
             let nl = svk_remainder_forces(ops, &u_star, &st.p)?;
-            for (f, n) in forces.iter_mut().zip(&nl) {
+            for (f, n) in forces.iter_mut().zip(&nl.force) {
                 *f -= n;
             }
             Some(nl)
@@ -381,8 +381,9 @@ impl FsiSolver {
                 + forces[i];
         }
         for k in 0..n_p {
+            let svk = nl_old.as_ref().map_or(0.0, |nl| nl.constraint[k]);
             rhs[2 * n_v + k] = if ops.p_solid[k] {
-                (prod.bu[k] + w_coef * prod.bv[k]) / (th * th * dt)
+                (prod.bu[k] + w_coef * prod.bv[k] + svk) / (th * th * dt)
             } else {
                 0.0
             };
@@ -421,11 +422,17 @@ impl FsiSolver {
                 let nl = svk_remainder_forces(ops, &u_th, &x[2 * n_v..])?;
                 let mut dx = vec![0.0; n];
                 for i in 0..2 * n_v {
-                    let d = nl[i] - nl_prev[i];
+                    let d = nl.force[i] - nl_prev.force[i];
                     forces[i] -= d;
                     body[i] -= d;
                     if !ops.dirichlet.is_fixed[i] {
                         dx[i] = -d;
+                    }
+                }
+                for k in 0..n_p {
+                    if ops.p_solid[k] {
+                        dx[2 * n_v + k] =
+                            (nl.constraint[k] - nl_prev.constraint[k]) / (th * th * dt);
                     }
                 }
                 let solve_clock = Instant::now();
