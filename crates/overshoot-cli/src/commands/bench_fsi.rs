@@ -14,7 +14,7 @@ use super::bench::median;
 use super::bench_fsi_porcine::{PorcinePreset, PorcineSweep};
 use anyhow::Result;
 use clap::Args;
-use overshoot_core::fem::{LinearSolverKind, SparseLu};
+use overshoot_core::fem::{LinearSolverKind, SparseLdlt, SparseLu};
 use overshoot_core::fsi::benchmarks::eye_checks;
 use overshoot_core::fsi::{FsiSolver, RotationProfile};
 
@@ -118,8 +118,12 @@ pub fn run(args: BenchFsiArgs) -> Result<()> {
         let mut solver = FsiSolver::new(&mesh, params.clone())?;
         let setup_s = c.elapsed().as_secs_f64();
         let a = solver.ops.system_matrix(1e-4, 0.5, 100.0);
+        let sym = solver.ops.symmetric_system(1e-4, 0.5, 100.0);
         let mut fac = Vec::new();
         let mut refac = Vec::new();
+        let mut fac_ldlt = Vec::new();
+        let mut refac_ldlt = Vec::new();
+        let mut factor_entries = 0;
         for _ in 0..repeats.max(1) {
             let c = Instant::now();
             let mut lu = SparseLu::factor(&a)?;
@@ -127,6 +131,13 @@ pub fn run(args: BenchFsiArgs) -> Result<()> {
             let c = Instant::now();
             lu.refactor(&a)?;
             refac.push(c.elapsed().as_secs_f64());
+            let c = Instant::now();
+            let mut ldlt = SparseLdlt::factor(&sym.matrix, sym.pivot_signs.clone())?;
+            fac_ldlt.push(c.elapsed().as_secs_f64());
+            let c = Instant::now();
+            ldlt.refactor(&sym.matrix)?;
+            refac_ldlt.push(c.elapsed().as_secs_f64());
+            factor_entries = ldlt.factor_nnz();
         }
         let mut st = Vec::new();
         for _ in 0..steps.max(1) {
@@ -142,17 +153,24 @@ pub fn run(args: BenchFsiArgs) -> Result<()> {
             "setup_s": setup_s,
             "factor_median_s": median(fac),
             "refactor_median_s": median(refac),
+            "ldlt_factor_median_s": median(fac_ldlt),
+            "ldlt_refactor_median_s": median(refac_ldlt),
+            "ldlt_factor_entries": factor_entries,
             "step_median_s": median(st),
         });
         if !json {
             println!(
-                "rings {:3}  triangles {:7}  unknowns {:8}  setup {:8.4} s  factor {:8.4} s  refactor {:8.4} s  step {:8.5} s",
+                "rings {:3}  triangles {:7}  unknowns {:8}  setup {:8.4} s  LU factor {:8.4} s  refactor {:8.4} s  LDLT factor {:8.4} s  refactor {:8.4} s ({:.2}M entries)  step ({:?}) {:8.5} s",
                 n,
                 mesh.triangles.len(),
                 solver.ops.n(),
                 setup_s,
                 row["factor_median_s"].as_f64().unwrap_or(0.0),
                 row["refactor_median_s"].as_f64().unwrap_or(0.0),
+                row["ldlt_factor_median_s"].as_f64().unwrap_or(0.0),
+                row["ldlt_refactor_median_s"].as_f64().unwrap_or(0.0),
+                factor_entries as f64 * 1e-6,
+                solver.params.linear_solver,
                 row["step_median_s"].as_f64().unwrap_or(0.0),
             );
         }

@@ -45,19 +45,10 @@ pub struct PorcineSweep {
 }
 
 fn write_pose_csv(dir: &Path, pose: &[overshoot_core::fsi::output::LensPose]) -> Result<()> {
-    use std::fmt::Write as _;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let mut s = String::from("t_s,dec_mm,tilt_deg,axial_mm,dx_p4_p1_eq4_mm\n");
-    for l in pose {
-        let dx = overshoot_core::fsi::porcine::eq4_dx_p4_p1_mm(l.tilt_deg, l.dec_mm);
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{dx}",
-            l.t_s, l.dec_mm, l.tilt_deg, l.axial_mm
-        );
-    }
     let path = dir.join("lens_pose.csv");
-    std::fs::write(&path, s).with_context(|| format!("writing {}", path.display()))
+    let text = super::simulate_output::lens_pose_csv(pose);
+    std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
 }
 
 /// Peak resident set size of this process (MiB), from /proc (Linux only).

@@ -3,12 +3,14 @@
 //! scene's eq. 4 plane, with the plane's error over the trace.
 //!
 //! Reads the `lens_pose.csv` that `simulate` writes; columns are found by
-//! header name (`t_s`, `dec_mm`, `tilt_deg` by default). The globe angle comes
+//! header name (`t_s`, `dec_x_mm`, `tilt_deg` by default; `dec_x_mm` is the
+//! decentration along the eye's +x, the optics' sign — the file's `dec_mm`
+//! is the solver's, along −x). The globe angle comes
 //! from a column (`--globe-deg-column`), a constant (`--globe-deg`), or, by
 //! default, the scene's trapezoidal rotation: `globe = θ(t) − Θ` (−Θ at the
 //! start, 0 once the eye faces the camera).
 //!
-//! Output columns: `t_s,dec_mm,tilt_deg,globe_deg,dx_exact_mm,dx_plane_mm,
+//! Output columns (`dec_mm` along the eye's +x): `t_s,dec_mm,tilt_deg,globe_deg,dx_exact_mm,dx_plane_mm,
 //! p1_x_mm,p1_z_mm,p4_x_mm,p4_z_mm` (world mm at the eye; empty where P1 or
 //! P4 has fewer than 3 spots, e.g. while the globe is still turned away).
 
@@ -31,8 +33,9 @@ pub struct PurkinjeTraceArgs {
     /// Column of the time, s.
     #[arg(long, default_value = "t_s")]
     pub time_column: String,
-    /// Column of the decentration along the eye's +x, mm.
-    #[arg(long, default_value = "dec_mm")]
+    /// Column of the decentration along the eye's +x, mm (`simulate`'s
+    /// `dec_x_mm`; its `dec_mm` has the solver's opposite sign).
+    #[arg(long, default_value = "dec_x_mm")]
     pub dec_column: String,
     /// Column of the lens tilt about the pivot, degrees.
     #[arg(long, default_value = "tilt_deg")]

@@ -1,8 +1,9 @@
 //! Files written by `overshoot-cli simulate` into `--out DIR`:
 //!
-//! * `lens_pose.csv` — `t_s, dec_mm, tilt_deg, axial_mm, dx_p4_p1_eq4_mm`
-//!   (eq. 4 of the study: `−0.000112 + 0.01977·tilt − 1.097·dec`);
-//!   header only when the case has no lens.
+//! * `lens_pose.csv` — `t_s, dec_mm, tilt_deg, axial_mm, dx_p4_p1_eq4_mm,
+//!   dec_x_mm` (eq. 4 of the study: `−0.000112 + 0.01977·tilt − 1.097·dec`
+//!   on the solver's `dec_mm`; `dec_x_mm = −dec_mm` along the eye's +x, the
+//!   optics' sign, see [`lens_pose_csv`]); header only when the case has no lens.
 //! * `probes.csv` — `t_s, probe, u_x_m, u_y_m, v_x_m_s, v_y_m_s`.
 //! * `forces.csv` — `t_s, boundary, drag_n_per_m, lift_n_per_m`, per force
 //!   group (case files) or per boundary (scenes); only when forces are requested.
@@ -16,7 +17,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use overshoot_core::fsi::output::ForceHistory;
+use overshoot_core::fsi::output::{ForceHistory, LensPose};
+use overshoot_core::fsi::porcine::eq4_dx_p4_p1_mm;
 use overshoot_core::fsi::stress::element_stresses;
 use overshoot_core::fsi::{FieldFrame, FsiOutput, FsiParams, vtk};
 use overshoot_core::mesh::{RegionKind, TriMesh};
@@ -114,26 +116,31 @@ impl<'a> VtuSeries<'a> {
     }
 }
 
-/// eq. 4 of the study: first optical proxy of P4 − P1 (mm).
-fn eq4(tilt_deg: f64, dec_mm: f64) -> f64 {
-    -0.000112 + 0.01977 * tilt_deg - 1.097 * dec_mm
-}
-
-/// Writes the CSV files of a run.
-pub fn write_csvs(dir: &Path, out: &FsiOutput, forces: &[ForceHistory]) -> Result<()> {
-    let mut s = String::from("t_s,dec_mm,tilt_deg,axial_mm,dx_p4_p1_eq4_mm\n");
-    for l in &out.lens_pose {
+/// The text of `lens_pose.csv`: `t_s, dec_mm, tilt_deg, axial_mm,
+/// dx_p4_p1_eq4_mm, dec_x_mm` — `dec_mm` in the solver's sign (axis turned
+/// by +90°, −x of the eye), the eq. 4 proxy applied to it as the study's
+/// coefficients are printed, and `dec_x_mm` the same decentration along the
+/// eye's +x (the optics' convention, what `purkinje-trace` reads).
+pub fn lens_pose_csv(pose: &[LensPose]) -> String {
+    let mut s = String::from("t_s,dec_mm,tilt_deg,axial_mm,dx_p4_p1_eq4_mm,dec_x_mm\n");
+    for l in pose {
         let _ = writeln!(
             s,
-            "{},{},{},{},{}",
+            "{},{},{},{},{},{}",
             l.t_s,
             l.dec_mm,
             l.tilt_deg,
             l.axial_mm,
-            eq4(l.tilt_deg, l.dec_mm)
+            eq4_dx_p4_p1_mm(l.tilt_deg, l.dec_mm),
+            l.dec_plus_x_mm()
         );
     }
-    write(dir.join("lens_pose.csv"), &s)?;
+    s
+}
+
+/// Writes the CSV files of a run.
+pub fn write_csvs(dir: &Path, out: &FsiOutput, forces: &[ForceHistory]) -> Result<()> {
+    write(dir.join("lens_pose.csv"), &lens_pose_csv(&out.lens_pose))?;
     let mut s = String::from("t_s,probe,u_x_m,u_y_m,v_x_m_s,v_y_m_s\n");
     for p in &out.probes {
         for x in &p.samples {
@@ -252,14 +259,12 @@ pub fn summarise(
             json!({ "t_s": p.t_s, "dec_mm": p.dec_mm, "tilt_deg": p.tilt_deg }),
         );
     }
-    if let Some(m) = out
-        .lens_pose
-        .iter()
-        .min_by(|a, b| eq4(a.tilt_deg, a.dec_mm).total_cmp(&eq4(b.tilt_deg, b.dec_mm)))
-    {
+    if let Some(m) = out.lens_pose.iter().min_by(|a, b| {
+        eq4_dx_p4_p1_mm(a.tilt_deg, a.dec_mm).total_cmp(&eq4_dx_p4_p1_mm(b.tilt_deg, b.dec_mm))
+    }) {
         peak.insert(
             "eq4_min_dx_p4_p1".into(),
-            json!({ "t_s": m.t_s, "dx_mm": eq4(m.tilt_deg, m.dec_mm), "dec_mm": m.dec_mm, "tilt_deg": m.tilt_deg }),
+            json!({ "t_s": m.t_s, "dx_mm": eq4_dx_p4_p1_mm(m.tilt_deg, m.dec_mm), "dec_mm": m.dec_mm, "tilt_deg": m.tilt_deg }),
         );
     }
     summary.insert("peak".into(), peak.into());

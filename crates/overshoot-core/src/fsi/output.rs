@@ -65,6 +65,17 @@ pub struct LensPose {
     pub tilt_deg: f64,
 }
 
+impl LensPose {
+    /// Decentration along the eye's **+x** (mm), the convention of the
+    /// optics (`optics::pose`: `EyePose.lens.decentration_m`). `dec_mm` is
+    /// measured along the optical axis turned by +90°, which for the eye's
+    /// axis +y is −x, so this is `−dec_mm`. Every conversion from the
+    /// solver's pose to the optics goes through here.
+    pub fn dec_plus_x_mm(&self) -> f64 {
+        -self.dec_mm
+    }
+}
+
 /// Displacement and velocity at a probe at one time.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ProbeSample {
@@ -154,5 +165,36 @@ impl FsiOutput {
             .map(|e| e.residual_j.abs())
             .fold(0.0, f64::max)
             / scale
+    }
+}
+
+#[cfg(test)]
+mod pose_sign_tests {
+    use crate::fsi::benchmarks::eye_checks;
+    use crate::fsi::rotation::RotationProfile;
+    use crate::fsi::solver::FsiSolver;
+
+    /// The solver's `dec_mm` is along the optical axis turned by +90° (−x of
+    /// the eye); `dec_plus_x_mm` — what the optics, synth and purkinje-trace
+    /// use — is along +x. A lens shifted by +1 µm in x must read +0.001 mm.
+    #[test]
+    fn a_lens_shifted_along_plus_x_has_positive_optics_decentration() {
+        let mesh = eye_checks::toy_eye_mesh(8);
+        let params = eye_checks::toy_eye_params(
+            eye_checks::lens_material(),
+            RotationProfile::None,
+            1e-3,
+            0.5,
+        );
+        let mut s = FsiSolver::new(&mesh, params).unwrap();
+        let n_v = s.ops.n_v;
+        for d in 0..n_v {
+            s.state.u[d] = 1e-6;
+        }
+        s.record();
+        let pose = *s.output.lens_pose.last().unwrap();
+        assert!((pose.dec_plus_x_mm() - 1e-3).abs() < 1e-12, "{pose:?}");
+        assert!((pose.dec_mm + 1e-3).abs() < 1e-12, "{pose:?}");
+        assert!(pose.tilt_deg.abs() < 1e-9);
     }
 }

@@ -219,7 +219,7 @@ pub fn solve_motion(
     };
     let motion = Motion {
         times_s: poses.iter().map(|p| p.t_s).collect(),
-        dec_mm: poses.iter().map(|p| p.dec_mm).collect(),
+        dec_mm: poses.iter().map(|p| p.dec_plus_x_mm()).collect(),
         tilt_deg: poses.iter().map(|p| p.tilt_deg).collect(),
         globe_deg: poses
             .iter()
