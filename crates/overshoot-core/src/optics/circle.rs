@@ -18,11 +18,16 @@ pub struct Circle {
     pub rms_residual_m: f64,
 }
 
+/// |p − c|; plain `sqrt` (not `hypot`): spot coordinates are far from
+/// overflow, and this is the fit's inner loop.
+#[inline]
+fn distance(p: &[f64; 2], c: [f64; 2]) -> f64 {
+    let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+    (dx * dx + dy * dy).sqrt()
+}
+
 fn geometric_cost(points: &[[f64; 2]], c: [f64; 2], r: f64) -> f64 {
-    points
-        .iter()
-        .map(|p| ((p[0] - c[0]).hypot(p[1] - c[1]) - r).powi(2))
-        .sum()
+    points.iter().map(|p| (distance(p, c) - r).powi(2)).sum()
 }
 
 /// Algebraic circle, `None` for fewer than 3 points or collinear ones.
@@ -86,7 +91,7 @@ pub fn fit_circle(points: &[[f64; 2]]) -> Option<Circle> {
         let mut jte = Vector3::<f64>::zeros();
         for p in points {
             let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
-            let d = dx.hypot(dy);
+            let d = (dx * dx + dy * dy).sqrt();
             if d == 0.0 {
                 return Some(start);
             }
@@ -110,7 +115,10 @@ pub fn fit_circle(points: &[[f64; 2]]) -> Option<Circle> {
             }
             lambda *= 0.5;
         }
-        if !improved {
+        // Converged: no decrease, or a step below 1e-12 of the radius (≈ 1 fm
+        // for a 1 mm ring; the next step would be far smaller still).
+        let step_norm = (step[0] * step[0] + step[1] * step[1] + step[2] * step[2]).sqrt();
+        if !improved || lambda * step_norm <= 1e-12 * r.abs() {
             break;
         }
     }

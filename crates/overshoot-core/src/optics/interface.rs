@@ -39,6 +39,26 @@ pub fn refract(d: &Vec3, normal: &Vec3, n1: f64, n2: f64) -> Option<Vec3> {
     Some(d * eta + n * (eta * cos_i - cos_t))
 }
 
+/// [`refract`] and the Fresnel reflectance of the same interface in one
+/// pass (they share `cos θi` and `cos θt`): `(d', R)`; `None` on total
+/// internal reflection.
+#[inline]
+pub fn refract_with_reflectance(d: &Vec3, normal: &Vec3, n1: f64, n2: f64) -> Option<(Vec3, f64)> {
+    let (n, cos_i) = facing(d, normal);
+    let eta = n1 / n2;
+    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
+    if sin2_t > 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
+    let rp = (n2 * cos_i - n1 * cos_t) / (n2 * cos_i + n1 * cos_t);
+    Some((
+        d * eta + n * (eta * cos_i - cos_t),
+        0.5 * (rs * rs + rp * rp),
+    ))
+}
+
 /// Mirror-reflected direction.
 #[inline]
 pub fn reflect(d: &Vec3, normal: &Vec3) -> Vec3 {
@@ -121,6 +141,31 @@ mod tests {
         let ct = (1.0 - (tb.sin() / n2).powi(2)).sqrt();
         let rs = (n1 * tb.cos() - n2 * ct) / (n1 * tb.cos() + n2 * ct);
         assert!((fresnel_reflectance(&d, &n, n1, n2) - 0.5 * rs * rs).abs() < 1e-15);
+    }
+
+    #[test]
+    fn fused_refraction_matches_the_separate_functions() {
+        let normal = Vec3::new(0.3, 0.9, -0.1).normalize();
+        for d in [
+            Vec3::new(0.0, -1.0, 0.0),
+            Vec3::new(0.1, -1.0, 0.05).normalize(),
+            Vec3::new(-0.6, -0.5, 0.3).normalize(),
+            Vec3::new(0.2, 0.9, 0.1).normalize(),
+        ] {
+            for (n1, n2) in [(1.0, 1.3643), (1.4617, 1.329), (1.4617, 1.0)] {
+                match (
+                    refract(&d, &normal, n1, n2),
+                    refract_with_reflectance(&d, &normal, n1, n2),
+                ) {
+                    (Some(t), Some((t2, r))) => {
+                        assert_eq!(t, t2);
+                        assert_eq!(r, fresnel_reflectance(&d, &normal, n1, n2));
+                    }
+                    (None, None) => {}
+                    other => panic!("disagree for {d:?}, {n1} → {n2}: {other:?}"),
+                }
+            }
+        }
     }
 
     #[test]

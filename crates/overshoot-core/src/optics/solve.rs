@@ -17,6 +17,11 @@
 //! at least halve in a step or the line search fails. The
 //! solution `q*` is the spot centre at the eye (telecentric imaging: the spot
 //! sits where the accepted ray leaves the eye, whatever the focus).
+//!
+//! The iterates are traced with their Fresnel factors (one fused
+//! refraction-and-reflectance evaluation per surface), so the converged ray's
+//! throughput comes with its last trace; only the finite-difference columns
+//! trace the geometry alone.
 
 use super::error::OpticsError;
 use super::trace::{PlacedEye, PurkinjeImage, Ray, TraceFailure, TracedRay};
@@ -53,7 +58,8 @@ pub struct SpotSolution {
     pub position_m: [f64; 2],
     /// Fresnel throughput of the path.
     pub throughput: f64,
-    /// Last finite-difference Jacobian ∂h/∂q (row-major: [[∂hx/∂x, ∂hx/∂z], [∂hz/∂x, ∂hz/∂z]]).
+    /// The solver's last Jacobian estimate ∂h/∂q (finite differences or
+    /// Broyden-updated; row-major: [[∂hx/∂x, ∂hx/∂z], [∂hz/∂x, ∂hz/∂z]]).
     pub jacobian: [[f64; 2]; 2],
     pub iterations: usize,
     /// Final distance from the LED in the LED plane, m.
@@ -64,7 +70,8 @@ pub struct SpotSolution {
     pub exit: Ray,
 }
 
-/// Where the reversed ray of aim `q` crosses the plane y = `plane_y` (world x, z).
+/// Where the reversed ray of aim `q` crosses the plane y = `plane_y` (world x, z);
+/// the geometry alone (throughput 1).
 #[inline]
 pub fn plane_hit(
     eye: &PlacedEye,
@@ -72,7 +79,35 @@ pub fn plane_hit(
     plane_y: f64,
     q: [f64; 2],
 ) -> Result<([f64; 2], TracedRay), TraceFailure> {
-    let traced = eye.trace_geometry(image, &eye.camera_ray(q[0], q[1]))?;
+    to_plane(
+        eye.trace_geometry(image, &eye.camera_ray(q[0], q[1]))?,
+        image,
+        plane_y,
+    )
+}
+
+/// [`plane_hit`] with the Fresnel throughput of the path (the solver's
+/// iterates: the converged one is then not traced again).
+#[inline]
+pub fn plane_hit_with_throughput(
+    eye: &PlacedEye,
+    image: PurkinjeImage,
+    plane_y: f64,
+    q: [f64; 2],
+) -> Result<([f64; 2], TracedRay), TraceFailure> {
+    to_plane(
+        eye.trace(image, &eye.camera_ray(q[0], q[1]), None)?,
+        image,
+        plane_y,
+    )
+}
+
+#[inline]
+fn to_plane(
+    traced: TracedRay,
+    image: PurkinjeImage,
+    plane_y: f64,
+) -> Result<([f64; 2], TracedRay), TraceFailure> {
     let (o, d) = (traced.exit.origin, traced.exit.dir);
     if d.y <= 1e-9 {
         // The ray leaves away from the LEDs.
@@ -161,9 +196,10 @@ pub fn find_spot(
             reason,
         };
     let residual = |h: [f64; 2]| [h[0] - led_xz[0], h[1] - led_xz[1]];
-    let norm = |f: [f64; 2]| f[0].hypot(f[1]);
+    // Residuals are 1e-12 … 1e-2 m: no overflow, and cheaper than `hypot`.
+    let norm = |f: [f64; 2]| (f[0] * f[0] + f[1] * f[1]).sqrt();
     let mut q = guess;
-    let (mut h, mut traced) = plane_hit(eye, image, plane_y, q)
+    let (mut h, mut traced) = plane_hit_with_throughput(eye, image, plane_y, q)
         .map_err(|_| fail(0, f64::INFINITY, "the initial aim misses the path"))?;
     let mut f = residual(h);
     let mut j = match jacobian_guess {
@@ -188,7 +224,7 @@ pub fn find_spot(
         let mut accepted = None;
         while lambda > 1e-6 {
             let qn = [q[0] - lambda * delta[0], q[1] - lambda * delta[1]];
-            if let Ok((hn, tn)) = plane_hit(eye, image, plane_y, qn) {
+            if let Ok((hn, tn)) = plane_hit_with_throughput(eye, image, plane_y, qn) {
                 let fn_ = residual(hn);
                 if norm(fn_) < norm(f) {
                     accepted = Some((qn, hn, tn, fn_));
@@ -233,14 +269,6 @@ pub fn find_spot(
             None => return Err(fail(iterations, norm(f), "line search found no decrease")),
         }
     }
-    // The converged ray once more, with its Fresnel factors.
-    let traced = eye
-        .trace(image, &eye.camera_ray(q[0], q[1]), None)
-        .map(|t| TracedRay {
-            exit: traced.exit,
-            throughput: t.throughput,
-        })
-        .unwrap_or(traced);
     Ok(SpotSolution {
         led,
         image,

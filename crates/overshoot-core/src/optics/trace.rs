@@ -16,7 +16,7 @@
 //! refraction and the reflectance R of the mirror surface (unpolarised light).
 
 use super::conic::{PlacedConic, Vec3};
-use super::interface::{fresnel_reflectance, reflect, refract};
+use super::interface::{fresnel_reflectance, reflect, refract, refract_with_reflectance};
 use super::pose::{EyePose, PlanarRigid};
 use super::prescription::{Prescription, SurfaceId};
 use serde::{Deserialize, Serialize};
@@ -191,10 +191,14 @@ impl PlacedEye {
                 } else {
                     (self.media[si + 1], self.media[si])
                 };
+                let tir = TraceFailure::TotalInternalReflection(id);
                 if FRESNEL {
-                    throughput *= 1.0 - fresnel_reflectance(&d, &n, n1, n2);
+                    let (dn, r) = refract_with_reflectance(&d, &n, n1, n2).ok_or(tir)?;
+                    throughput *= 1.0 - r;
+                    d = dn;
+                } else {
+                    d = refract(&d, &n, n1, n2).ok_or(tir)?;
                 }
-                d = refract(&d, &n, n1, n2).ok_or(TraceFailure::TotalInternalReflection(id))?;
             }
             o = p;
         }
