@@ -26,6 +26,16 @@
 //!    (σ_w = `window_scale` × the spot's RMS radius per axis): the fixed point
 //!    stays at a symmetric spot's centre while a touching neighbour's wing is
 //!    damped.
+//! 4. Dim, compact spots (`background_weights`): when the detection contrast
+//!    rather than `level_frac` set L (L − b > `wide_level_ratio` ·
+//!    (L' − b) with L' = b + `level_frac`·(peak − b), and RMS radius ≤
+//!    `wide_max_rms_px`), the refinement takes every pixel of the part's
+//!    bounding box grown by ⌈σ_w⌉ that is above L' and belongs to no other
+//!    blob or part, weighted by (I − L')·exp(−|x − c|²/2σ_w²). On the traced
+//!    frames P4 peaks at ≈ 12 DN over the background, so L cuts it at ≈ 45 %
+//!    of its peak and the plain centroid sees only its top; the wings cut the
+//!    P4 spot error by about a third (issue 5: nominal RMS Δx 1.08 → 0.88 µm).
+//!    Bright spots keep step 3 unchanged (there L = L').
 //!
 //! Units: positions in pixels (`_px`, pixel centres at integers), intensities
 //! in digital numbers (DN) above the local background.
@@ -61,6 +71,17 @@ pub struct SpotParams {
     pub window_scale: f64,
     /// Iterations of the windowed refinement (0 = plain level centroid). Default 8.
     pub window_iterations: usize,
+    /// Weights of the windowed refinement: `I − b` over every pixel within
+    /// 3σ_w of the estimate that belongs to no other spot (true), or `I − L`
+    /// over the spot's pixels above the centroid level (false). Default true.
+    pub background_weights: bool,
+    /// Largest RMS radius (above the level) of a spot given the wider
+    /// neighbourhood [px]. Default 2.5.
+    pub wide_max_rms_px: f64,
+    /// The wider neighbourhood is used when the centroid level L stands more
+    /// than this many times as far above the background as L' (the
+    /// detection contrast, not `level_frac`, cut the spot). Default 2.
+    pub wide_level_ratio: f64,
 }
 
 impl Default for SpotParams {
@@ -77,6 +98,9 @@ impl Default for SpotParams {
             noise_row_step: 16,
             window_scale: 1.5,
             window_iterations: 8,
+            background_weights: true,
+            wide_max_rms_px: 2.5,
+            wide_level_ratio: 2.0,
         }
     }
 }
@@ -402,27 +426,27 @@ fn window_spots<T: Px>(
             continue;
         }
         let level = det.max(bg + p.level_frac * (peak as f64 - bg));
-        split_and_measure(
-            &members,
-            ww,
-            wh,
-            r,
-            &at,
-            bg,
-            level,
-            full,
-            p.min_area_px,
-            p.window_scale,
-            p.window_iterations,
-            out,
-        );
+        let blob = Blob {
+            members: &members,
+            label: &label,
+            id: next,
+        };
+        split_and_measure(&blob, ww, wh, r, &at, bg, level, full, p, out);
     }
+}
+
+/// One blob of a window: its pixels, and the window's blob labels (to keep
+/// other blobs out of the centroid's neighbourhood).
+struct Blob<'a> {
+    members: &'a [usize],
+    label: &'a [u32],
+    id: u32,
 }
 
 /// Split a blob's pixels above `level` into 4-connected parts and measure each.
 #[allow(clippy::too_many_arguments)]
 fn split_and_measure(
-    members: &[usize],
+    blob: &Blob,
     ww: usize,
     wh: usize,
     r: &Rect,
@@ -430,24 +454,25 @@ fn split_and_measure(
     bg: f64,
     level: f64,
     full: u32,
-    min_area: usize,
-    window_scale: f64,
-    window_iterations: usize,
+    p: &SpotParams,
     out: &mut Vec<Spot>,
 ) {
-    // Flags per window pixel: 1 = above the level, 2 = visited.
-    let mut flag = vec![0u8; ww * wh];
-    for &i in members {
+    // Owner per window pixel: 0 = none, 1 = above the level (unvisited),
+    // 2 + k = part k.
+    let mut owner = vec![0u32; ww * wh];
+    for &i in blob.members {
         if at(i % ww, i / ww) as f64 > level {
-            flag[i] = 1;
+            owner[i] = 1;
         }
     }
     let mut stack = Vec::new();
-    for &s in members {
-        if flag[s] != 1 {
+    let mut parts: Vec<Vec<usize>> = Vec::new();
+    for &s in blob.members {
+        if owner[s] != 1 {
             continue;
         }
-        flag[s] = 2;
+        let id = 2 + parts.len() as u32;
+        owner[s] = id;
         stack.push(s);
         let mut part = Vec::new();
         while let Some(i) = stack.pop() {
@@ -467,18 +492,22 @@ fn split_and_measure(
                 nb[3] = i + ww;
             }
             for j in nb {
-                if j != usize::MAX && flag[j] == 1 {
-                    flag[j] = 2;
+                if j != usize::MAX && owner[j] == 1 {
+                    owner[j] = id;
                     stack.push(j);
                 }
             }
         }
-        if part.len() < min_area {
+        parts.push(part);
+    }
+    for (k, part) in parts.iter().enumerate() {
+        if part.len() < p.min_area_px {
             continue;
         }
+        let id = 2 + k as u32;
         let (mut sw, mut sx, mut sy, mut sxx, mut flux) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let mut peak = 0u32;
-        for &i in &part {
+        for &i in part {
             let (x, y) = (i % ww, i / ww);
             let v = at(x, y);
             peak = peak.max(v);
@@ -498,17 +527,76 @@ fn split_and_measure(
         // Gaussian-windowed refinement: a symmetric window centred on the
         // estimate keeps the fixed point at a symmetric spot's centre and
         // damps a neighbour's wing (e.g. P2 beside P4) by exp(−d²/2σ_w²).
-        let sw2 = 2.0 * (var / 2.0).max(1.0) * window_scale * window_scale;
-        for _ in 0..window_iterations {
+        let sigma_w = (var / 2.0).max(1.0).sqrt() * p.window_scale;
+        let sw2 = 2.0 * sigma_w * sigma_w;
+        let reach = (3.0 * sigma_w).ceil() as i64;
+        let rel_level = bg + p.level_frac * (peak as f64 - bg);
+        // Only dim spots, where the detection contrast (not `level_frac`)
+        // set the centroid level L, take the wider neighbourhood; bright
+        // spots keep the part's pixels above L (the same as L' for them).
+        // Compact ones only (RMS radius ≤ `wide_max_rms_px`): a broad,
+        // blurred spot already has many pixels above L, and its wider
+        // neighbourhood would mostly add neighbours' wings.
+        let wide = p.background_weights
+            && level - bg > p.wide_level_ratio * (rel_level - bg)
+            && var.sqrt() <= p.wide_max_rms_px;
+        // The part's bounding box grown by ⌈σ_w⌉ (inclusive, window pixels):
+        // the wings around the part, not whatever else the window holds.
+        let grow = sigma_w.ceil() as i64;
+        let bbox = part.iter().fold(
+            (i64::MAX, i64::MAX, i64::MIN, i64::MIN),
+            |(x0, y0, x1, y1), &i| {
+                let (x, y) = ((i % ww) as i64, (i / ww) as i64);
+                (x0.min(x), y0.min(y), x1.max(x), y1.max(y))
+            },
+        );
+        let bbox = (
+            (bbox.0 - grow).max(0),
+            (bbox.1 - grow).max(0),
+            (bbox.2 + grow).min(ww as i64 - 1),
+            (bbox.3 + grow).min(wh as i64 - 1),
+        );
+        let foreign = |j: usize| {
+            let o = owner[j];
+            (o >= 2 && o != id) || (blob.label[j] != 0 && blob.label[j] != blob.id)
+        };
+        for _ in 0..p.window_iterations {
             let (mut tw, mut tx, mut ty) = (0.0, 0.0, 0.0);
-            for &i in &part {
-                let (x, y) = (i % ww, i / ww);
+            let mut add = |x: usize, y: usize, wgt: f64| {
                 let (gx, gy) = ((r.x0 + x) as f64, (r.y0 + y) as f64);
                 let g = (-((gx - cx).powi(2) + (gy - cy).powi(2)) / sw2).exp();
-                let wgt = (at(x, y) as f64 - level) * g;
-                tw += wgt;
-                tx += wgt * gx;
-                ty += wgt * gy;
+                tw += wgt * g;
+                tx += wgt * g * gx;
+                ty += wgt * g * gy;
+            };
+            if wide {
+                // Every pixel of the neighbourhood above the relative level
+                // L' = b + level_frac·(peak − b), weighted by I − L', except
+                // pixels of other blobs or parts. For bright spots L' is the
+                // centroid level (same pixels as the part); for a dim spot
+                // (P4 ≈ 12 DN, where the detection contrast puts L at ≈ 45 %
+                // of the peak) it keeps the wings that carry most of the
+                // position information.
+                let (lx, ly) = (
+                    (cx - r.x0 as f64).round() as i64,
+                    (cy - r.y0 as f64).round() as i64,
+                );
+                let (ya, yb) = ((ly - reach).max(bbox.1), (ly + reach).min(bbox.3));
+                let (xa, xb) = ((lx - reach).max(bbox.0), (lx + reach).min(bbox.2));
+                for y in ya..=yb {
+                    for x in xa..=xb {
+                        let (x, y) = (x as usize, y as usize);
+                        let v = at(x, y) as f64;
+                        if v > rel_level && !foreign(y * ww + x) {
+                            add(x, y, v - rel_level);
+                        }
+                    }
+                }
+            } else {
+                for &i in part {
+                    let (x, y) = (i % ww, i / ww);
+                    add(x, y, at(x, y) as f64 - level);
+                }
             }
             if tw <= 0.0 {
                 break;
@@ -530,5 +618,61 @@ fn split_and_measure(
             rms_radius_px: var.sqrt(),
             saturated: peak >= full,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::imaging::testrender::erf;
+
+    /// Pixel-integrated Gaussian spot (peak `amp_dn` before integration, σ
+    /// `sigma_px`) at (`x0`, `y0`) on a flat background, 8-bit, no noise.
+    fn dim_spot_frame(x0: f64, y0: f64, amp_dn: f64, sigma_px: f64, bg_dn: f64) -> Frame {
+        let (w, h) = (32usize, 32usize);
+        // ∫ over a pixel of exp(−t²/2σ²) dt, per axis.
+        let cdf = |t: f64| 0.5 * (1.0 + erf(t / (sigma_px * std::f64::consts::SQRT_2)));
+        let band = |c: f64, p: usize| {
+            let (a, b) = (p as f64 - 0.5 - c, p as f64 + 0.5 - c);
+            (cdf(b) - cdf(a)) * sigma_px * (2.0 * std::f64::consts::PI).sqrt()
+        };
+        let mut data = vec![0u8; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let v = bg_dn + amp_dn * band(x0, x) * band(y0, y);
+                data[y * w + x] = v.round().clamp(0.0, 255.0) as u8;
+            }
+        }
+        Frame::from_u8(0, w as u32, h as u32, data).unwrap()
+    }
+
+    fn rms_error(params: &SpotParams) -> f64 {
+        let mut sum = 0.0;
+        let mut n = 0;
+        for i in 0..6 {
+            for j in 0..6 {
+                let (x0, y0) = (15.0 + i as f64 / 6.0, 16.0 + j as f64 / 6.0);
+                let (spots, _) = find_spots(&dim_spot_frame(x0, y0, 12.0, 1.3, 8.0), params);
+                assert_eq!(spots.len(), 1, "({x0}, {y0}): {spots:?}");
+                sum += (spots[0].x_px - x0).powi(2) + (spots[0].y_px - y0).powi(2);
+                n += 1;
+            }
+        }
+        (sum / n as f64).sqrt()
+    }
+
+    #[test]
+    fn dim_spot_centroid_uses_its_wings() {
+        // A P4-like spot: 12 DN peak over 8 DN in 8 bit, where the detection
+        // contrast (2 % of full scale ≈ 5 DN) cuts it at ≈ 45 % of its peak.
+        let wide = rms_error(&SpotParams::default());
+        let narrow = rms_error(&SpotParams {
+            background_weights: false,
+            ..SpotParams::default()
+        });
+        eprintln!("dim spot RMS error: wide {wide:.4} px, part only {narrow:.4} px");
+        // Measured: 0.030 px with the wings, 0.043 px without.
+        assert!(wide < 0.8 * narrow, "wide {wide} vs part only {narrow}");
+        assert!(wide < 0.035, "{wide}");
     }
 }

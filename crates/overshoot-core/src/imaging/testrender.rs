@@ -182,7 +182,7 @@ impl RenderSpec {
 }
 
 /// Abramowitz–Stegun 7.1.26 erf (|error| < 1.5e-7).
-fn erf(x: f64) -> f64 {
+pub(crate) fn erf(x: f64) -> f64 {
     let s = x.signum();
     let x = x.abs();
     let t = 1.0 / (1.0 + 0.327_591_1 * x);
