@@ -70,18 +70,34 @@ fn velocity_products(ops: &Operators, v: &[f64]) -> VelocityProducts {
     }
 }
 
+/// `(K u, B u)` of a displacement, computed exactly.
+fn displacement_products(ops: &Operators, u: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let mut ku = vec![0.0; 2 * ops.n_v];
+    ops.stiff.mul_vec(u, &mut ku);
+    let mut bu = vec![0.0; ops.n_p];
+    ops.div.mul_vec(u, &mut bu);
+    (ku, bu)
+}
+
 impl StateProducts {
     /// All products of `st`, computed from scratch.
     pub(crate) fn of_state(ops: &Operators, st: &FsiState) -> Self {
-        let vp = velocity_products(ops, &st.v);
-        let mut ku = vec![0.0; 2 * ops.n_v];
-        ops.stiff.mul_vec(&st.u, &mut ku);
-        let mut bu = vec![0.0; ops.n_p];
-        ops.div.mul_vec(&st.u, &mut bu);
+        let (ku, bu) = displacement_products(ops, &st.u);
+        let mv_prev = mass_both(ops, &st.v_prev);
+        Self::from_parts(st.step, velocity_products(ops, &st.v), mv_prev, ku, bu)
+    }
+
+    fn from_parts(
+        step: usize,
+        vp: VelocityProducts,
+        mv_prev: Vec<f64>,
+        ku: Vec<f64>,
+        bu: Vec<f64>,
+    ) -> Self {
         Self {
-            step: st.step,
+            step,
             mv: vp.mv,
-            mv_prev: mass_both(ops, &st.v_prev),
+            mv_prev,
             av: vp.av,
             dv: vp.dv,
             kv: vp.kv,
@@ -104,11 +120,7 @@ impl StateProducts {
         let vp = velocity_products(ops, v1);
         let step = self.step + 1;
         let (ku, bu) = if step.is_multiple_of(EXACT_EVERY_STEPS) {
-            let mut ku = vec![0.0; 2 * ops.n_v];
-            ops.stiff.mul_vec(u1, &mut ku);
-            let mut bu = vec![0.0; ops.n_p];
-            ops.div.mul_vec(u1, &mut bu);
-            (ku, bu)
+            displacement_products(ops, u1)
         } else {
             let lin = |old: &[f64], new: &[f64], prev: &[f64]| -> Vec<f64> {
                 old.iter()
@@ -121,17 +133,7 @@ impl StateProducts {
                 lin(&self.bu, &vp.bv, &self.bv),
             )
         };
-        Self {
-            step,
-            mv_prev: self.mv.clone(),
-            mv: vp.mv,
-            av: vp.av,
-            dv: vp.dv,
-            kv: vp.kv,
-            ku,
-            bv: vp.bv,
-            bu,
-        }
+        Self::from_parts(step, vp, self.mv.clone(), ku, bu)
     }
 
     /// `θ a_new + (1−θ) a_old` elementwise.

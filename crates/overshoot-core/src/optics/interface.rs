@@ -26,9 +26,10 @@ fn facing(d: &Vec3, normal: &Vec3) -> (Vec3, f64) {
     }
 }
 
-/// Refracted unit direction from index `n1` into `n2`; `None` on total internal reflection.
+/// Snell's law: refracted unit direction, `cos θi` and `cos θt`; `None` on
+/// total internal reflection.
 #[inline]
-pub fn refract(d: &Vec3, normal: &Vec3, n1: f64, n2: f64) -> Option<Vec3> {
+fn snell(d: &Vec3, normal: &Vec3, n1: f64, n2: f64) -> Option<(Vec3, f64, f64)> {
     let (n, cos_i) = facing(d, normal);
     let eta = n1 / n2;
     let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
@@ -36,7 +37,13 @@ pub fn refract(d: &Vec3, normal: &Vec3, n1: f64, n2: f64) -> Option<Vec3> {
         return None;
     }
     let cos_t = (1.0 - sin2_t).sqrt();
-    Some(d * eta + n * (eta * cos_i - cos_t))
+    Some((d * eta + n * (eta * cos_i - cos_t), cos_i, cos_t))
+}
+
+/// Refracted unit direction from index `n1` into `n2`; `None` on total internal reflection.
+#[inline]
+pub fn refract(d: &Vec3, normal: &Vec3, n1: f64, n2: f64) -> Option<Vec3> {
+    snell(d, normal, n1, n2).map(|(dir, _, _)| dir)
 }
 
 /// [`refract`] and the Fresnel reflectance of the same interface in one
@@ -44,19 +51,10 @@ pub fn refract(d: &Vec3, normal: &Vec3, n1: f64, n2: f64) -> Option<Vec3> {
 /// internal reflection.
 #[inline]
 pub fn refract_with_reflectance(d: &Vec3, normal: &Vec3, n1: f64, n2: f64) -> Option<(Vec3, f64)> {
-    let (n, cos_i) = facing(d, normal);
-    let eta = n1 / n2;
-    let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
-    if sin2_t > 1.0 {
-        return None;
-    }
-    let cos_t = (1.0 - sin2_t).sqrt();
+    let (dir, cos_i, cos_t) = snell(d, normal, n1, n2)?;
     let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
     let rp = (n2 * cos_i - n1 * cos_t) / (n2 * cos_i + n1 * cos_t);
-    Some((
-        d * eta + n * (eta * cos_i - cos_t),
-        0.5 * (rs * rs + rp * rp),
-    ))
+    Some((dir, 0.5 * (rs * rs + rp * rp)))
 }
 
 /// Mirror-reflected direction.

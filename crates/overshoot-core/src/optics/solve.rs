@@ -79,11 +79,8 @@ pub fn plane_hit(
     plane_y: f64,
     q: [f64; 2],
 ) -> Result<([f64; 2], TracedRay), TraceFailure> {
-    to_plane(
-        eye.trace_geometry(image, &eye.camera_ray(q[0], q[1]))?,
-        image,
-        plane_y,
-    )
+    let ray = eye.camera_ray(q[0], q[1]);
+    to_plane(eye.trace_geometry(image, &ray)?, image, plane_y)
 }
 
 /// [`plane_hit`] with the Fresnel throughput of the path (the solver's
@@ -95,11 +92,8 @@ pub fn plane_hit_with_throughput(
     plane_y: f64,
     q: [f64; 2],
 ) -> Result<([f64; 2], TracedRay), TraceFailure> {
-    to_plane(
-        eye.trace(image, &eye.camera_ray(q[0], q[1]), None)?,
-        image,
-        plane_y,
-    )
+    let ray = eye.camera_ray(q[0], q[1]);
+    to_plane(eye.trace(image, &ray, None)?, image, plane_y)
 }
 
 #[inline]
