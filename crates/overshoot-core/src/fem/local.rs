@@ -45,6 +45,27 @@ pub fn strain_p2(qps: &[QuadPoint], k: f64) -> [[f64; 12]; 12] {
     m
 }
 
+/// `G_(ca)(db) = ∫ s δ_cd (t·∇φ_a)(t·∇φ_b)`: the initial-stress
+/// (geometric) stiffness `∫ σ₀ : (∇wᵀ∇u)` of a uniaxial pre-stress
+/// `σ₀ = s t⊗t` along the unit direction `t` (a taut fibre).
+pub fn fibre_tension_p2(qps: &[QuadPoint], s: f64, t: [f64; 2]) -> [[f64; 12]; 12] {
+    let mut m = [[0.0; 12]; 12];
+    for q in qps {
+        let w = s * q.jxw;
+        for a in 0..6 {
+            let ga = q.dphi2[a];
+            let ta = t[0] * ga[0] + t[1] * ga[1];
+            for b in 0..6 {
+                let gb = q.dphi2[b];
+                let dot = w * ta * (t[0] * gb[0] + t[1] * gb[1]);
+                m[a][b] += dot;
+                m[6 + a][6 + b] += dot;
+            }
+        }
+    }
+    m
+}
+
 /// `B_(k)(ca) = ∫ ψ_k ∂_c φ_a` (P1 pressure × divergence of P2 velocity).
 pub fn div_p2p1(qps: &[QuadPoint]) -> [[f64; 12]; 3] {
     let mut m = [[0.0; 12]; 3];

@@ -15,7 +15,8 @@ use std::path::Path;
 
 use super::error::FsiError;
 use super::params::{
-    DampingParams, FsiParams, LensPoseParams, Material, ParamError, Probe, RegionParams, TimeParams,
+    DampingParams, FsiParams, LensPoseParams, Material, ParamError, Probe, RegionParams,
+    RegionPrestress, TimeParams,
 };
 use super::rotation::{CsvQuantity, RotationProfile};
 use crate::geometry::EyeGeometry;
@@ -144,6 +145,7 @@ pub fn params_from_scene(
         convection: sim.convection,
         geometric_nonlinearity: sim.geometric_nonlinearity,
         linear_solver: sim.linear_solver,
+        prestress: zonule_prestress(scene, mesh),
         probes,
         lens: lens_region.map(|region| LensPoseParams {
             region,
@@ -152,6 +154,22 @@ pub fn params_from_scene(
         }),
         ..Default::default()
     })
+}
+
+/// The zonule regions' pre-stress from `[zonules] pretension` (none when 0).
+fn zonule_prestress(scene: &Scene, mesh: &TriMesh) -> Vec<RegionPrestress> {
+    let s = scene.zonules.pretension.si();
+    if s <= 0.0 {
+        return Vec::new();
+    }
+    mesh.regions
+        .iter()
+        .filter(|r| r.name.contains("zonule"))
+        .map(|r| RegionPrestress {
+            region: r.name.clone(),
+            stress_pa: s,
+        })
+        .collect()
 }
 
 /// The solver's trapezoid of a scene's trapezoidal rotation (SI → degrees);

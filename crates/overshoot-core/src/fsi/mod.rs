@@ -91,6 +91,14 @@
 //! scene the run diverges at ≈ 5–6 ms, where the untensioned zonule bands
 //! have deflected to |∇u| ≈ 0.2 (docs/porcine-gap.md, section 4).
 //!
+//! ## Pre-stressed regions (switch `prestress`, scene `[zonules] pretension`)
+//!
+//! A solid region may carry a resting fibre tension `σ₀ = s t⊗t` (`t` along
+//! each connected band, [`prestress`]); linearised about that state it adds
+//! the initial-stress stiffness `∫ s (t·∇w)·(t·∇u)` to `K` (no load: the
+//! pre-stress is taken as balanced by what the model leaves out). Verified
+//! on a taut strip against Fletcher's clamped stiff-string frequency.
+//!
 //! ## Damping factorisation modes
 //!
 //! By default the matrix level η_k follows C(t) in a tolerance band (above).
@@ -139,6 +147,7 @@ pub mod operators;
 pub mod output;
 pub mod params;
 pub mod porcine;
+pub mod prestress;
 mod products;
 pub mod rotation;
 pub mod solver;
@@ -151,9 +160,14 @@ pub mod vtk;
 
 #[cfg(test)]
 mod porcine_gap_tests;
+#[cfg(test)]
+mod prestress_tests;
 
 pub use error::FsiError;
 pub use output::{FieldFrame, FsiOutput, NoControl, RunControl};
-pub use params::{BoundaryCondition, DampingParams, FsiParams, Material, RegionParams, TimeParams};
+pub use params::{
+    BoundaryCondition, DampingParams, FsiParams, Material, RegionParams, RegionPrestress,
+    TimeParams,
+};
 pub use rotation::RotationProfile;
 pub use solver::FsiSolver;

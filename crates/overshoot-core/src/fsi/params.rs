@@ -146,6 +146,20 @@ impl BoundaryCondition {
     }
 }
 
+/// A fibre tension `σ₀ = s t⊗t` carried by a solid region in the
+/// reference state (e.g. the zonules' resting tension), `t` along each
+/// connected piece of the region ([`super::prestress`]). Linearised about
+/// that pre-stressed equilibrium it adds the initial-stress stiffness
+/// `∫ s (t·∇w)·(t·∇u)` (a taut band's transverse stiffness); the pre-stress
+/// itself is assumed balanced by what the model leaves out (ciliary tone),
+/// so it applies no load.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RegionPrestress {
+    pub region: String,
+    /// Tension (Pa), ≥ 0.
+    pub stress_pa: f64,
+}
+
 /// A named point whose displacement and velocity are recorded.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Probe {
@@ -212,6 +226,9 @@ pub struct FsiParams {
     /// Sparse factorisation of the step matrix (LDLᵀ by default).
     #[serde(default)]
     pub linear_solver: LinearSolverKind,
+    /// Pre-stressed solid regions (none by default).
+    #[serde(default)]
+    pub prestress: Vec<RegionPrestress>,
     pub boundary_conditions: Vec<BoundaryCondition>,
     pub probes: Vec<Probe>,
     /// Boundaries over which the fluid force (drag, lift) is integrated.
@@ -234,6 +251,7 @@ impl Default for FsiParams {
             convection: false,
             geometric_nonlinearity: false,
             linear_solver: LinearSolverKind::default(),
+            prestress: Vec::new(),
             boundary_conditions: Vec::new(),
             probes: Vec::new(),
             force_boundaries: Vec::new(),
@@ -506,6 +524,18 @@ impl FsiParams {
         }
         if let Some(l) = &self.lens {
             region("lens.region", &l.region)?;
+        }
+        for ps in &self.prestress {
+            region("prestress.region", &ps.region)?;
+            let solid = self
+                .material(&ps.region)
+                .is_some_and(|m| matches!(m, Material::Solid { .. }));
+            range(
+                format!("prestress[{}].stress_pa", ps.region),
+                ps.stress_pa,
+                solid && ps.stress_pa >= 0.0,
+                "a tension ≥ 0 Pa in a solid region",
+            )?;
         }
         let boundary = |field: &str, name: &str| {
             if mesh.boundary_index(name).is_none() {

@@ -67,6 +67,15 @@ pub struct Zonules {
     pub posterior_attachment: Quantity<Length>,
     /// Axial spacing of the three attachments on the ciliary body face.
     pub ciliary_attachment_spacing: Quantity<Length>,
+    /// Resting tension of the bands (this tool; the study gives none): an
+    /// isotropic in-plane pre-stress whose initial-stress stiffness resists
+    /// the bands' transverse deflection. 0 (default) = untensioned.
+    #[serde(default = "no_tension")]
+    pub pretension: Quantity<Pressure>,
+}
+
+fn no_tension() -> Quantity<Pressure> {
+    Quantity::from_si(0.0)
 }
 
 impl Zonules {
@@ -102,6 +111,7 @@ impl Zonules {
             3.0,
             "mm",
         );
+        v.quantity("zonules.pretension", &self.pretension, 0.0, 1e7, "Pa");
     }
 }
 

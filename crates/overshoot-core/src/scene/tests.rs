@@ -174,3 +174,33 @@ fn damping_function_passes_through_points_and_stays_monotone() {
         last = c;
     }
 }
+
+#[test]
+fn zonule_pretension_defaults_to_none_and_reaches_the_solver() {
+    use crate::fsi::from_scene::params_from_scene;
+    use crate::geometry::EyeGeometry;
+    use crate::mesh::generate_eye_mesh;
+    use crate::progress::Progress;
+    assert_eq!(Scene::porcine_default().zonules.pretension.si(), 0.0);
+    let without_key = default_text()
+        .lines()
+        .filter(|l| !l.starts_with("pretension ="))
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert_eq!(load_str(&without_key).unwrap().zonules.pretension.si(), 0.0);
+    let text = default_text().replace("pretension = \"0 kPa\"", "pretension = \"50 kPa\"");
+    let scene = load_str(&text).unwrap();
+    let mesh = generate_eye_mesh(&scene, MeshPreset::Coarse, &Progress::none()).unwrap();
+    let geometry = EyeGeometry::from_scene(&scene).unwrap();
+    let params = params_from_scene(&scene, &mesh, &geometry, None).unwrap();
+    let mut regions: Vec<_> = params.prestress.iter().map(|p| p.region.as_str()).collect();
+    regions.sort();
+    assert_eq!(
+        regions,
+        ["zonule_anterior", "zonule_equatorial", "zonule_posterior"]
+    );
+    assert!(params.prestress.iter().all(|p| p.stress_pa == 5e4));
+    let bad = default_text().replace("pretension = \"0 kPa\"", "pretension = \"-5 kPa\"");
+    let err = load_str(&bad).unwrap_err().to_string();
+    assert!(err.contains("zonules.pretension"), "{err}");
+}

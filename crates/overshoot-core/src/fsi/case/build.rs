@@ -656,6 +656,7 @@ pub(super) fn build(ctx: &Ctx, file: CaseFile) -> Result<Case, CaseError> {
         convection: file.physics.convection,
         geometric_nonlinearity: false,
         linear_solver: file.physics.linear_solver,
+        prestress: Vec::new(),
         boundary_conditions,
         probes,
         force_boundaries,

@@ -1,0 +1,124 @@
+//! Fibre directions of pre-stressed regions (`FsiParams::prestress`).
+//!
+//! A band (a zonule, a strip) carries its resting tension along its length:
+//! `σ₀ = s t⊗t` with `t` the band's unit direction. Each connected piece of
+//! a pre-stressed region (triangles sharing edges) is taken as one band, and
+//! `t` is the long principal axis of its triangle centroids — exact for a
+//! straight band, the mean direction for a gently curved one. The
+//! initial-stress stiffness is then `∫ s (t·∇w)·(t·∇u)`
+//! ([`crate::fem::local::fibre_tension_p2`]): it stiffens the band against
+//! turning (transverse deflection), as a taut string, and leaves the
+//! rotation of its cross-sections alone (an isotropic `s I` would also
+//! resist that and overstiffen a bending band: measured 36 % on the
+//! strip test at s = 1 kPa).
+
+use std::collections::HashMap;
+
+use crate::mesh::TriMesh;
+
+/// Unit fibre direction per triangle of the listed regions (`None` elsewhere).
+pub fn fibre_directions(mesh: &TriMesh, regions: &[usize]) -> Vec<Option<[f64; 2]>> {
+    let nt = mesh.triangles.len();
+    let in_set = |t: usize| regions.contains(&mesh.triangle_region[t]);
+    // union–find over triangles of the same region that share an edge
+    let mut parent: Vec<usize> = (0..nt).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let mut edge_owner: HashMap<(usize, usize), usize> = HashMap::new();
+    for t in (0..nt).filter(|&t| in_set(t)) {
+        let tri = mesh.triangles[t];
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            let key = (a.min(b), a.max(b));
+            match edge_owner.get(&key) {
+                Some(&o) if mesh.triangle_region[o] == mesh.triangle_region[t] => {
+                    let (ra, rb) = (root(&mut parent, o), root(&mut parent, t));
+                    parent[ra] = rb;
+                }
+                Some(_) => {}
+                None => {
+                    edge_owner.insert(key, t);
+                }
+            }
+        }
+    }
+    let centroid = |t: usize| {
+        let [a, b, c] = mesh.triangles[t].map(|n| mesh.nodes[n]);
+        [(a.x + b.x + c.x) / 3.0, (a.y + b.y + c.y) / 3.0]
+    };
+    // per piece: mean and second moments of the centroids
+    let mut moments: HashMap<usize, [f64; 6]> = HashMap::new();
+    for t in (0..nt).filter(|&t| in_set(t)) {
+        let r = root(&mut parent, t);
+        let c = centroid(t);
+        let m = moments.entry(r).or_insert([0.0; 6]);
+        m[0] += 1.0;
+        m[1] += c[0];
+        m[2] += c[1];
+        m[3] += c[0] * c[0];
+        m[4] += c[0] * c[1];
+        m[5] += c[1] * c[1];
+    }
+    let axis: HashMap<usize, [f64; 2]> = moments
+        .into_iter()
+        .map(|(r, m)| {
+            let n = m[0];
+            let (mx, my) = (m[1] / n, m[2] / n);
+            let (sxx, sxy, syy) = (m[3] / n - mx * mx, m[4] / n - mx * my, m[5] / n - my * my);
+            // long principal axis of [[sxx, sxy], [sxy, syy]]
+            let angle = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+            (r, [angle.cos(), angle.sin()])
+        })
+        .collect();
+    (0..nt)
+        .map(|t| in_set(t).then(|| axis[&root(&mut parent, t)]))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fem::test_meshes::{rectangle, region};
+    use crate::mesh::RegionKind;
+
+    #[test]
+    fn a_strip_gets_its_long_axis_as_fibre_direction() {
+        // a 10 × 1 mm strip along x
+        let mesh = rectangle(
+            20,
+            2,
+            10e-3,
+            1e-3,
+            vec![region("band", RegionKind::Solid)],
+            |_| 0,
+        );
+        let dirs = fibre_directions(&mesh, &[0]);
+        for d in &dirs {
+            let d = d.expect("in the region");
+            assert!(
+                (d[0].abs() - 1.0).abs() < 1e-12 && d[1].abs() < 1e-12,
+                "{d:?}"
+            );
+        }
+        // a strip along y: 1 mm wide, 10 mm tall
+        let mesh = rectangle(
+            2,
+            20,
+            1e-3,
+            10e-3,
+            vec![region("band", RegionKind::Solid)],
+            |_| 0,
+        );
+        let d = fibre_directions(&mesh, &[0])[0].unwrap();
+        assert!(
+            d[0].abs() < 1e-12 && (d[1].abs() - 1.0).abs() < 1e-12,
+            "{d:?}"
+        );
+        assert!(fibre_directions(&mesh, &[]).iter().all(Option::is_none));
+    }
+}
