@@ -88,37 +88,16 @@ mod tests {
 
     #[test]
     fn a_strip_gets_its_long_axis_as_fibre_direction() {
-        // a 10 × 1 mm strip along x
-        let mesh = rectangle(
-            20,
-            2,
-            10e-3,
-            1e-3,
-            vec![region("band", RegionKind::Solid)],
-            |_| 0,
-        );
-        let dirs = fibre_directions(&mesh, &[0]);
-        for d in &dirs {
-            let d = d.expect("in the region");
-            assert!(
-                (d[0].abs() - 1.0).abs() < 1e-12 && d[1].abs() < 1e-12,
-                "{d:?}"
-            );
+        // strips along x (10 × 1 mm) and along y (1 × 10 mm)
+        for (nx, ny, lx, ly, along) in [(20, 2, 10e-3, 1e-3, 0), (2, 20, 1e-3, 10e-3, 1)] {
+            let regions = vec![region("band", RegionKind::Solid)];
+            let mesh = rectangle(nx, ny, lx, ly, regions, |_| 0);
+            for d in fibre_directions(&mesh, &[0]) {
+                let d = d.expect("in the region");
+                assert!((d[along].abs() - 1.0).abs() < 1e-12, "{d:?}");
+                assert!(d[1 - along].abs() < 1e-12, "{d:?}");
+            }
+            assert!(fibre_directions(&mesh, &[]).iter().all(Option::is_none));
         }
-        // a strip along y: 1 mm wide, 10 mm tall
-        let mesh = rectangle(
-            2,
-            20,
-            1e-3,
-            10e-3,
-            vec![region("band", RegionKind::Solid)],
-            |_| 0,
-        );
-        let d = fibre_directions(&mesh, &[0])[0].unwrap();
-        assert!(
-            d[0].abs() < 1e-12 && (d[1].abs() - 1.0).abs() < 1e-12,
-            "{d:?}"
-        );
-        assert!(fibre_directions(&mesh, &[]).iter().all(Option::is_none));
     }
 }

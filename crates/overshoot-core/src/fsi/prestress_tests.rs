@@ -15,27 +15,29 @@ const DENSITY_KG_M3: f64 = 1000.0;
 const YOUNG_PA: f64 = 1e4;
 const POISSON: f64 = 0.3;
 
+fn strip_mesh(nx: usize, ny: usize) -> crate::mesh::TriMesh {
+    let regions = vec![region("strip", RegionKind::Solid)];
+    rectangle(nx, ny, LENGTH_M, THICKNESS_M, regions, |_| 0)
+}
+
+fn strip_material() -> RegionParams {
+    RegionParams {
+        region: "strip".into(),
+        material: Material::Solid {
+            young_pa: YOUNG_PA,
+            poisson: POISSON,
+            density_kg_m3: DENSITY_KG_M3,
+        },
+    }
+}
+
 /// Period of the first transverse mode of the strip clamped at both ends,
 /// from the up-crossings of its mid-point displacement.
 fn first_mode_period_s(tension_pa: f64, expected_period_s: f64) -> f64 {
-    let mesh = rectangle(
-        40,
-        2,
-        LENGTH_M,
-        THICKNESS_M,
-        vec![region("strip", RegionKind::Solid)],
-        |_| 0,
-    );
+    let mesh = strip_mesh(40, 2);
     let dt = expected_period_s / 200.0;
     let params = FsiParams {
-        regions: vec![RegionParams {
-            region: "strip".into(),
-            material: Material::Solid {
-                young_pa: YOUNG_PA,
-                poisson: POISSON,
-                density_kg_m3: DENSITY_KG_M3,
-            },
-        }],
+        regions: vec![strip_material()],
         rotation: RotationProfile::None,
         time: TimeParams {
             dt_s: dt,
@@ -118,23 +120,9 @@ fn a_taut_strip_rings_at_the_string_frequency() {
 
 #[test]
 fn prestress_must_be_a_tension_in_a_solid_region() {
-    let mesh = rectangle(
-        4,
-        1,
-        LENGTH_M,
-        THICKNESS_M,
-        vec![region("strip", RegionKind::Solid)],
-        |_| 0,
-    );
+    let mesh = strip_mesh(4, 1);
     let base = FsiParams {
-        regions: vec![RegionParams {
-            region: "strip".into(),
-            material: Material::Solid {
-                young_pa: YOUNG_PA,
-                poisson: POISSON,
-                density_kg_m3: DENSITY_KG_M3,
-            },
-        }],
+        regions: vec![strip_material()],
         rotation: RotationProfile::None,
         ..Default::default()
     };
