@@ -450,6 +450,13 @@ pub fn field_groups() -> Vec<FieldGroup> {
                     Density,
                     |s| s.zonules.density
                 ),
+                quantity_field!(
+                    "zonules.pretension",
+                    "Zonule pretension",
+                    "resting fibre tension of the bands (this tool; 0 = untensioned, as in the study)",
+                    Pressure,
+                    |s| s.zonules.pretension
+                ),
             ],
         },
         FieldGroup {
@@ -594,5 +601,15 @@ mod tests {
         assert!(e.contains("no conic of apical radius"), "{e}");
         let e = apply_edit(&scene, &field("materials.lens.poisson_ratio"), "0.49 mm").unwrap_err();
         assert!(e.contains("not a number"), "{e}");
+    }
+
+    #[test]
+    fn zonule_pretension_is_editable_and_must_be_a_tension() {
+        let scene = Scene::porcine_default();
+        let f = field("zonules.pretension");
+        let s = apply_edit(&scene, &f, "50 kPa").unwrap();
+        assert!((s.zonules.pretension.si() - 5e4).abs() < 1e-9);
+        let e = apply_edit(&scene, &f, "-1 kPa").unwrap_err();
+        assert!(e.contains("out of range"), "{e}");
     }
 }
