@@ -13,10 +13,12 @@
 //!   relative to the camera: `globe = θ(t) − θ_total` (−90° at the start of
 //!   the study's rotation, 0 when it stops).
 //!
-//! So `EyePose.lens.decentration_m = −dec_mm·10⁻³`, `tilt_rad = tilt_deg`
+//! So `EyePose.lens.decentration_m = −dec_mm·10⁻³` (the core's
+//! `fsi::output::solver_dec_to_plus_x_mm`), `tilt_rad = tilt_deg`
 //! in radians, `globe_rad = θ(t) − θ(t_stop)`.
 
 use overshoot_core::fsi::RotationProfile;
+use overshoot_core::fsi::output::solver_dec_to_plus_x_mm;
 use overshoot_core::optics::{EyePose, LensPose};
 
 /// The lens pose of one simulated frame, in the solver's convention.
@@ -34,11 +36,9 @@ pub struct SimPose {
 
 /// The study's eq. 4: the plane fitted to the traced Purkinje distance,
 /// `Δx_P4−P1 = −0.000112 + 0.01977·tilt − 1.097·dec` (mm, tilt in degrees,
-/// dec in mm). Applied to the solver's `dec` exactly as `overshoot-cli
-/// simulate` writes `dx_p4_p1_eq4_mm`, so the two agree.
-pub fn eq4_proxy_dx_mm(tilt_deg: f64, dec_mm: f64) -> f64 {
-    -0.000112 + 0.01977 * tilt_deg - 1.097 * dec_mm
-}
+/// dec in mm). Applied to the solver's `dec` by the same function that
+/// `overshoot-cli simulate` uses for `dx_p4_p1_eq4_mm`, so the two agree.
+pub use overshoot_core::fsi::porcine::eq4_dx_p4_p1_mm as eq4_proxy_dx_mm;
 
 /// The globe's total rotation: θ at the end of the profile, or at `run_end_s`
 /// for a profile that never stops (constant rotation) or stops later.
@@ -59,7 +59,7 @@ impl SimPose {
         EyePose {
             lens: LensPose {
                 tilt_rad: self.tilt_deg.to_radians(),
-                decentration_m: -self.dec_mm * 1e-3,
+                decentration_m: solver_dec_to_plus_x_mm(self.dec_mm) * 1e-3,
             },
             globe_rad: overshoot_core::optics::pose::globe_rad_during_rotation(
                 self.globe_angle_deg.to_radians(),

@@ -72,8 +72,14 @@ impl LensPose {
     /// axis +y is −x, so this is `−dec_mm`. Every conversion from the
     /// solver's pose to the optics goes through here.
     pub fn dec_plus_x_mm(&self) -> f64 {
-        -self.dec_mm
+        solver_dec_to_plus_x_mm(self.dec_mm)
     }
+}
+
+/// The solver's decentration (mm, axis turned by +90°: −x of the eye) as
+/// the optics' decentration along +x (see [`LensPose::dec_plus_x_mm`]).
+pub fn solver_dec_to_plus_x_mm(dec_mm: f64) -> f64 {
+    -dec_mm
 }
 
 /// Displacement and velocity at a probe at one time.

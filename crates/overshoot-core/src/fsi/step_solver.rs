@@ -21,7 +21,19 @@ use super::operators::Operators;
 /// A factorised step matrix.
 pub(crate) enum StepSolver {
     Lu(SparseLu),
-    Ldlt { ldlt: SparseLdlt, lift: CsrMatrix },
+    Ldlt {
+        ldlt: SparseLdlt,
+        lift: CsrMatrix,
+        /// The prescribed unknowns that `lift` reads (its columns).
+        lifted: Vec<usize>,
+    },
+}
+
+fn lift_columns(lift: &CsrMatrix) -> Vec<usize> {
+    let mut cols = lift.col.clone();
+    cols.sort_unstable();
+    cols.dedup();
+    cols
 }
 
 impl StepSolver {
@@ -41,6 +53,7 @@ impl StepSolver {
                 let sys = ops.symmetric_system(dt_s, theta, eta_pa_s);
                 Self::Ldlt {
                     ldlt: SparseLdlt::factor(&sys.matrix, sys.pivot_signs)?,
+                    lifted: lift_columns(&sys.lift),
                     lift: sys.lift,
                 }
             }
@@ -57,8 +70,9 @@ impl StepSolver {
     ) -> Result<(), SolveError> {
         match self {
             Self::Lu(lu) => lu.refactor(&ops.system_matrix(dt_s, theta, eta_pa_s)),
-            Self::Ldlt { ldlt, lift } => {
+            Self::Ldlt { ldlt, lift, lifted } => {
                 let sys = ops.symmetric_system(dt_s, theta, eta_pa_s);
+                *lifted = lift_columns(&sys.lift);
                 *lift = sys.lift;
                 ldlt.refactor(&sys.matrix)
             }
@@ -71,23 +85,15 @@ impl StepSolver {
     pub(crate) fn solve_in_place(&self, x: &mut [f64]) -> Result<(), SolveError> {
         match self {
             Self::Lu(lu) => lu.solve_in_place(x),
-            Self::Ldlt { ldlt, lift } => {
-                if lift.nnz() > 0 {
-                    // the prescribed values, read before they are lifted
+            Self::Ldlt { ldlt, lift, lifted } => {
+                // the prescribed values, read before they are lifted (most
+                // scenes prescribe only zeros: then nothing moves)
+                if lifted.iter().any(|&j| x[j] != 0.0) {
                     let mut g = vec![0.0; x.len()];
-                    let mut any = false;
-                    for i in 0..lift.nrows {
-                        for k in lift.row_ptr[i]..lift.row_ptr[i + 1] {
-                            let j = lift.col[k];
-                            if x[j] != 0.0 {
-                                g[j] = x[j];
-                                any = true;
-                            }
-                        }
+                    for &j in lifted {
+                        g[j] = x[j];
                     }
-                    if any {
-                        lift.mul_vec_add(-1.0, &g, x);
-                    }
+                    lift.mul_vec_add(-1.0, &g, x);
                 }
                 ldlt.solve_in_place(x)
             }
