@@ -58,8 +58,9 @@
 //!
 //! `M` ρ-mass, `A` fluid viscosity, `D` unit Kelvin–Voigt operator, `K`
 //! solid shear stiffness, `B` divergence, `P_s` solid pressure mass with
-//! weight 1/λ. `F*` holds the explicit terms at `t^{n+θ}`: Euler and
-//! centrifugal forces (exact functions of time), Coriolis and convection
+//! weight 1/λ. `F*` holds the explicit terms: Euler and centrifugal forces
+//! with the means of α and ω² over the step (exact impulses, also across
+//! the kinks of a trapezoidal profile), and at `t^{n+θ}` Coriolis and convection
 //! with the extrapolated `v* = v^n + θ(v^n − v^{n−1})`, and the remainder
 //! `(η(t) − η_k) D v^n ≤ 0` of the damping (η_k ≥ η(t) keeps the split
 //! stable). The matrix depends only on

@@ -57,6 +57,16 @@ impl Default for RotationProfile {
     }
 }
 
+/// Means of the rotation's load coefficients over one time step
+/// ([`RotationProfile::step_means`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepMeans {
+    /// Mean angular acceleration (rad/s²): the change of ω over the step / Δt.
+    pub alpha_rad_s2: f64,
+    /// Mean of ω² over the step (rad²/s²).
+    pub omega_sq_rad2_s2: f64,
+}
+
 /// Errors when reading a rotation CSV.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum RotationCsvError {
@@ -231,6 +241,69 @@ impl RotationProfile {
         }
     }
 
+    /// Means of α and ω² over the step `[t0, t1]`, for the step's load.
+    ///
+    /// The Euler and centrifugal forces are linear in α and ω², so their
+    /// impulse over a step is exact when the load uses these means instead
+    /// of values at one instant: `ᾱ = (ω(t1) − ω(t0))/Δt` exactly, and ω² is
+    /// integrated by 4-point Gauss–Legendre on each smooth piece (split at
+    /// the trapezoid's kinks or the samples' knots; exact for both, ω² being
+    /// at most a degree-6 polynomial there). A point value would put the
+    /// jumps of α at the trapezoid's kinks anywhere inside the step: an
+    /// impulse error of up to `|Δα| Δt/2` at each kink.
+    pub fn step_means(&self, t0: f64, t1: f64) -> StepMeans {
+        let dt = t1 - t0;
+        if !(dt > 0.0) {
+            let w = self.omega_rad_s(t0);
+            return StepMeans {
+                alpha_rad_s2: self.alpha_rad_s2(t0),
+                omega_sq_rad2_s2: w * w,
+            };
+        }
+        let mut cuts = vec![t0];
+        cuts.extend(self.breakpoints().into_iter().filter(|&b| b > t0 && b < t1));
+        cuts.push(t1);
+        // Gauss–Legendre 4-point nodes and weights on [−1, 1]
+        const X: [f64; 4] = [
+            -0.861_136_311_594_052_6,
+            -0.339_981_043_584_856_3,
+            0.339_981_043_584_856_3,
+            0.861_136_311_594_052_6,
+        ];
+        const W: [f64; 4] = [
+            0.347_854_845_137_453_9,
+            0.652_145_154_862_546_1,
+            0.652_145_154_862_546_1,
+            0.347_854_845_137_453_9,
+        ];
+        let mut integral = 0.0;
+        for piece in cuts.windows(2) {
+            let (a, b) = (piece[0], piece[1]);
+            let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+            for (x, w) in X.iter().zip(&W) {
+                let omega = self.omega_rad_s(mid + half * x);
+                integral += w * half * omega * omega;
+            }
+        }
+        StepMeans {
+            alpha_rad_s2: (self.omega_rad_s(t1) - self.omega_rad_s(t0)) / dt,
+            omega_sq_rad2_s2: integral / dt,
+        }
+    }
+
+    /// Times where ω is not smooth (kinks of the trapezoid, sample knots).
+    fn breakpoints(&self) -> Vec<f64> {
+        match self {
+            Self::None => Vec::new(),
+            Self::Constant { .. } => vec![0.0],
+            Self::Trapezoidal { start_s, .. } => {
+                let (ta, tc, td, _) = self.trapezoid_phases();
+                vec![*start_s, start_s + ta, start_s + ta + tc, start_s + ta + tc + td]
+            }
+            Self::Sampled { t_s, .. } => t_s.clone(),
+        }
+    }
+
     /// Time (s) after which ω stays 0 (∞ for constant rotation).
     pub fn end_s(&self) -> f64 {
         match self {
@@ -262,6 +335,31 @@ mod tests {
             let dth = (p.angle_rad(t + h) - p.angle_rad(t - h)) / (2.0 * h);
             assert!((dth - p.omega_rad_s(t)).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn step_means_are_exact_across_the_kinks() {
+        let p = RotationProfile::default();
+        let (ta, tc, _, wp) = p.trapezoid_phases();
+        // a step straddling the end of the acceleration ramp
+        let (t0, t1) = (ta - 1e-4, ta + 3e-4);
+        let m = p.step_means(t0, t1);
+        let alpha_exact = (wp - wp * t0 / ta) / (t1 - t0);
+        assert!((m.alpha_rad_s2 - alpha_exact).abs() < 1e-9 * alpha_exact.abs());
+        // ∫ω² by a fine midpoint sum
+        let n = 200_000;
+        let h = (t1 - t0) / n as f64;
+        let fine: f64 = (0..n)
+            .map(|k| p.omega_rad_s(t0 + (k as f64 + 0.5) * h).powi(2) * h)
+            .sum::<f64>()
+            / (t1 - t0);
+        assert!((m.omega_sq_rad2_s2 - fine).abs() < 1e-8 * fine, "{} vs {fine}", m.omega_sq_rad2_s2);
+        // ... while the point value at the step's midpoint misses the kink
+        let point = p.alpha_rad_s2(0.5 * (t0 + t1));
+        assert!((point - m.alpha_rad_s2).abs() > 0.2 * m.alpha_rad_s2.abs());
+        // in the cruise both vanish / agree
+        let c = p.step_means(ta + 0.5 * tc, ta + 0.5 * tc + 4e-4);
+        assert!(c.alpha_rad_s2.abs() < 1e-6 && (c.omega_sq_rad2_s2 - wp * wp).abs() < 1e-9 * wp * wp);
     }
 
     #[test]

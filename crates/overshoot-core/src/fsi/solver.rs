@@ -275,7 +275,10 @@ impl FsiSolver {
         let tth = t0 + th * dt;
         let t1 = t0 + dt;
         let omega = self.params.rotation.omega_rad_s(tth);
-        let alpha = self.params.rotation.alpha_rad_s2(tth);
+        // Euler and centrifugal loads from the step means of α and ω² (exact
+        // impulse across the trapezoid's kinks, see `RotationProfile::step_means`)
+        let means = self.params.rotation.step_means(t0, t1);
+        let (alpha, omega_sq) = (means.alpha_rad_s2, means.omega_sq_rad2_s2);
         let v_star: Vec<f64> = if st.step == 0 {
             st.v.clone()
         } else {
@@ -306,10 +309,10 @@ impl FsiSolver {
         let st = &self.state;
         let eta_l = self.eta_level;
         let mut forces = vec![0.0; 2 * n_v]; // F_body + F_Coriolis − N − (η − η_l) D v*
-        // Euler and centrifugal: F = ρ(α y + ω² x, −α x + ω² y)
+        // Euler and centrifugal: F = ρ(ᾱ y + ω²‾ x, −ᾱ x + ω²‾ y)
         for i in 0..n_v {
-            forces[i] += alpha * ops.gy[i] + omega * omega * ops.gx[i];
-            forces[n_v + i] += -alpha * ops.gx[i] + omega * omega * ops.gy[i];
+            forces[i] += alpha * ops.gy[i] + omega_sq * ops.gx[i];
+            forces[n_v + i] += -alpha * ops.gx[i] + omega_sq * ops.gy[i];
         }
         // Coriolis −2ρ Ω × v* = 2ρω (v_y, −v_x), with M v* from the kept
         // products (v* = v + θ(v − v_prev) is linear in them)
