@@ -62,6 +62,10 @@ pub struct BenchFsiArgs {
     /// by side; default the scene's.
     #[arg(long, value_delimiter = ',', value_enum)]
     pub linear_solver: Vec<LinearSolverArg>,
+    /// Porcine mode: a reference `lens_pose.csv` (e.g. written by a small-step
+    /// run with `--write-pose`); each row reports its history deviation from it.
+    #[arg(long)]
+    pub reference_pose: Option<PathBuf>,
 }
 
 /// `--linear-solver` values.
@@ -93,6 +97,7 @@ pub fn run(args: BenchFsiArgs) -> Result<()> {
             convection: args.convection,
             write_pose: args.write_pose,
             linear_solver: args.linear_solver.into_iter().map(Into::into).collect(),
+            reference_pose: args.reference_pose,
             json: args.json,
         });
     }

@@ -15,6 +15,7 @@ use super::bench::median;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use overshoot_core::fem::LinearSolverKind;
+use overshoot_core::fsi::history_deviation::{CameraSampling, pose_deviation};
 use overshoot_core::fsi::porcine::{PAPER_TABLE2_EXPERIMENT, PAPER_TABLE2_SIMULATION, summarise};
 use overshoot_core::fsi::{FsiParams, FsiSolver, Material, NoControl};
 use overshoot_core::mesh::TriMesh;
@@ -41,7 +42,40 @@ pub struct PorcineSweep {
     pub write_pose: Option<PathBuf>,
     /// Sparse factorisations to compare; empty = the scene's.
     pub linear_solver: Vec<LinearSolverKind>,
+    /// A reference `lens_pose.csv` (e.g. a small-step run written by
+    /// `--write-pose`): each row reports its history deviation from it.
+    pub reference_pose: Option<PathBuf>,
     pub json: bool,
+}
+
+/// Reads the `t_s, dec_mm, tilt_deg` columns of a `lens_pose.csv`.
+fn read_pose_csv(path: &Path) -> Result<Vec<overshoot_core::fsi::output::LensPose>> {
+    let csv = super::purkinje_trace::HeaderCsv::read(path)?;
+    let (t, dec, tilt) = (
+        csv.column("t_s")?,
+        csv.column("dec_mm")?,
+        csv.column("tilt_deg")?,
+    );
+    if t.len() < 2
+        || t.windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+    {
+        anyhow::bail!(
+            "{}: needs at least two rows with increasing t_s",
+            path.display()
+        );
+    }
+    Ok(t.into_iter()
+        .zip(dec.into_iter().zip(tilt))
+        .map(
+            |(t_s, (dec_mm, tilt_deg))| overshoot_core::fsi::output::LensPose {
+                t_s,
+                dec_mm,
+                axial_mm: 0.0,
+                tilt_deg,
+            },
+        )
+        .collect())
 }
 
 fn write_pose_csv(dir: &Path, pose: &[overshoot_core::fsi::output::LensPose]) -> Result<()> {
@@ -115,6 +149,11 @@ fn zonule_modulus_kpa(params: &FsiParams) -> f64 {
 }
 
 pub fn run(sweep: PorcineSweep) -> Result<()> {
+    let reference = sweep
+        .reference_pose
+        .as_deref()
+        .map(read_pose_csv)
+        .transpose()?;
     let clock = Instant::now();
     let (mesh, base) = load(&sweep.scene, sweep.preset)?;
     let mesh_s = clock.elapsed().as_secs_f64();
@@ -206,6 +245,9 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                     write_pose_csv(&dir.join(label), &out.lens_pose)?;
                 }
                 let s = summarise(&out.lens_pose, t_stop);
+                let deviation = reference
+                    .as_ref()
+                    .and_then(|r| pose_deviation(&out.lens_pose, r, CameraSampling::default()));
                 let st = &out.stats;
                 let f = s.eq4_features.as_ref();
                 let row = serde_json::json!({
@@ -234,6 +276,7 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                     "energy_closure_rel": out.energy_closure(),
                     "peak_rss_mib": peak_rss_mib(),
                     "summary": s,
+                    "deviation_from_reference": deviation,
                 });
                 if !sweep.json {
                     println!(
@@ -270,6 +313,17 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                         f.and_then(|f| f.t_quarter_s)
                             .map_or("-".into(), |t| format!("{t:.4} s")),
                     );
+                    if let Some(d) = deviation {
+                        println!(
+                            "    history deviation from the reference (max |Δ| / max |ref|): dec {:.2} %  tilt {:.2} %  eq4 {:.2} % | as the camera sees it (640 fps, 1/640 s exposure): dec {:.2} %  tilt {:.2} %  eq4 {:.2} %",
+                            100.0 * d.dec_raw,
+                            100.0 * d.tilt_raw,
+                            100.0 * d.eq4_raw,
+                            100.0 * d.dec_camera,
+                            100.0 * d.tilt_camera,
+                            100.0 * d.eq4_camera,
+                        );
+                    }
                 }
                 rows.push(row);
             }

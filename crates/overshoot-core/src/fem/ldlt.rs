@@ -61,6 +61,9 @@ pub struct SparseLdlt {
     signs: Vec<i8>,
     /// Symmetric diagonal scaling `S`: the factorised matrix is `S A S`.
     scaling: Vec<f64>,
+    /// The lower triangle of `S A S` handed to faer (pattern kept between
+    /// refactorisations, values rewritten).
+    lower: SparseColMat<usize, f64>,
     matrix: CsrMatrix,
     /// ‖A‖∞ (largest absolute row sum).
     matrix_norm: f64,
@@ -85,17 +88,47 @@ fn scaled_lower_triangle_csc(
     a: &CsrMatrix,
     s: &[f64],
 ) -> Result<SparseColMat<usize, f64>, SolveError> {
-    let mut trip = Vec::with_capacity(a.nnz() / 2 + a.nrows);
+    // For a symmetric matrix, column i of the lower triangle holds the
+    // entries j ≥ i of row i, already sorted: no triplet sort needed.
+    if a.nrows != a.ncols || s.len() != a.nrows {
+        return Err(SolveError::Build(format!(
+            "LDLᵀ: {}×{} matrix with {} scaling factors",
+            a.nrows,
+            a.ncols,
+            s.len()
+        )));
+    }
+    let mut col_ptr = Vec::with_capacity(a.nrows + 1);
+    let mut row_idx = Vec::with_capacity(a.nnz() / 2 + a.nrows);
+    col_ptr.push(0);
+    for i in 0..a.nrows {
+        row_idx.extend(
+            a.col[a.row_ptr[i]..a.row_ptr[i + 1]]
+                .iter()
+                .filter(|&&j| j >= i),
+        );
+        col_ptr.push(row_idx.len());
+    }
+    let values = vec![0.0; row_idx.len()];
+    let symbolic =
+        faer::sparse::SymbolicSparseColMat::new_checked(a.nrows, a.ncols, col_ptr, None, row_idx);
+    let mut lower = SparseColMat::new(symbolic, values);
+    fill_scaled_lower(lower.val_mut(), a, s);
+    Ok(lower)
+}
+
+/// The values of [`scaled_lower_triangle_csc`]'s pattern for `S A S`.
+fn fill_scaled_lower(out: &mut [f64], a: &CsrMatrix, s: &[f64]) {
+    let mut c = 0;
     for i in 0..a.nrows {
         for k in a.row_ptr[i]..a.row_ptr[i + 1] {
             let j = a.col[k];
             if j >= i {
-                trip.push(faer::sparse::Triplet::new(j, i, s[i] * a.val[k] * s[j]));
+                out[c] = s[i] * a.val[k] * s[j];
+                c += 1;
             }
         }
     }
-    SparseColMat::try_new_from_triplets(a.nrows, a.ncols, &trip)
-        .map_err(|e| SolveError::Build(format!("{e:?}")))
 }
 
 /// Symmetric scaling that brings the pivots near ±1: `1/√|a_ii|` for the
@@ -203,16 +236,17 @@ impl SparseLdlt {
             symbolic,
             signs,
             scaling,
+            lower,
             matrix_norm: row_sum_norm(a),
             matrix: a.clone(),
             refinements: std::cell::Cell::new(0),
             solves_since_probation: std::cell::Cell::new(0),
         };
-        this.numeric(&lower)?;
+        this.numeric()?;
         Ok(this)
     }
 
-    fn numeric(&mut self, lower: &SparseColMat<usize, f64>) -> Result<(), SolveError> {
+    fn numeric(&mut self) -> Result<(), SolveError> {
         let scale = 1.0; // the scaled matrix has pivots of order one
         let params: Spec<LdltParams, f64> = Default::default();
         let par = Par::Seq;
@@ -233,7 +267,7 @@ impl SparseLdlt {
         self.symbolic
             .factorize_numeric_ldlt::<f64>(
                 &mut self.factor_values,
-                lower.as_ref(),
+                self.lower.as_ref(),
                 Side::Lower,
                 regularization,
                 par,
@@ -249,11 +283,36 @@ impl SparseLdlt {
         if a.row_ptr != self.matrix.row_ptr || a.col != self.matrix.col {
             return Err(SolveError::PatternChanged);
         }
-        self.matrix = a.clone();
-        self.matrix_norm = row_sum_norm(a);
-        self.scaling = pivot_scaling(a, &self.signs);
-        let lower = scaled_lower_triangle_csc(a, &self.scaling)?;
-        self.numeric(&lower)
+        self.refactor_values(&a.val)
+    }
+
+    /// Numeric refactorisation with new values on the factorised matrix's
+    /// pattern (`values` in its CSR order, see [`SparseLdlt::matrix`]) —
+    /// no pattern work at all, for callers that update values in place.
+    pub fn refactor_values(&mut self, values: &[f64]) -> Result<(), SolveError> {
+        if values.len() != self.matrix.val.len() {
+            return Err(SolveError::Build(format!(
+                "LDLᵀ refactorisation with {} values for a pattern of {}",
+                values.len(),
+                self.matrix.val.len()
+            )));
+        }
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            return Err(SolveError::Build(format!(
+                "LDLᵀ refactorisation: value {k} is {}",
+                values[k]
+            )));
+        }
+        self.matrix.val.copy_from_slice(values);
+        self.matrix_norm = row_sum_norm(&self.matrix);
+        self.scaling = pivot_scaling(&self.matrix, &self.signs);
+        fill_scaled_lower(self.lower.val_mut(), &self.matrix, &self.scaling);
+        self.numeric()
+    }
+
+    /// The factorised (unscaled) matrix.
+    pub fn matrix(&self) -> &CsrMatrix {
+        &self.matrix
     }
 
     /// `b ← A⁻¹ b` through the factors of `S A S`: `x = S (S A S)⁻¹ S b`.

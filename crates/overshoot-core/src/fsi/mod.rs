@@ -142,6 +142,7 @@ pub mod benchmarks;
 pub mod case;
 pub mod error;
 pub mod from_scene;
+pub mod history_deviation;
 pub mod locate;
 pub mod nonlinear;
 pub mod operators;

@@ -298,7 +298,12 @@ impl RotationProfile {
             Self::Constant { .. } => vec![0.0],
             Self::Trapezoidal { start_s, .. } => {
                 let (ta, tc, td, _) = self.trapezoid_phases();
-                vec![*start_s, start_s + ta, start_s + ta + tc, start_s + ta + tc + td]
+                vec![
+                    *start_s,
+                    start_s + ta,
+                    start_s + ta + tc,
+                    start_s + ta + tc + td,
+                ]
             }
             Self::Sampled { t_s, .. } => t_s.clone(),
         }
@@ -353,13 +358,19 @@ mod tests {
             .map(|k| p.omega_rad_s(t0 + (k as f64 + 0.5) * h).powi(2) * h)
             .sum::<f64>()
             / (t1 - t0);
-        assert!((m.omega_sq_rad2_s2 - fine).abs() < 1e-8 * fine, "{} vs {fine}", m.omega_sq_rad2_s2);
+        assert!(
+            (m.omega_sq_rad2_s2 - fine).abs() < 1e-8 * fine,
+            "{} vs {fine}",
+            m.omega_sq_rad2_s2
+        );
         // ... while the point value at the step's midpoint misses the kink
         let point = p.alpha_rad_s2(0.5 * (t0 + t1));
         assert!((point - m.alpha_rad_s2).abs() > 0.2 * m.alpha_rad_s2.abs());
         // in the cruise both vanish / agree
         let c = p.step_means(ta + 0.5 * tc, ta + 0.5 * tc + 4e-4);
-        assert!(c.alpha_rad_s2.abs() < 1e-6 && (c.omega_sq_rad2_s2 - wp * wp).abs() < 1e-9 * wp * wp);
+        assert!(
+            c.alpha_rad_s2.abs() < 1e-6 && (c.omega_sq_rad2_s2 - wp * wp).abs() < 1e-9 * wp * wp
+        );
     }
 
     #[test]

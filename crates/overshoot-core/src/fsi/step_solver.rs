@@ -13,6 +13,14 @@
 //!   faer's sparse LU and partial pivoting ([`SparseLu`]) — the reference.
 //!
 //! Both solve the same equations; `tests` compares them step by step.
+//!
+//! ## Refactorisation for a new damping level
+//!
+//! The step matrix is affine in the damping level, `S(η) = S₀ + η S₁` on
+//! one pattern, so at its first refactorisation the LDLᵀ back end keeps `S₀` and `S₁` (values only,
+//! [`DampingPencil`]) and refactorises from `S₀ + η S₁` without assembling:
+//! no triplets, no sort, no pattern check — measured at 40k unknowns the
+//! assembly was ¾ of a refactorisation.
 
 use crate::fem::{CsrMatrix, LinearSolverKind, SolveError, SparseLdlt, SparseLu};
 
@@ -22,11 +30,81 @@ use super::operators::Operators;
 pub(crate) enum StepSolver {
     Lu(SparseLu),
     Ldlt {
-        ldlt: SparseLdlt,
+        ldlt: Box<SparseLdlt>,
         lift: CsrMatrix,
         /// The prescribed unknowns that `lift` reads (its columns).
         lifted: Vec<usize>,
+        /// Built at the first refactorisation (a run that never
+        /// refactorises does not pay for it); `Some(None)` when the two
+        /// assemblies did not share a pattern (then every refactorisation
+        /// assembles afresh).
+        pencil: Option<Option<DampingPencil>>,
     },
+}
+
+/// The step matrix and lift as affine functions of the damping level η
+/// for one `(Δt, θ)`: values `base + η · slope` on fixed patterns.
+pub(crate) struct DampingPencil {
+    dt_s: f64,
+    theta: f64,
+    matrix_base: Vec<f64>,
+    matrix_slope: Vec<f64>,
+    lift_base: Vec<f64>,
+    lift_slope: Vec<f64>,
+}
+
+impl DampingPencil {
+    /// From the assemblies at two damping levels; `None` if their patterns
+    /// differ.
+    fn from_two_levels(
+        dt_s: f64,
+        theta: f64,
+        (eta_a, a, lift_a): (f64, &CsrMatrix, &CsrMatrix),
+        (eta_b, b, lift_b): (f64, &CsrMatrix, &CsrMatrix),
+    ) -> Option<Self> {
+        let same = |x: &CsrMatrix, y: &CsrMatrix| x.row_ptr == y.row_ptr && x.col == y.col;
+        if !same(a, b) || !same(lift_a, lift_b) || eta_a == eta_b {
+            return None;
+        }
+        let split = |va: &[f64], vb: &[f64]| -> (Vec<f64>, Vec<f64>) {
+            let slope: Vec<f64> = va
+                .iter()
+                .zip(vb)
+                .map(|(x, y)| (y - x) / (eta_b - eta_a))
+                .collect();
+            let base = va.iter().zip(&slope).map(|(x, s)| x - eta_a * s).collect();
+            (base, slope)
+        };
+        let (matrix_base, matrix_slope) = split(&a.val, &b.val);
+        let (lift_base, lift_slope) = split(&lift_a.val, &lift_b.val);
+        Some(Self {
+            dt_s,
+            theta,
+            matrix_base,
+            matrix_slope,
+            lift_base,
+            lift_slope,
+        })
+    }
+
+    /// From η = 0 (the base exactly) and a level so large that the damping
+    /// dominates its entries (the slope then carries only the damping's own
+    /// rounding).
+    fn assemble(ops: &Operators, dt_s: f64, theta: f64) -> Option<Self> {
+        let eta_big = 1e6;
+        let zero = ops.symmetric_system(dt_s, theta, 0.0);
+        let big = ops.symmetric_system(dt_s, theta, eta_big);
+        Self::from_two_levels(
+            dt_s,
+            theta,
+            (0.0, &zero.matrix, &zero.lift),
+            (eta_big, &big.matrix, &big.lift),
+        )
+    }
+
+    fn values(base: &[f64], slope: &[f64], eta: f64) -> Vec<f64> {
+        base.iter().zip(slope).map(|(b, s)| b + eta * s).collect()
+    }
 }
 
 fn lift_columns(lift: &CsrMatrix) -> Vec<usize> {
@@ -52,9 +130,10 @@ impl StepSolver {
             LinearSolverKind::Ldlt => {
                 let sys = ops.symmetric_system(dt_s, theta, eta_pa_s);
                 Self::Ldlt {
-                    ldlt: SparseLdlt::factor(&sys.matrix, sys.pivot_signs)?,
+                    ldlt: Box::new(SparseLdlt::factor(&sys.matrix, sys.pivot_signs)?),
                     lifted: lift_columns(&sys.lift),
                     lift: sys.lift,
+                    pencil: None,
                 }
             }
         })
@@ -70,11 +149,29 @@ impl StepSolver {
     ) -> Result<(), SolveError> {
         match self {
             Self::Lu(lu) => lu.refactor(&ops.system_matrix(dt_s, theta, eta_pa_s)),
-            Self::Ldlt { ldlt, lift, lifted } => {
-                let sys = ops.symmetric_system(dt_s, theta, eta_pa_s);
-                *lifted = lift_columns(&sys.lift);
-                *lift = sys.lift;
-                ldlt.refactor(&sys.matrix)
+            Self::Ldlt {
+                ldlt,
+                lift,
+                lifted,
+                pencil,
+            } => {
+                let p = pencil.get_or_insert_with(|| DampingPencil::assemble(ops, dt_s, theta));
+                match p.as_ref().filter(|p| p.dt_s == dt_s && p.theta == theta) {
+                    Some(p) => {
+                        lift.val = DampingPencil::values(&p.lift_base, &p.lift_slope, eta_pa_s);
+                        ldlt.refactor_values(&DampingPencil::values(
+                            &p.matrix_base,
+                            &p.matrix_slope,
+                            eta_pa_s,
+                        ))
+                    }
+                    None => {
+                        let sys = ops.symmetric_system(dt_s, theta, eta_pa_s);
+                        *lifted = lift_columns(&sys.lift);
+                        *lift = sys.lift;
+                        ldlt.refactor(&sys.matrix)
+                    }
+                }
             }
         }
     }
@@ -85,7 +182,9 @@ impl StepSolver {
     pub(crate) fn solve_in_place(&self, x: &mut [f64]) -> Result<(), SolveError> {
         match self {
             Self::Lu(lu) => lu.solve_in_place(x),
-            Self::Ldlt { ldlt, lift, lifted } => {
+            Self::Ldlt {
+                ldlt, lift, lifted, ..
+            } => {
                 // the prescribed values, read before they are lifted (most
                 // scenes prescribe only zeros: then nothing moves)
                 if lifted.iter().any(|&j| x[j] != 0.0) {
@@ -197,5 +296,62 @@ mod tests {
             ldlt.state.v.iter().any(|v| v.abs() > 0.05),
             "the flow must start"
         );
+    }
+
+    #[test]
+    fn refactorisation_from_the_damping_pencil_equals_a_fresh_assembly() {
+        let mesh = eye_checks::toy_eye_mesh(8);
+        let mut params = eye_checks::toy_eye_params(
+            eye_checks::lens_material(),
+            RotationProfile::default(),
+            1.0,
+            0.5,
+        );
+        params.damping = Some(eye_checks::lens_damping());
+        let solver = FsiSolver::new(&mesh, params).unwrap();
+        let ops = &solver.ops;
+        let (dt, th) = (2e-4, 0.5);
+        let mut moved = StepSolver::factor(ops, LinearSolverKind::Ldlt, dt, th, 400.0).unwrap();
+        moved.refactor(ops, dt, th, 7.5).unwrap();
+        assert!(
+            matches!(
+                &moved,
+                StepSolver::Ldlt {
+                    pencil: Some(Some(_)),
+                    ..
+                }
+            ),
+            "the two assemblies share a pattern"
+        );
+        let fresh = StepSolver::factor(ops, LinearSolverKind::Ldlt, dt, th, 7.5).unwrap();
+        let values = |s: &StepSolver| match s {
+            StepSolver::Ldlt { ldlt, lift, .. } => (ldlt.matrix().val.clone(), lift.val.clone()),
+            StepSolver::Lu(_) => unreachable!("LDLᵀ was asked for"),
+        };
+        let ((ma, la), (mb, lb)) = (values(&moved), values(&fresh));
+        // the same matrix to the rounding of its assembly
+        assert!(
+            max_rel_diff(&mb, &ma) < 1e-14,
+            "{:e}",
+            max_rel_diff(&mb, &ma)
+        );
+        assert!(la.is_empty() || max_rel_diff(&lb, &la) < 1e-14);
+        let n = ops.n();
+        let rhs: Vec<f64> = (0..n)
+            .map(|i| ((i * 37 % 101) as f64 - 50.0) * 1e-3)
+            .collect();
+        let (mut a, mut b) = (rhs.clone(), rhs.clone());
+        moved.solve_in_place(&mut a).unwrap();
+        fresh.solve_in_place(&mut b).unwrap();
+        // solutions agree to what the matrix's conditioning (~1e8) allows
+        let d = max_rel_diff(&b, &a);
+        assert!(d < 1e-7, "pencil vs fresh: {d:e}");
+        // and the level matters: the solve at 400 Pa·s differs
+        let mut c = rhs;
+        StepSolver::factor(ops, LinearSolverKind::Ldlt, dt, th, 400.0)
+            .unwrap()
+            .solve_in_place(&mut c)
+            .unwrap();
+        assert!(max_rel_diff(&b, &c) > 1e-6);
     }
 }
