@@ -80,7 +80,7 @@ fn a_short_run_completes_and_its_frames_are_drawn_scrubbed_and_recoloured() {
     let sim = harness.state().simulation();
     let run = sim.run().expect("a run was delivered");
     assert_eq!(run.end, RunEnd::Complete, "{:?}", harness.state().message());
-    // 12 steps of the scene's 0.4 ms, an output every 0.4 ms: t = 0, 0.4, …, 4.8 ms.
+    // 24 steps of the scene's 0.2 ms, an output every 0.4 ms: t = 0, 0.4, …, 4.8 ms.
     assert_eq!(run.outputs, 13);
     assert_eq!(run.frames.len(), 13, "everything fits the budget");
     assert!((run.frames.last().unwrap().t_s - 0.0048).abs() < 1e-9);

@@ -102,12 +102,25 @@
 //!
 //! ## Damping factorisation modes
 //!
-//! By default the matrix level η_k follows C(t) in a tolerance band (above).
+//! By default the matrix level η_k follows C(t) in a tolerance band (above):
+//! the explicit remainder is then at most `tol·C`.
 //! With `DampingParams::fixed_level_pa_s = Some(η ≥ max C)` (scene:
 //! `[damping] single_factorisation = true`) the matrix is factorised once
 //! and `(C(t) − η)·D·vⁿ` stays explicit: still stable (the explicit part is
-//! non-positive), with a splitting error `(η − C)(Δt/2) D ∂v/∂t` measured in
-//! docs/porcine-gap.md.
+//! non-positive), but its splitting error `(η − C)(Δt/2) D ∂v/∂t` is large
+//! where C ≪ η: D has the structure of the zonules' stiffness, so it acts
+//! like an extra `(η − C)Δt/(2G)` in every zonule mode's `1/ω²` — for
+//! Δt 0.4 ms, η = 400 Pa·s and G ≈ 320 kPa that is half the `1/ω²` of a
+//! 230 Hz mode. Measured on the porcine scene (coarse, against Δt 0.05 ms in
+//! the band, as the camera sees the histories): 30 % of the peak
+//! decentration at Δt 0.4 ms and still 15 % at 0.1 ms, while the band mode
+//! converges at second order (9.7 / 2.5 / 0.5 % at Δt 0.4 / 0.2 / 0.1 ms)
+//! and its tolerance hardly matters (0.5 vs 0.02: 10.1 vs 9.7 % at 0.4 ms).
+//! So the scene default is the band (tolerance 0.5). A level change
+//! refactorises numerically from the affine pencil `S₀ + η S₁`
+//! (`step_solver`), ≈ 0.11 s at 40k unknowns. An extrapolated remainder
+//! `(C − η)·D·v*` (second order) was tried and diverges on the porcine
+//! scene within 16 ms.
 //!
 //! ## Verification figures (measured on the shared 2-core box, branch `fsi`)
 //!
@@ -125,7 +138,7 @@
 //! | DFG 2D-1 cylinder (Schäfer & Turek 1996), Gmsh mesh (case file, 24 089 unknowns) | c_D 5.57936 (−0.003 %), c_L 0.010663 (+0.42 %) | `… dfg_2d1_cylinder_matches_schafer_turek`, or `overshoot-cli simulate scenes/benchmarks/dfg_2d1_cylinder.toml --out DIR --check` |
 //! | no rotation | \|u\| < 10⁻¹² m | `… no_rotation_nothing_moves` |
 //! | rigid (glued) lens | zero relative motion exactly | `… glued_lens_follows_the_globe` |
-//! | porcine scene, coarse (8816 triangles, 40 285 unknowns), Stokes (convection off), full run 0–0.331 s, Δt 0.4 ms, one factorisation at C_max | peak dec +0.0183 mm, tilt −0.909°; eq. 4 Y_peak −0.0055 mm, t½ 8.0 ms (study −0.2477 mm, 18 ms: ≈ 45× too small); energy closure 3·10⁻¹⁰; 13.1 s wall with the LDLᵀ solver (22.0 s with LU side by side; paper preset 83.8 s, 618 MiB). Δt 0.1 ms with 36 refactorisations: dec +0.0182, tilt −0.904 (within 0.5 %) | `overshoot-cli bench fsi --porcine coarse --dt-ms 0.1,0.4 --single-factorisation true,false` (why: docs/porcine-gap.md; plot `screenshots/fsi_porcine_coarse_lens_pose.png`) |
+//! | porcine scene, coarse (8816 triangles, 40 285 unknowns), Stokes (convection off), full run 0–0.331 s, default Δt 0.2 ms, damping level in the band (35 factorisations) | peak dec +0.0181 mm, tilt −0.905°; eq. 4 Y_peak −0.0059 mm, t½ 7.5 ms (study −0.2477 mm, 18 ms: ≈ 42× too small); energy closure 3·10⁻¹⁰; history within 2.7 % (dec) / 4.3 % (eq. 4) of Δt 0.05 ms as the 640 fps camera sees it, second-order convergence; 29.8 s wall (paper preset 183.8 s, 886 MiB; coarse vs paper 2.3–2.5 %). The old default (Δt 0.4 ms, one factorisation at C_max) is 30 % / 48 % off | `overshoot-cli bench fsi --porcine coarse --dt-ms 0.1,0.2,0.4 --single-factorisation true,false --reference-pose REF.csv` (BENCHMARKS.md, "Time-step convergence of the whole history"; plot `screenshots/fsi_porcine_coarse_lens_pose.png`) |
 //! | lens suspension, coarse | static k′_x 2.8·10⁴ N/m² (0.23 × the straight-band estimate), lens mode 59.9 Hz (matrix pencil of a step load), m_eff 3.1 × lens | `… porcine_gap -- --ignored --nocapture` |
 //! | St. Venant–Kirchhoff remainder | σ_lin + N = SVK Piola for a general large ∇u; rigid 25–30° rotations stress-free (assembled: 10⁻⁹ of the spurious linear force) | `… svk`, `… nonlinear` |
 //!
