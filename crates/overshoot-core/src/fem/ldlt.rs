@@ -38,6 +38,7 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::{Conj, MatMut, Par, Side, Spec};
 
+use super::ldlt_sweep::SupernodalSweeps;
 use super::solve::SolveError;
 use super::sparse::CsrMatrix;
 
@@ -71,6 +72,10 @@ pub struct SparseLdlt {
     refinements: std::cell::Cell<usize>,
     /// Solves since the factorisation was last put on probation.
     solves_since_probation: std::cell::Cell<usize>,
+    /// Our own sweeps over faer's supernodal layout (`None`: faer's solve,
+    /// for a simplicial factor), with their scratch vectors.
+    sweeps: Option<SupernodalSweeps>,
+    sweep_scratch: std::cell::RefCell<(Vec<f64>, Vec<f64>)>,
 }
 
 impl std::fmt::Debug for SparseLdlt {
@@ -231,8 +236,11 @@ impl SparseLdlt {
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| SolveError::Symbolic(format!("{e:?}")))?;
+        let sweeps = SupernodalSweeps::new(&symbolic);
         let mut this = Self {
             factor_values: vec![0.0; symbolic.len_val()],
+            sweeps,
+            sweep_scratch: Default::default(),
             symbolic,
             signs,
             scaling,
@@ -327,6 +335,17 @@ impl SparseLdlt {
     }
 
     fn solve_scaled(&self, b: &mut [f64]) {
+        if let Some(sweeps) = &self.sweeps {
+            let mut scratch = self.sweep_scratch.borrow_mut();
+            let (x, t) = &mut *scratch;
+            sweeps.solve(&self.factor_values, b, x, t);
+            return;
+        }
+        self.solve_scaled_faer(b);
+    }
+
+    /// faer's own supernodal/simplicial solve (the reference of the sweeps).
+    fn solve_scaled_faer(&self, b: &mut [f64]) {
         let par = Par::Seq;
         let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1, par));
         let ldlt = LdltRef::new(&self.symbolic, &self.factor_values);
@@ -530,5 +549,59 @@ mod tests {
             l.solve_in_place(&mut b)
         });
         assert!(result.is_err(), "{result:?}");
+    }
+
+    /// A 2D five-point Laplacian on a `k × k` grid (SPD, supernodal in faer).
+    fn grid_laplacian(k: usize) -> CsrMatrix {
+        let mut e = Vec::new();
+        let id = |i: usize, j: usize| i * k + j;
+        for i in 0..k {
+            for j in 0..k {
+                e.push((
+                    id(i, j),
+                    id(i, j),
+                    4.0 + 1e-3 * ((i * 7 + j * 3) % 5) as f64,
+                ));
+                if i + 1 < k {
+                    e.push((id(i, j), id(i + 1, j), -1.0));
+                    e.push((id(i + 1, j), id(i, j), -1.0));
+                }
+                if j + 1 < k {
+                    e.push((id(i, j), id(i, j + 1), -1.0));
+                    e.push((id(i, j + 1), id(i, j), -1.0));
+                }
+            }
+        }
+        csr(k * k, &e)
+    }
+
+    #[test]
+    fn own_sweeps_agree_with_fairs_solve_on_a_supernodal_factor() {
+        let a = grid_laplacian(200);
+        let n = a.nrows;
+        let ldlt = SparseLdlt::factor(&a, vec![1; n]).unwrap();
+        assert!(ldlt.sweeps.is_some(), "faer chose a supernodal factor");
+        let b: Vec<f64> = (0..n)
+            .map(|i| ((i * 31 % 97) as f64 - 48.0) / 7.0)
+            .collect();
+        let (mut ours, mut faers) = (b.clone(), b.clone());
+        ldlt.solve_scaled(&mut ours);
+        ldlt.solve_scaled_faer(&mut faers);
+        let scale = faers.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let diff = ours
+            .iter()
+            .zip(&faers)
+            .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(diff <= 1e-13 * scale, "{diff:e} of {scale:e}");
+        // and the whole solve is right
+        let mut x = b.clone();
+        ldlt.solve_in_place(&mut x).unwrap();
+        let mut r = vec![0.0; n];
+        a.mul_vec(&x, &mut r);
+        let res = r
+            .iter()
+            .zip(&b)
+            .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()));
+        assert!(res < 1e-12, "{res:e}");
     }
 }

@@ -36,6 +36,7 @@
 
 pub mod element;
 pub mod ldlt;
+pub mod ldlt_sweep;
 pub mod local;
 pub mod quadrature;
 pub mod solve;
