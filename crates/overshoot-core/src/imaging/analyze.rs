@@ -1,19 +1,25 @@
-//! Whole-recording analysis: stream frames from a [`FrameSource`] in bounded
-//! batches, detect in parallel (rayon), return one [`FrameDetection`] per
-//! frame. Memory: two batches of `batch_frames` decoded frames (the next
-//! batch is read while the current one is detected).
+//! Whole-recording analysis: stream frames from a [`FrameSource`] through
+//! the ordered parallel pipeline ([`super::pipeline`]) and return one
+//! [`FrameDetection`] per frame, in frame order. Memory: one decoded frame
+//! per worker, whatever the recording length.
 
 use super::detect::{DetectParams, FrameDetection, detect_frame};
+use super::pipeline::detect_range;
 use super::source::FrameSource;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 /// Options of a recording analysis.
 #[derive(Clone, Debug)]
 pub struct AnalyzeOptions {
     pub params: DetectParams,
-    /// Frames decoded per batch. Default 32 (≈42 MB of 8-bit 1280×1024).
+    /// Progress is reported every `batch_frames` frames (and at the end).
+    /// Default 32. (Frames are no longer decoded in batches: each worker
+    /// holds one.)
     pub batch_frames: usize,
+    /// Threads that read and detect (0 = one per core,
+    /// [`default_workers`]). Default 0.
+    pub workers: usize,
     /// Keep every frame's spot list (for overlays). Default false.
     pub keep_spots: bool,
     /// Analyse frames `first..end` only (end exclusive; `None` = to the end).
@@ -26,6 +32,7 @@ impl Default for AnalyzeOptions {
         AnalyzeOptions {
             params: DetectParams::default(),
             batch_frames: 32,
+            workers: 0,
             keep_spots: false,
             first_frame: 0,
             end_frame: None,
@@ -33,9 +40,10 @@ impl Default for AnalyzeOptions {
     }
 }
 
-/// Analyse a recording. `progress(done, total)` is called after each batch;
-/// setting `cancel` stops after the current batch (the frames done so far
-/// are returned).
+/// Analyse a recording. `progress(done, total)` is called on this thread
+/// every `batch_frames` frames; setting `cancel` stops once the frames being
+/// detected are done (the frames done so far, always `first_frame..k`, are
+/// returned). The result does not depend on `workers` or thread timing.
 pub fn analyze_source(
     source: &mut dyn FrameSource,
     opts: &AnalyzeOptions,
@@ -47,43 +55,20 @@ pub fn analyze_source(
         .unwrap_or(source.frame_count())
         .min(source.frame_count());
     let first = opts.first_frame.min(n);
-    let total = n - first;
-    let batch = opts.batch_frames.max(1);
-    let mut out = Vec::with_capacity(total);
-    let read = |src: &mut dyn FrameSource,
-                a: usize,
-                b: usize|
-     -> Vec<(usize, super::Result<super::Frame>)> {
-        (a..b).map(|k| (k, src.read_frame(k))).collect()
+    let workers = match opts.workers {
+        0 => default_workers(),
+        w => w,
     };
-    // Pipeline: batch k+1 is read while batch k is detected (2 batches in memory).
-    let mut i = first;
-    let mut current = read(source, i, (i + batch).min(n));
-    while !current.is_empty() {
-        let end = (i + current.len()).min(n);
-        let stop = cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-        let next_end = if stop { end } else { (end + batch).min(n) };
-        let (next, mut dets) = rayon::join(
-            || read(source, end, next_end),
-            || {
-                current
-                    .into_par_iter()
-                    .map(|(k, r)| match r {
-                        Ok(f) => detect_frame(&f, &opts.params, opts.keep_spots),
-                        Err(e) => FrameDetection::read_error(k, e.to_string()),
-                    })
-                    .collect::<Vec<_>>()
-            },
-        );
-        out.append(&mut dets);
-        i = end;
-        progress(i - first, total);
-        if stop {
-            break;
-        }
-        current = next;
-    }
-    out
+    let detect = |f: &super::Frame| detect_frame(f, &opts.params, opts.keep_spots);
+    detect_range(
+        source,
+        first..n,
+        workers,
+        opts.batch_frames,
+        &detect,
+        progress,
+        cancel,
+    )
 }
 
 /// Detect in frames already in memory, in parallel.
@@ -94,7 +79,13 @@ pub fn detect_frames(frames: &[super::Frame], params: &DetectParams) -> Vec<Fram
         .collect()
 }
 
-/// Worker threads used by the parallel detection.
+/// Worker threads used by the parallel detection (rayon's pool).
 pub fn thread_count() -> usize {
     rayon::current_num_threads()
+}
+
+/// Workers of [`analyze_source`] by default: one per core the process may
+/// use (1 if unknown).
+pub fn default_workers() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }

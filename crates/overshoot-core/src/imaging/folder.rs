@@ -163,6 +163,15 @@ impl FrameSource for FolderSource {
         }
         Ok(f)
     }
+
+    /// Frames are independent files: a second reader decodes in parallel.
+    fn parallel_reader(&self) -> Option<Box<dyn FrameSource>> {
+        Some(Box::new(FolderSource {
+            dir: self.dir.clone(),
+            files: self.files.clone(),
+            meta: self.meta.clone(),
+        }))
+    }
 }
 
 /// Decode one image file into a mono frame (colour images are converted to

@@ -60,6 +60,57 @@ impl Frame {
         })
     }
 
+    /// A 0×0 placeholder, to be filled by
+    /// [`super::FrameSource::read_frame_into`] (its buffer then grows once and
+    /// is reused).
+    pub fn empty() -> Self {
+        Frame {
+            index: 0,
+            width_px: 0,
+            height_px: 0,
+            bit_depth: 8,
+            pixels: Pixels::U8(Vec::new()),
+        }
+    }
+
+    /// Become a copy of `other`, reusing this frame's pixel buffer when the
+    /// storage type matches (the derived `clone_from` would reallocate).
+    pub fn copy_from(&mut self, other: &Frame) {
+        self.index = other.index;
+        self.width_px = other.width_px;
+        self.height_px = other.height_px;
+        self.bit_depth = other.bit_depth;
+        match (&mut self.pixels, &other.pixels) {
+            (Pixels::U8(d), Pixels::U8(s)) => {
+                d.clear();
+                d.extend_from_slice(s);
+            }
+            (Pixels::U16(d), Pixels::U16(s)) => {
+                d.clear();
+                d.extend_from_slice(s);
+            }
+            (d, s) => *d = s.clone(),
+        }
+    }
+
+    /// Take the pixel buffer out as 8-bit storage (an empty vector if it
+    /// was 16-bit), to refill it and put it back as `Pixels::U8`; the frame
+    /// is left with no pixels meanwhile.
+    pub fn take_u8_buffer(&mut self) -> Vec<u8> {
+        match std::mem::replace(&mut self.pixels, Pixels::U8(Vec::new())) {
+            Pixels::U8(v) => v,
+            Pixels::U16(_) => Vec::new(),
+        }
+    }
+
+    /// As [`Frame::take_u8_buffer`], for 16-bit storage.
+    pub fn take_u16_buffer(&mut self) -> Vec<u16> {
+        match std::mem::replace(&mut self.pixels, Pixels::U8(Vec::new())) {
+            Pixels::U16(v) => v,
+            Pixels::U8(_) => Vec::new(),
+        }
+    }
+
     /// Largest representable value (saturation level), 2^bit_depth − 1.
     pub fn max_value(&self) -> u32 {
         (1u32 << self.bit_depth) - 1

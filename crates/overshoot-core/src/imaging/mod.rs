@@ -15,8 +15,9 @@
 //! angle-grid check, P1/P4 labelling by brightness and arc orientation, joint
 //! leave-one-out reassignment) → [`circle_fit`] (Taubin, then geometric
 //! Levenberg–Marquardt with centre standard errors) → [`detect`] (Δx, σ_Δx,
-//! confidence, or a [`Rejection`]). [`analyze`] streams a whole recording in
-//! bounded, pipelined batches. [`testrender`] draws frames with exact truth and
+//! confidence, or a [`Rejection`]). [`analyze`] streams a whole recording
+//! through [`pipeline`]: one reader and one reused frame buffer per worker
+//! thread, results put back in frame order. [`testrender`] draws frames with exact truth and
 //! [`accuracy`] measures the detector on them.
 //!
 //! Coordinates: pixel centres at integer (x, y), x to the right, y down, in
@@ -32,6 +33,7 @@ pub mod folder;
 pub mod frame;
 pub mod metadata;
 pub mod mraw;
+pub mod pipeline;
 pub mod rings;
 pub mod rng;
 pub mod source;

@@ -1,11 +1,18 @@
 //! The frame-source abstraction: every import format streams one frame at a
 //! time, so memory stays bounded by a frame (or a small batch) whatever the
 //! recording length.
+//!
+//! Two optional methods serve the parallel analysis ([`super::pipeline`]):
+//! [`FrameSource::read_frame_into`] decodes into a caller's reused frame
+//! (no per-frame allocation where the format allows it), and
+//! [`FrameSource::parallel_reader`] opens a second, independent reader of the
+//! same recording so that two workers decode frames at the same time.
 
 use super::error::{ImagingError, Result};
 use super::frame::Frame;
 use super::metadata::{MetadataOverrides, VideoMetadata};
 use std::path::Path;
+use std::sync::Arc;
 
 /// A recording that can be read frame by frame, in any order.
 pub trait FrameSource: Send {
@@ -18,12 +25,29 @@ pub trait FrameSource: Send {
     /// Decode frame `i` (0-based). A bad frame gives an error naming it;
     /// other frames remain readable.
     fn read_frame(&mut self, i: usize) -> Result<Frame>;
+
+    /// Decode frame `i` into `frame`, reusing its pixel buffer where the
+    /// format allows (default: [`FrameSource::read_frame`], then a move).
+    /// On error `frame` holds unspecified pixels but stays a valid frame.
+    fn read_frame_into(&mut self, i: usize, frame: &mut Frame) -> Result<()> {
+        *frame = self.read_frame(i)?;
+        Ok(())
+    }
+
+    /// Another reader of the same recording with its own buffers (and file
+    /// handle or shared positional reads), which decodes every frame exactly
+    /// as this one does; `None` when the source cannot give one (readers then
+    /// take turns on this one). Default `None`.
+    fn parallel_reader(&self) -> Option<Box<dyn FrameSource>> {
+        None
+    }
 }
 
-/// Frames held in memory (tests, benches, rendered recordings).
+/// Frames held in memory (tests, benches, rendered recordings); parallel
+/// readers share the frames.
 pub struct MemorySource {
     meta: VideoMetadata,
-    frames: Vec<Frame>,
+    frames: Arc<Vec<Frame>>,
 }
 
 impl MemorySource {
@@ -59,7 +83,10 @@ impl MemorySource {
                 });
             }
         }
-        Ok(MemorySource { meta, frames })
+        Ok(MemorySource {
+            meta,
+            frames: Arc::new(frames),
+        })
     }
 
     /// Mutable metadata (to set calibration of rendered recordings).
@@ -84,6 +111,21 @@ impl FrameSource for MemorySource {
         f.index = i;
         Ok(f)
     }
+    fn read_frame_into(&mut self, i: usize, frame: &mut Frame) -> Result<()> {
+        let f = self.frames.get(i).ok_or(ImagingError::FrameOutOfRange {
+            frame: i,
+            count: self.frames.len(),
+        })?;
+        frame.copy_from(f);
+        frame.index = i;
+        Ok(())
+    }
+    fn parallel_reader(&self) -> Option<Box<dyn FrameSource>> {
+        Some(Box::new(MemorySource {
+            meta: self.meta.clone(),
+            frames: Arc::clone(&self.frames),
+        }))
+    }
 }
 
 /// A source whose metadata has been overridden by the user.
@@ -106,6 +148,15 @@ impl FrameSource for Overridden {
     }
     fn read_frame(&mut self, i: usize) -> Result<Frame> {
         self.inner.read_frame(i)
+    }
+    fn read_frame_into(&mut self, i: usize, frame: &mut Frame) -> Result<()> {
+        self.inner.read_frame_into(i, frame)
+    }
+    fn parallel_reader(&self) -> Option<Box<dyn FrameSource>> {
+        Some(Box::new(Overridden {
+            inner: self.inner.parallel_reader()?,
+            meta: self.meta.clone(),
+        }))
     }
 }
 

@@ -136,6 +136,19 @@ impl FrameSource for TiffStackSource {
         }
         .map_err(|e| corrupt(offset, e.to_string()))
     }
+
+    /// A second decoder on its own handle of the file (the page count and
+    /// chain error found at open are kept; pages are sought as they are read).
+    fn parallel_reader(&self) -> Option<Box<dyn FrameSource>> {
+        let file = File::open(&self.path).ok()?;
+        let decoder = Decoder::new(BufReader::new(file)).ok()?;
+        Some(Box::new(TiffStackSource {
+            path: self.path.clone(),
+            decoder,
+            meta: self.meta.clone(),
+            chain_error: self.chain_error.clone(),
+        }))
+    }
 }
 
 /// Write frames as a multi-page TIFF (uncompressed), for tests and exports.

@@ -29,6 +29,6 @@ mod reader;
 mod writer;
 
 pub use cih::{BitSide, CihHeader, parse_cih_text, parse_cihx_bytes};
-pub use packing::{pack12, unpack12};
+pub use packing::{pack12, unpack12, unpack16_le};
 pub use reader::MrawSource;
 pub use writer::{HeaderKind, MrawWriter};

@@ -1,4 +1,5 @@
-//! 12-bit packing: two pixels in three bytes, most significant nibble first.
+//! Pixel packing of MRAW frames: 12-bit (two pixels in three bytes, most
+//! significant nibble first) and little-endian 16-bit words.
 
 /// Unpack `src` (3 bytes per 2 pixels) into `dst` (`dst.len() = 2·src.len()/3`).
 pub fn unpack12(src: &[u8], dst: &mut [u16]) {
@@ -7,6 +8,16 @@ pub fn unpack12(src: &[u8], dst: &mut [u16]) {
         let (b0, b1, b2) = (s[0] as u16, s[1] as u16, s[2] as u16);
         d[0] = (b0 << 4) | (b1 >> 4);
         d[1] = ((b1 & 0x0F) << 8) | b2;
+    }
+}
+
+/// Unpack little-endian 16-bit words (`dst.len() = src.len()/2`): each value
+/// is shifted right by `shift` and masked with `mask` (the `EffectiveBit`
+/// depth on the lower or higher side of the word).
+pub fn unpack16_le(src: &[u8], shift: u32, mask: u16, dst: &mut [u16]) {
+    debug_assert_eq!(src.len() / 2, dst.len());
+    for (s, d) in src.chunks_exact(2).zip(dst.iter_mut()) {
+        *d = (u16::from_le_bytes([s[0], s[1]]) >> shift) & mask;
     }
 }
 

@@ -1,25 +1,30 @@
-//! Streaming MRAW reader: one `seek` + `read_exact` per frame into a reused
-//! byte buffer, then unpacking into the frame's pixels.
+//! Streaming MRAW reader: one positional read per frame (`pread`, no seek,
+//! so parallel readers share the file handle and its read-ahead). 8-bit
+//! frames are read straight into the caller's reused pixel buffer; 12- and
+//! 16-bit frames into a reused byte buffer, then unpacked into the pixels.
 
 use super::super::error::{ImagingError, Result};
 use super::super::frame::Frame;
 use super::super::metadata::VideoMetadata;
 use super::super::source::FrameSource;
 use super::cih::{BitSide, CihHeader, parse_cih_text, parse_cihx_bytes};
-use super::packing::unpack12;
+use super::packing::{unpack12, unpack16_le};
+use crate::imaging::frame::Pixels;
 use std::fs::File;
-use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// A Photron MRAW recording with its CIH/CIHX header.
 pub struct MrawSource {
     mraw_path: PathBuf,
     header_path: PathBuf,
     header: CihHeader,
-    file: File,
+    /// Shared by parallel readers (positional reads only).
+    file: Arc<File>,
     file_len: u64,
     frame_bytes: u64,
-    buf: Vec<u8>,
+    /// Packed bytes of 12/16-bit frames, reused.
+    scratch: Vec<u8>,
     meta: VideoMetadata,
 }
 
@@ -94,10 +99,10 @@ impl MrawSource {
             mraw_path,
             header_path,
             header,
-            file,
+            file: Arc::new(file),
             file_len,
             frame_bytes,
-            buf: Vec::new(),
+            scratch: Vec::new(),
             meta,
         })
     }
@@ -131,12 +136,9 @@ fn read_header(path: &Path) -> Result<CihHeader> {
     }
 }
 
-impl FrameSource for MrawSource {
-    fn metadata(&self) -> &VideoMetadata {
-        &self.meta
-    }
-
-    fn read_frame(&mut self, i: usize) -> Result<Frame> {
+impl MrawSource {
+    /// First byte of frame `i`, or why the frame cannot be read.
+    fn frame_offset(&self, i: usize) -> Result<u64> {
         if i >= self.header.total_frames {
             return Err(ImagingError::FrameOutOfRange {
                 frame: i,
@@ -146,53 +148,120 @@ impl FrameSource for MrawSource {
         let offset = i as u64 * self.frame_bytes;
         let end = offset + self.frame_bytes;
         if end > self.file_len {
-            return Err(ImagingError::TruncatedFrame {
-                path: self.mraw_path.clone(),
-                frame: i,
-                offset,
-                end,
-                file_len: self.file_len,
-            });
+            return Err(self.truncated(i, offset, end));
         }
-        self.buf.resize(self.frame_bytes as usize, 0);
-        let io_err = |e| ImagingError::io(&self.mraw_path, e);
-        self.file.seek(SeekFrom::Start(offset)).map_err(io_err)?;
-        if let Err(e) = self.file.read_exact(&mut self.buf) {
-            return Err(if e.kind() == std::io::ErrorKind::UnexpectedEof {
-                ImagingError::TruncatedFrame {
-                    path: self.mraw_path.clone(),
-                    frame: i,
-                    offset,
-                    end,
-                    file_len: self.file_len,
-                }
+        Ok(offset)
+    }
+
+    fn truncated(&self, frame: usize, offset: u64, end: u64) -> ImagingError {
+        ImagingError::TruncatedFrame {
+            path: self.mraw_path.clone(),
+            frame,
+            offset,
+            end,
+            file_len: self.file_len,
+        }
+    }
+
+    /// Fill `buf` from the bytes of frame `i` starting at `offset`.
+    fn read_bytes(&self, i: usize, offset: u64, buf: &mut [u8]) -> Result<()> {
+        read_exact_at(&self.file, buf, offset).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                self.truncated(i, offset, offset + buf.len() as u64)
             } else {
                 ImagingError::io(&self.mraw_path, e)
-            });
+            }
+        })
+    }
+}
+
+/// Read exactly `buf.len()` bytes at `offset` without moving a shared cursor.
+#[cfg(unix)]
+fn read_exact_at(file: &File, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
+    std::os::unix::fs::FileExt::read_exact_at(file, buf, offset)
+}
+
+/// Read exactly `buf.len()` bytes at `offset` (Windows: `seek_read` loop).
+#[cfg(windows)]
+fn read_exact_at(file: &File, mut buf: &mut [u8], mut offset: u64) -> std::io::Result<()> {
+    use std::os::windows::fs::FileExt;
+    while !buf.is_empty() {
+        match file.seek_read(buf, offset) {
+            Ok(0) => return Err(std::io::ErrorKind::UnexpectedEof.into()),
+            Ok(n) => {
+                buf = &mut buf[n..];
+                offset += n as u64;
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
         }
+    }
+    Ok(())
+}
+
+impl FrameSource for MrawSource {
+    fn metadata(&self) -> &VideoMetadata {
+        &self.meta
+    }
+
+    fn read_frame(&mut self, i: usize) -> Result<Frame> {
+        let mut f = Frame::empty();
+        self.read_frame_into(i, &mut f)?;
+        Ok(f)
+    }
+
+    fn read_frame_into(&mut self, i: usize, frame: &mut Frame) -> Result<()> {
+        let offset = self.frame_offset(i)?;
         let (w, h) = (self.header.width_px, self.header.height_px);
         let n = w as usize * h as usize;
         let depth = self.header.effective_bit_depth;
+        frame.index = i;
+        frame.width_px = w;
+        frame.height_px = h;
+        // The buffer is put back before any error returns, so `frame` stays
+        // a valid w×h frame and keeps its allocation.
         match self.header.color_bit {
-            8 => Frame::from_u8(i, w, h, self.buf.clone()),
-            12 => {
-                let mut px = vec![0u16; n];
-                unpack12(&self.buf, &mut px);
-                Frame::from_u16(i, w, h, 12, px)
+            8 => {
+                let mut px = frame.take_u8_buffer();
+                px.resize(n, 0);
+                let r = self.read_bytes(i, offset, &mut px);
+                frame.bit_depth = 8;
+                frame.pixels = Pixels::U8(px);
+                r
             }
-            _ => {
+            bits => {
+                let mut bytes = std::mem::take(&mut self.scratch);
+                bytes.resize(self.frame_bytes as usize, 0);
+                let r = self.read_bytes(i, offset, &mut bytes);
+                let mut px = frame.take_u16_buffer();
+                px.resize(n, 0);
                 let shift = match self.header.effective_bit_side {
                     BitSide::Lower => 0,
                     BitSide::Higher => 16 - depth as u32,
                 };
-                let mask = ((1u32 << depth) - 1) as u16;
-                let px: Vec<u16> = self
-                    .buf
-                    .chunks_exact(2)
-                    .map(|b| (u16::from_le_bytes([b[0], b[1]]) >> shift) & mask)
-                    .collect();
-                Frame::from_u16(i, w, h, depth.max(9), px)
+                match (r.is_ok(), bits) {
+                    (false, _) => {}
+                    (true, 12) => unpack12(&bytes, &mut px),
+                    (true, _) => unpack16_le(&bytes, shift, ((1u32 << depth) - 1) as u16, &mut px),
+                }
+                frame.bit_depth = if bits == 12 { 12 } else { depth.max(9) };
+                frame.pixels = Pixels::U16(px);
+                self.scratch = bytes;
+                r
             }
         }
+    }
+
+    fn parallel_reader(&self) -> Option<Box<dyn FrameSource>> {
+        Some(Box::new(MrawSource {
+            mraw_path: self.mraw_path.clone(),
+            header_path: self.header_path.clone(),
+            header: self.header.clone(),
+            file: Arc::clone(&self.file),
+            file_len: self.file_len,
+            frame_bytes: self.frame_bytes,
+            scratch: Vec::new(),
+            meta: self.meta.clone(),
+        }))
     }
 }
