@@ -1,6 +1,7 @@
 //! `overshoot-cli bench video`: detection throughput on rendered 1280×1024
 //! 8-bit frames (median frames/s over several runs), in memory and streamed
-//! end to end from an MRAW file; `overshoot-cli bench video-accuracy`: RMS
+//! end to end from an MRAW file (8/12/16-bit, `--bits`) or from any given
+//! recording (`--recording`), with the decode-only rate beside it; `overshoot-cli bench video-accuracy`: RMS
 //! Δx error versus noise, spot loss, blur, shape and clutter on frames with
 //! exact truth, from the imaging test renderer (`--renderer test`) or the
 //! physically traced optics renderer (`--renderer optics`, see
@@ -10,10 +11,12 @@ use super::bench::median;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use overshoot_core::imaging::accuracy::standard_sweeps;
-use overshoot_core::imaging::analyze::{detect_frames, thread_count};
-use overshoot_core::imaging::mraw::{HeaderKind, MrawSource, MrawWriter};
+use overshoot_core::imaging::analyze::{default_workers, detect_frames, thread_count};
+use overshoot_core::imaging::mraw::{HeaderKind, MrawWriter};
 use overshoot_core::imaging::testrender::nominal_sequence;
-use overshoot_core::imaging::{AnalyzeOptions, DetectParams, analyze_source};
+use overshoot_core::imaging::{
+    AnalyzeOptions, DetectParams, Frame, MetadataOverrides, analyze_source, open_video,
+};
 use overshoot_core::synth::accuracy::{STUDY_CROP_PX, optics_sweeps};
 use serde_json::json;
 use std::time::Instant;
@@ -29,6 +32,19 @@ pub struct BenchVideoArgs {
     /// Skip the streamed MRAW measurement.
     #[arg(long)]
     pub no_mraw: bool,
+    /// Container bits of the MRAW file written for the streamed runs (8, 12, 16).
+    #[arg(long, default_value_t = 8)]
+    pub bits: u8,
+    /// Worker threads of the streamed analysis (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    pub workers: usize,
+    /// Stream this recording (folder, .cih/.cihx/.mraw, .tif) instead of
+    /// rendering frames; skips the in-memory measurement.
+    #[arg(long)]
+    pub recording: Option<std::path::PathBuf>,
+    /// Keep the rendered MRAW recording at this stem (`STEM.mraw` + `.cih`).
+    #[arg(long)]
+    pub keep_mraw: Option<std::path::PathBuf>,
     #[arg(long)]
     pub json: bool,
 }
@@ -73,90 +89,170 @@ fn cpu_seconds() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
+/// Timed runs over one recording streamed from its file: decode only (one
+/// thread, `read_frame_into`) and the full analysis (`analyze_source`).
+struct Streamed {
+    read_fps: Vec<f64>,
+    analyze_fps: Vec<f64>,
+    accepted: usize,
+}
+
+fn stream_runs(path: &std::path::Path, runs: usize, workers: usize) -> Result<Streamed> {
+    let overrides = MetadataOverrides::default();
+    let mut s = Streamed {
+        read_fps: Vec::new(),
+        analyze_fps: Vec::new(),
+        accepted: 0,
+    };
+    let opts = AnalyzeOptions {
+        workers,
+        ..AnalyzeOptions::default()
+    };
+    for _ in 0..runs {
+        let mut src = open_video(path, &overrides)?;
+        let n = src.frame_count();
+        let mut frame = Frame::empty();
+        let t = Instant::now();
+        for i in 0..n {
+            src.read_frame_into(i, &mut frame)?;
+        }
+        s.read_fps.push(n as f64 / t.elapsed().as_secs_f64());
+        let mut src = open_video(path, &overrides)?;
+        let t = Instant::now();
+        let d = analyze_source(src.as_mut(), &opts, &mut |_, _| {}, None);
+        s.analyze_fps
+            .push(d.len() as f64 / t.elapsed().as_secs_f64());
+        s.accepted = d.iter().filter(|d| d.dx_px.is_some()).count();
+    }
+    Ok(s)
+}
+
+/// Write the frames as an MRAW recording at `stem` (header path returned).
+fn write_mraw(stem: &std::path::Path, frames: &[Frame], bits: u8) -> Result<std::path::PathBuf> {
+    let mut w = MrawWriter::create(stem, 1280, 1024, bits, 640.0, HeaderKind::Cih)?;
+    for f in frames {
+        w.write_frame(f)?;
+    }
+    Ok(w.finish()?.1)
+}
+
 pub fn video(a: BenchVideoArgs) -> Result<()> {
     anyhow::ensure!(
         a.frames >= 1 && a.runs >= 1,
         "--frames and --runs must be ≥ 1"
     );
     let threads = thread_count();
-    let frames = nominal_sequence(a.frames);
+    let workers = match a.workers {
+        0 => default_workers(),
+        w => w,
+    };
     let p = DetectParams::default();
     let mut mem_fps = Vec::new();
     let mut cpu_fps = Vec::new();
     let mut ok = 0;
-    for _ in 0..a.runs {
-        let c0 = cpu_seconds();
-        let t = Instant::now();
-        let dets = detect_frames(&frames, &p);
-        mem_fps.push(a.frames as f64 / t.elapsed().as_secs_f64());
-        if let (Some(c0), Some(c1)) = (c0, cpu_seconds()) {
-            cpu_fps.push(a.frames as f64 / (c1 - c0).max(0.01));
+    let mut streamed = None;
+    if let Some(rec) = &a.recording {
+        streamed = Some(stream_runs(rec, a.runs, workers)?);
+    } else {
+        let frames = nominal_sequence(a.frames);
+        for _ in 0..a.runs {
+            let c0 = cpu_seconds();
+            let t = Instant::now();
+            let dets = detect_frames(&frames, &p);
+            mem_fps.push(a.frames as f64 / t.elapsed().as_secs_f64());
+            if let (Some(c0), Some(c1)) = (c0, cpu_seconds()) {
+                cpu_fps.push(a.frames as f64 / (c1 - c0).max(0.01));
+            }
+            ok = dets.iter().filter(|d| d.dx_px.is_some()).count();
         }
-        ok = dets.iter().filter(|d| d.dx_px.is_some()).count();
+        if !a.no_mraw {
+            let tmp =
+                std::env::temp_dir().join(format!("overshoot-bench-video-{}", std::process::id()));
+            let stem = match &a.keep_mraw {
+                Some(s) => s.clone(),
+                None => {
+                    std::fs::create_dir_all(&tmp)?;
+                    tmp.join("bench")
+                }
+            };
+            let cih = write_mraw(&stem, &frames, a.bits)?;
+            streamed = Some(stream_runs(&cih, a.runs, workers)?);
+            if a.keep_mraw.is_none() {
+                std::fs::remove_dir_all(&tmp)
+                    .with_context(|| format!("removing {}", tmp.display()))?;
+            }
+        }
     }
     let m_cpu = (!cpu_fps.is_empty()).then(|| median(cpu_fps.clone()));
-    let mut mraw_fps = Vec::new();
-    if !a.no_mraw {
-        let dir =
-            std::env::temp_dir().join(format!("overshoot-bench-video-{}", std::process::id()));
-        std::fs::create_dir_all(&dir)?;
-        let stem = dir.join("bench");
-        let mut w = MrawWriter::create(&stem, 1280, 1024, 8, 640.0, HeaderKind::Cih)?;
-        for f in &frames {
-            w.write_frame(f)?;
-        }
-        let (_, cih) = w.finish()?;
-        for _ in 0..a.runs {
-            let mut src = MrawSource::open(&cih)?;
-            let t = Instant::now();
-            let d = analyze_source(&mut src, &AnalyzeOptions::default(), &mut |_, _| {}, None);
-            mraw_fps.push(d.len() as f64 / t.elapsed().as_secs_f64());
-        }
-        std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
-    }
-    let m_mem = median(mem_fps.clone());
-    let m_mraw = (!mraw_fps.is_empty()).then(|| median(mraw_fps.clone()));
+    let m_mem = (!mem_fps.is_empty()).then(|| median(mem_fps.clone()));
+    let m_read = streamed.as_ref().map(|s| median(s.read_fps.clone()));
+    let m_stream = streamed.as_ref().map(|s| median(s.analyze_fps.clone()));
+    // The real path is the streamed one when it was measured.
+    let verdict = m_stream.or(m_mem).unwrap_or(0.0) >= 640.0;
+    let source = match &a.recording {
+        Some(r) => r.display().to_string(),
+        None => format!("rendered 1280x1024, MRAW {}-bit", a.bits),
+    };
     if a.json {
         println!(
             "{}",
             serde_json::to_string_pretty(&json!({
                 "frame": "1280x1024 8-bit, nominal render (2 rings, P2, P3, 2 strays)",
+                "source": source,
                 "frames": a.frames, "runs": a.runs, "threads": threads,
+                "stream_workers": workers,
                 "accepted_frames": ok,
                 "in_memory_fps": mem_fps, "in_memory_fps_median": m_mem,
                 "frames_per_cpu_second_median": m_cpu,
                 "load_average_1min": load_average(),
-                "mraw_stream_fps": mraw_fps, "mraw_stream_fps_median": m_mraw,
+                "stream_read_fps": streamed.as_ref().map(|s| s.read_fps.clone()),
+                "stream_read_fps_median": m_read,
+                "mraw_stream_fps": streamed.as_ref().map(|s| s.analyze_fps.clone()),
+                "mraw_stream_fps_median": m_stream,
+                "stream_accepted_frames": streamed.as_ref().map(|s| s.accepted),
+                "camera_rate_met": verdict,
             }))?
         );
-    } else {
-        println!(
-            "bench video: 1280×1024 8-bit, {} frames × {} runs, {threads} threads",
-            a.frames, a.runs
-        );
+        return Ok(());
+    }
+    println!(
+        "bench video: {source}, {} runs, {threads} threads in memory, {workers} stream workers; load average {}",
+        a.runs,
+        load_average().map_or("?".into(), |l| format!("{l:.1}"))
+    );
+    if let Some(m) = m_mem {
         println!("  detected in {ok}/{} frames", a.frames);
         println!(
-            "  in memory      median {m_mem:.0} frames/s  (runs: {})",
+            "  in memory      median {m:.0} frames/s  (runs: {})",
             fmt_list(&mem_fps)
         );
-        if let Some(c) = m_cpu {
-            println!(
-                "  per CPU-second median {c:.0} frames (×{threads} threads = {:.0} frames/s if the cores were free; load average {})",
-                c * threads as f64,
-                load_average().map_or("?".into(), |l| format!("{l:.1}"))
-            );
-        }
-        if let Some(m) = m_mraw {
-            println!(
-                "  MRAW streamed  median {m:.0} frames/s  (runs: {})",
-                fmt_list(&mraw_fps)
-            );
-        }
+    }
+    if let Some(c) = m_cpu {
         println!(
-            "  camera rate 640 frames/s: {}",
-            if m_mem >= 640.0 { "met" } else { "NOT met" }
+            "  per CPU-second median {c:.0} frames (×{threads} threads = {:.0} frames/s if the cores were free)",
+            c * threads as f64,
         );
     }
+    if let (Some(s), Some(r), Some(m)) = (&streamed, m_read, m_stream) {
+        println!(
+            "  decode only    median {r:.0} frames/s  (1 thread; runs: {})",
+            fmt_list(&s.read_fps)
+        );
+        println!(
+            "  streamed       median {m:.0} frames/s  (file → decode → detect → ordered rows; runs: {}; detected in {} frames)",
+            fmt_list(&s.analyze_fps),
+            s.accepted
+        );
+    }
+    println!(
+        "  camera rate 640 frames/s ({}): {}",
+        if m_stream.is_some() {
+            "streamed"
+        } else {
+            "in memory"
+        },
+        if verdict { "met" } else { "NOT met" }
+    );
     Ok(())
 }
 

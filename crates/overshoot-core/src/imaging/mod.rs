@@ -34,6 +34,7 @@ pub mod frame;
 pub mod metadata;
 pub mod mraw;
 pub mod pipeline;
+pub mod rank;
 pub mod rings;
 pub mod rng;
 pub mod source;

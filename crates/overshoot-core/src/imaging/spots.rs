@@ -41,6 +41,7 @@
 //! in digital numbers (DN) above the local background.
 
 use super::frame::{Frame, Pixels};
+use super::rank::{RankScratch, kth_smallest_u16};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of spot detection (defaults suit 1280×1024 frames with spots of
@@ -200,19 +201,22 @@ fn find_spots_in<T: Px>(data: &[T], frame: &Frame, p: &SpotParams) -> (Vec<Spot>
 /// Robust noise σ from horizontal differences (histogram median, interpolated).
 fn noise_sigma<T: Px>(data: &[T], w: usize, h: usize, step: usize, full: u32) -> f64 {
     let nb = (full as usize + 1).min(4096);
-    let mut hist = vec![0u32; nb];
+    // Four interleaved counters per bin: consecutive differences, mostly in
+    // the same few bins, then do not wait on each other's increments.
+    let mut lanes = vec![[0u32; 4]; nb];
     let mut n = 0u64;
     for y in (0..h).step_by(step) {
         let row = &data[y * w..(y + 1) * w];
-        for pair in row.windows(2) {
+        for (j, pair) in row.windows(2).enumerate() {
             let d = (pair[1].into() as i64 - pair[0].into() as i64).unsigned_abs() as usize;
-            hist[d.min(nb - 1)] += 1;
-            n += 1;
+            lanes[d.min(nb - 1)][j & 3] += 1;
         }
+        n += w.saturating_sub(1) as u64;
     }
     if n == 0 {
         return 0.5;
     }
+    let hist: Vec<u32> = lanes.iter().map(|l| l.iter().sum()).collect();
     let half = n as f64 / 2.0;
     let mut acc = 0.0;
     let mut med = 0.0;
@@ -230,26 +234,35 @@ fn noise_sigma<T: Px>(data: &[T], w: usize, h: usize, step: usize, full: u32) ->
     (1.4826 * med / std::f64::consts::SQRT_2).max(0.5)
 }
 
-/// Maxima over b×b blocks (edge blocks may be partial). Rows are reduced
-/// horizontally into a block-row buffer with fixed-width chunks (vectorises
-/// for b = 4), then merged vertically.
+/// Maxima over b×b blocks (edge blocks may be partial). Each block row is
+/// first merged vertically into one row buffer (element-wise maxima of
+/// contiguous rows, which vectorise), then reduced horizontally in
+/// fixed-width chunks (b = 4) once per block row.
 fn block_max<T: Px>(data: &[T], w: usize, h: usize, b: usize) -> Vec<u16> {
     let cw = w.div_ceil(b);
     let ch = h.div_ceil(b);
     let mut out = vec![0u16; cw * ch];
     let full = w / b;
-    for y in 0..h {
-        let row = &data[y * w..(y + 1) * w];
-        let orow = &mut out[(y / b) * cw..(y / b + 1) * cw];
+    let mut vmax: Vec<T> = Vec::with_capacity(w);
+    for (by, orow) in out.chunks_exact_mut(cw).enumerate() {
+        let y0 = by * b;
+        vmax.clear();
+        vmax.extend_from_slice(&data[y0 * w..(y0 + 1) * w]);
+        for y in y0 + 1..(y0 + b).min(h) {
+            for (m, &v) in vmax.iter_mut().zip(&data[y * w..(y + 1) * w]) {
+                *m = (*m).max(v);
+            }
+        }
+        let row = &vmax[..];
         if b == 4 {
             for (o, c) in orow[..full].iter_mut().zip(row.chunks_exact(4)) {
                 let m: u32 = c[0].max(c[1]).max(c[2].max(c[3])).into();
-                *o = (*o).max(m as u16);
+                *o = m as u16;
             }
         } else {
             for (o, c) in orow[..full].iter_mut().zip(row.chunks_exact(b)) {
                 let m: u32 = c.iter().copied().max().map(Into::into).unwrap_or(0);
-                *o = (*o).max(m as u16);
+                *o = m as u16;
             }
         }
         if full < cw {
@@ -259,7 +272,7 @@ fn block_max<T: Px>(data: &[T], w: usize, h: usize, b: usize) -> Vec<u16> {
                 .max()
                 .map(Into::into)
                 .unwrap_or(0);
-            orow[full] = orow[full].max(m as u16);
+            orow[full] = m as u16;
         }
     }
     out
@@ -270,6 +283,7 @@ fn tile_background(coarse: &[u16], cw: usize, ch: usize, tb: usize) -> Vec<f64> 
     let (tw, th) = (cw.div_ceil(tb), ch.div_ceil(tb));
     let mut out = vec![0.0; tw * th];
     let mut buf = Vec::with_capacity(tb * tb);
+    let mut rank = RankScratch::default();
     for ty in 0..th {
         for tx in 0..tw {
             buf.clear();
@@ -278,9 +292,8 @@ fn tile_background(coarse: &[u16], cw: usize, ch: usize, tb: usize) -> Vec<f64> 
                     &coarse[cy * cw + tx * tb..cy * cw + ((tx + 1) * tb).min(cw)],
                 );
             }
-            let mid = buf.len() / 2;
-            let (_, m, _) = buf.select_nth_unstable(mid);
-            out[ty * tw + tx] = *m as f64;
+            let m = kth_smallest_u16(&buf, buf.len() / 2, &mut rank).unwrap_or(0);
+            out[ty * tw + tx] = m as f64;
         }
     }
     out
@@ -370,27 +383,31 @@ fn window_spots<T: Px>(
     if ww < 3 || wh < 3 {
         return;
     }
-    let at = |x: usize, y: usize| data[(r.y0 + y) * w + r.x0 + x].into();
+    let at = |x: usize, y: usize| -> u32 { data[(r.y0 + y) * w + r.x0 + x].into() };
     // Local background: median of the border pixels.
-    let mut border: Vec<u32> = Vec::with_capacity(2 * (ww + wh));
+    // Pixels are u8 or u16, so the narrowing is exact.
+    let at16 = |x: usize, y: usize| at(x, y) as u16;
+    let mut border: Vec<u16> = Vec::with_capacity(2 * (ww + wh));
     for x in 0..ww {
-        border.push(at(x, 0));
-        border.push(at(x, wh - 1));
+        border.push(at16(x, 0));
+        border.push(at16(x, wh - 1));
     }
     for y in 1..wh - 1 {
-        border.push(at(0, y));
-        border.push(at(ww - 1, y));
+        border.push(at16(0, y));
+        border.push(at16(ww - 1, y));
     }
     let mid = border.len() / 2;
-    let bg = *border.select_nth_unstable(mid).1 as f64;
+    let bg = kth_smallest_u16(&border, mid, &mut RankScratch::default()).unwrap_or(0) as f64;
     let det = bg + contrast.max(p.k_sigma * noise);
     // Label blobs above the detection level (4-connected).
     let mut label = vec![0u32; ww * wh];
     let mut next = 0u32;
     let mut stack = Vec::new();
     let mut members: Vec<usize> = Vec::new();
-    for start in 0..ww * wh {
-        if label[start] != 0 || (at(start % ww, start / ww) as f64) <= det {
+    let starts = (0..wh).flat_map(|y| (0..ww).map(move |x| (x, y)));
+    for (x, y) in starts {
+        let start = y * ww + x;
+        if label[start] != 0 || (at(x, y) as f64) <= det {
             continue;
         }
         next += 1;
