@@ -34,6 +34,8 @@ pub mod frame;
 pub mod metadata;
 pub mod mraw;
 pub mod pipeline;
+#[cfg(test)]
+mod pipeline_tests;
 pub mod rank;
 pub mod rings;
 pub mod rng;

@@ -162,6 +162,25 @@ impl RenderSpec {
         }
     }
 
+    /// The same scene at another bit depth: every DN quantity (background,
+    /// gradient, amplitudes, read noise) scaled by 2^(bits − 8), the shot
+    /// gain too (variance per DN of signal), so frames look alike with
+    /// finer quantisation.
+    pub fn at_bit_depth(mut self, bits: u8) -> Self {
+        let k = 2f64.powi(bits as i32 - 8);
+        self.bit_depth = bits;
+        self.background_dn *= k;
+        self.gradient_dn_per_px *= k;
+        self.p1.amplitude_dn *= k;
+        self.p4.amplitude_dn *= k;
+        for s in &mut self.strays {
+            s.amplitude_dn *= k;
+        }
+        self.read_noise_dn *= k;
+        self.shot_gain *= k;
+        self
+    }
+
     /// Move both rings so that P1 is at (x, y) and P4 − P1 = (dx, dy).
     pub fn place(&mut self, p1_x_px: f64, p1_y_px: f64, dx_px: f64, dy_px: f64) {
         self.p1.center_x_px = p1_x_px;
@@ -415,11 +434,17 @@ pub fn render(spec: &RenderSpec, index: usize) -> (Frame, RenderTruth) {
 /// `n` nominal 1280×1024 frames with slowly varying placements (bench data),
 /// rendered in parallel.
 pub fn nominal_sequence(n: usize) -> Vec<Frame> {
+    nominal_sequence_at_depth(n, 8)
+}
+
+/// [`nominal_sequence`] rendered at `bits` per pixel
+/// ([`RenderSpec::at_bit_depth`]).
+pub fn nominal_sequence_at_depth(n: usize, bits: u8) -> Vec<Frame> {
     use rayon::prelude::*;
     (0..n)
         .into_par_iter()
         .map(|i| {
-            let mut s = RenderSpec::nominal();
+            let mut s = RenderSpec::nominal().at_bit_depth(bits);
             s.seed = 11 + i as u64;
             let k = i as f64;
             s.place(
