@@ -13,7 +13,7 @@ use clap::{Args, ValueEnum};
 use overshoot_core::imaging::accuracy::standard_sweeps;
 use overshoot_core::imaging::analyze::{default_workers, detect_frames, thread_count};
 use overshoot_core::imaging::mraw::{HeaderKind, MrawWriter};
-use overshoot_core::imaging::testrender::nominal_sequence;
+use overshoot_core::imaging::testrender::nominal_sequence_at_depth;
 use overshoot_core::imaging::{
     AnalyzeOptions, DetectParams, Frame, MetadataOverrides, analyze_source, open_video,
 };
@@ -32,7 +32,8 @@ pub struct BenchVideoArgs {
     /// Skip the streamed MRAW measurement.
     #[arg(long)]
     pub no_mraw: bool,
-    /// Container bits of the MRAW file written for the streamed runs (8, 12, 16).
+    /// Bits per pixel of the rendered frames and of the MRAW file written for
+    /// the streamed runs (8, 12, 16).
     #[arg(long, default_value_t = 8)]
     pub bits: u8,
     /// Worker threads of the streamed analysis (0 = one per core).
@@ -154,7 +155,10 @@ pub fn video(a: BenchVideoArgs) -> Result<()> {
     if let Some(rec) = &a.recording {
         streamed = Some(stream_runs(rec, a.runs, workers)?);
     } else {
-        let frames = nominal_sequence(a.frames);
+        anyhow::ensure!([8, 12, 16].contains(&a.bits), "--bits must be 8, 12 or 16");
+        // Rendered at the container depth, so that a 12/16-bit recording
+        // holds 12/16-bit data (not 8-bit values shifted up).
+        let frames = nominal_sequence_at_depth(a.frames, a.bits);
         for _ in 0..a.runs {
             let c0 = cpu_seconds();
             let t = Instant::now();
@@ -197,7 +201,7 @@ pub fn video(a: BenchVideoArgs) -> Result<()> {
         println!(
             "{}",
             serde_json::to_string_pretty(&json!({
-                "frame": "1280x1024 8-bit, nominal render (2 rings, P2, P3, 2 strays)",
+                "frame": format!("1280x1024 {}-bit, nominal render (2 rings, P2, P3, 2 strays)", a.bits),
                 "source": source,
                 "frames": a.frames, "runs": a.runs, "threads": threads,
                 "stream_workers": workers,
