@@ -27,37 +27,27 @@ pub fn kth_smallest_u16(values: &[u16], k: usize, s: &mut RankScratch) -> Option
     if k >= values.len() {
         return None;
     }
-    // Pass 1: the high byte of the k-th value and the rank left within it
-    // (skipped when every value is below 256, e.g. 8-bit pixels).
-    let all_low = values.iter().all(|&v| v < 256);
-    let (hi, k) = if all_low {
-        (0, k)
-    } else {
-        s.select_byte(values, |v| Some(v >> 8), k)
-    };
-    // Pass 2: the low byte among the values of that high byte.
-    let (lo, _) = s.select_byte(values, |v| (v >> 8 == hi).then_some(v & 0xFF), k);
+    // One pass when every value is below 256 (e.g. 8-bit pixels).
+    if values.iter().copied().max().unwrap_or(0) < 256 {
+        return Some(s.select_byte(values.iter().copied(), k).0);
+    }
+    // Pass 1: the high byte of the k-th value and the rank left within it;
+    // pass 2: the low byte among the values of that high byte.
+    let (hi, k) = s.select_byte(values.iter().map(|&v| v >> 8), k);
+    let in_hi = values.iter().filter(|&&v| v >> 8 == hi);
+    let (lo, _) = s.select_byte(in_hi.map(|&v| v & 0xFF), k);
     Some((hi << 8) | lo)
 }
 
 impl RankScratch {
-    /// Count the bytes `byte(v)` (values giving `None` are skipped) and
-    /// return the byte holding rank `k` and the rank within it; the
-    /// counters are reset on the way out.
-    fn select_byte(
-        &mut self,
-        values: &[u16],
-        byte: impl Fn(u16) -> Option<u16>,
-        mut k: usize,
-    ) -> (u16, usize) {
-        for (i, &v) in values.iter().enumerate() {
-            if let Some(b) = byte(v) {
-                self.counts[b as usize][i % LANES] += 1;
-            }
+    /// Count `bytes` (each < 256) and return the byte holding rank `k` and
+    /// the rank within it; the counters are zeroed on the way out.
+    fn select_byte(&mut self, bytes: impl Iterator<Item = u16>, mut k: usize) -> (u16, usize) {
+        for (i, b) in bytes.enumerate() {
+            self.counts[b as usize & 0xFF][i % LANES] += 1;
         }
-        // Bytes are < 256 and k is below the count of the values counted, so
-        // the loop always finds the bucket; the last bucket is the safe
-        // answer otherwise.
+        // k is below the number of bytes counted, so the loop finds the
+        // bucket; the last bucket is the safe answer otherwise.
         let mut found = (255, 0);
         for (b, c) in self.counts.iter().enumerate() {
             let c = c.iter().sum::<u32>() as usize;
@@ -67,11 +57,7 @@ impl RankScratch {
             }
             k -= c;
         }
-        for &v in values {
-            if let Some(b) = byte(v) {
-                self.counts[b as usize] = [0; LANES];
-            }
-        }
+        self.counts = [[0; LANES]; 256];
         found
     }
 }
