@@ -9,16 +9,16 @@
 //! ([`tiff_stack`]), a Photron MRAW with CIH/CIHX header ([`mraw`]).
 //!
 //! Detection (per frame, no state between frames, so frames run in parallel):
-//! [`spots`] (noise estimate, coarse 4×4 block-max pass with tiled background,
-//! full-resolution level-subtracted and Gaussian-windowed centroids in the
-//! candidate windows) → [`rings`] (MSAC triplet search with a flux gate, LED
+//! [`spots`] (noise estimate, coarse 4×4 block-max pass with tiled background
+//! — medians by counting in [`rank`] —, full-resolution level-subtracted and
+//! Gaussian-windowed centroids in the candidate windows) → [`rings`] (MSAC triplet search with a flux gate, LED
 //! angle-grid check, P1/P4 labelling by brightness and arc orientation, joint
 //! leave-one-out reassignment) → [`circle_fit`] (Taubin, then geometric
 //! Levenberg–Marquardt with centre standard errors) → [`detect`] (Δx, σ_Δx,
 //! confidence, or a [`Rejection`]). [`analyze`] streams a whole recording
 //! through [`pipeline`]: one reader and one reused frame buffer per worker
-//! thread, results put back in frame order. [`testrender`] draws frames with exact truth and
-//! [`accuracy`] measures the detector on them.
+//! thread, results put back in frame order. [`testrender`] draws frames with
+//! exact truth and [`accuracy`] measures the detector on them.
 //!
 //! Coordinates: pixel centres at integer (x, y), x to the right, y down, in
 //! image pixels (`_px`); millimetres at the eye (`_mm`) through
