@@ -16,7 +16,7 @@ use crate::fem::test_meshes;
 use crate::fsi::benchmarks::{channel_mesh, eye_checks};
 use crate::fsi::params::{
     BoundaryCondition, DampingParams, FsiParams, LensPoseParams, Material, ParamError, Probe,
-    RegionParams, TimeParams, VelocityProfile,
+    RegionParams, RegionPrestress, TimeParams, VelocityProfile,
 };
 use crate::fsi::rotation::{CsvQuantity, RotationProfile};
 use crate::fsi::steady_fsi::SteadyFsiControls;
@@ -215,6 +215,7 @@ fn material(ctx: &Ctx, name: &str, spec: &RegionSpec) -> Result<Material, CaseEr
             young_modulus,
             poisson_ratio,
             density,
+            ..
         } => {
             if !(0.0..0.5).contains(poisson_ratio) {
                 return Err(ctx.invalid(
@@ -230,6 +231,33 @@ fn material(ctx: &Ctx, name: &str, spec: &RegionSpec) -> Result<Material, CaseEr
         }
         RegionSpec::Rigid => Material::Rigid,
     })
+}
+
+/// The regions' `pretension` values (solid regions only, ≥ 0 Pa).
+fn prestress(ctx: &Ctx, file: &CaseFile) -> Result<Vec<RegionPrestress>, CaseError> {
+    let mut out = Vec::new();
+    for (name, spec) in &file.regions {
+        if let RegionSpec::Solid {
+            pretension: Some(s),
+            ..
+        } = spec
+        {
+            let pa = s.si();
+            if !(pa >= 0.0 && pa.is_finite()) {
+                return Err(ctx.invalid(
+                    &format!("regions.{name}.pretension"),
+                    format!("{pa} Pa: a tension must be finite and ≥ 0"),
+                ));
+            }
+            if pa > 0.0 {
+                out.push(RegionPrestress {
+                    region: name.clone(),
+                    stress_pa: pa,
+                });
+            }
+        }
+    }
+    Ok(out)
 }
 
 fn unit_direction(ctx: &Ctx, field: &str, d: [f64; 2]) -> Result<[f64; 2], CaseError> {
@@ -395,6 +423,7 @@ fn unused_time() -> TimeParams {
 
 /// Builds the mesh and the parameters of `file` (parsed from `ctx.source`).
 pub(super) fn build(ctx: &Ctx, file: CaseFile) -> Result<Case, CaseError> {
+    let region_prestress = prestress(ctx, &file)?;
     let mut mesh = build_mesh(ctx, &file.mesh)?;
     let mesh_line = ctx.table_line("mesh");
     let mesh_regions = names(mesh.regions.iter().map(|r| r.name.as_str()));
@@ -654,9 +683,9 @@ pub(super) fn build(ctx: &Ctx, file: CaseFile) -> Result<Case, CaseError> {
         time,
         iop_pa: file.physics.iop.si(),
         convection: file.physics.convection,
-        geometric_nonlinearity: false,
+        geometric_nonlinearity: file.physics.geometric_nonlinearity,
         linear_solver: file.physics.linear_solver,
-        prestress: Vec::new(),
+        prestress: region_prestress,
         boundary_conditions,
         probes,
         force_boundaries,

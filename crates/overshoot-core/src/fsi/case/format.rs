@@ -139,6 +139,10 @@ pub enum RegionSpec {
         young_modulus: Quantity<Pressure>,
         poisson_ratio: f64,
         density: Quantity<Density>,
+        /// Resting fibre tension along each connected band of the region
+        /// (`fsi::prestress`); none by default.
+        #[serde(default)]
+        pretension: Option<Quantity<Pressure>>,
     },
     Rigid,
 }
@@ -281,6 +285,9 @@ pub struct PhysicsSpec {
     /// Sparse factorisation of the transient step matrix: "ldlt" or "lu".
     #[serde(default)]
     pub linear_solver: crate::fem::LinearSolverKind,
+    /// St. Venant–Kirchhoff solids (`F = I + ∇u`) instead of linear ones.
+    #[serde(default)]
+    pub geometric_nonlinearity: bool,
 }
 
 impl Default for PhysicsSpec {
@@ -291,6 +298,7 @@ impl Default for PhysicsSpec {
             rotation_centre: origin(),
             energy_growth_limit: ten(),
             linear_solver: crate::fem::LinearSolverKind::default(),
+            geometric_nonlinearity: false,
         }
     }
 }

@@ -322,3 +322,36 @@ fn steady_fsi_mode_is_checked() {
     ));
     assert!(e.contains("time.relaxation"), "{e}");
 }
+
+#[test]
+fn pretension_and_geometric_nonlinearity_reach_the_params() {
+    let text = std::fs::read_to_string(benchmark_path("toy_eye.toml")).unwrap();
+    let with = text
+        .replace(
+            "young_modulus = \"950 kPa\"\npoisson_ratio = 0.49\ndensity = \"1000 kg/m^3\"",
+            "young_modulus = \"950 kPa\"\npoisson_ratio = 0.49\ndensity = \"1000 kg/m^3\"\npretension = \"20 kPa\"",
+        )
+        .replace("[physics]", "[physics]\ngeometric_nonlinearity = true");
+    assert_ne!(
+        with, text,
+        "the toy eye file has the zonule block and [physics]"
+    );
+    let c = Case::from_toml_str(&with, &benchmark_path("toy_eye.toml")).unwrap();
+    assert_eq!(
+        c.params.prestress,
+        vec![crate::fsi::params::RegionPrestress {
+            region: "zonules".into(),
+            stress_pa: 20e3
+        }]
+    );
+    assert!(c.params.geometric_nonlinearity);
+    let plain = Case::from_toml_str(&text, &benchmark_path("toy_eye.toml")).unwrap();
+    assert!(plain.params.prestress.is_empty() && !plain.params.geometric_nonlinearity);
+    // a compression is refused, naming the key
+    let bad = with.replace("pretension = \"20 kPa\"", "pretension = \"-5 kPa\"");
+    let e = Case::from_toml_str(&bad, Path::new("bad.toml"))
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("regions.zonules.pretension"), "{e}");
+}
