@@ -3,9 +3,13 @@
 //! rotation and print the overshoot features with uncertainties.
 //!
 //! CSV columns: `frame,t_s,t_from_stop_s,dx_mm,sigma_dx_mm,p1_x_mm,p1_y_mm,
-//! p4_x_mm,p4_y_mm,n_p1,n_p4,confidence,status` (positions in mm at the eye
-//! from the image origin, top-left; empty where not measured; P1 is kept
-//! whenever its ring is found, even if the frame is rejected for P4).
+//! p4_x_mm,p4_y_mm,n_p1,n_p4,confidence,status,globe_deg,dx_lens_mm`
+//! (positions in mm at the eye from the image origin, top-left; empty where
+//! not measured; P1 is kept whenever its ring is found, even if the frame is
+//! rejected for P4). `globe_deg` is the globe's angle from its rest
+//! orientation read from the P1 track, `dx_lens_mm` the trace with the
+//! globe's share taken out (`signal::globe`; slopes from the optics of
+//! `--scene`, default the bundled porcine eye).
 
 use anyhow::{Context, Result};
 use clap::Args;
@@ -13,7 +17,10 @@ use overshoot_core::imaging::{
     AnalyzeOptions, Calibration, DetectParams, FrameDetection, MetadataOverrides, Rejection,
     analyze_source, open_video,
 };
+use overshoot_core::optics::{Prescription, SolverParams, globe_sensitivity};
+use overshoot_core::scene::Scene;
 use overshoot_core::signal::align::{P1StopParams, StopEstimate, stop_from_log_file, stop_from_p1};
+use overshoot_core::signal::globe::{GlobeSeparation, GlobeSlopes, separate_globe};
 use overshoot_core::signal::uncertainty::{bootstrap, stats_of};
 use overshoot_core::signal::{FeatureParams, Trace, compute_features};
 use serde_json::json;
@@ -64,6 +71,24 @@ pub struct AnalyzeVideoArgs {
     /// give the spread over recordings (aligned from their own P1 tracks).
     #[arg(long = "repeat")]
     pub repeats: Vec<PathBuf>,
+    /// Scene whose optics give the P1 and Δx slopes with the globe angle
+    /// (for `globe_deg`, `dx_lens_mm`); default the bundled porcine eye.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+}
+
+/// The globe slopes of the scene's optics (±1° line fit).
+fn globe_slopes(scene: Option<&std::path::Path>) -> Result<GlobeSlopes> {
+    let scene = match scene {
+        Some(p) => Scene::load(p)?,
+        None => Scene::porcine_default(),
+    };
+    let rx = Prescription::from_scene(&scene)?;
+    let g = globe_sensitivity(&rx, 1.0, &SolverParams::default())?;
+    Ok(GlobeSlopes {
+        p1_mm_per_deg: g.p1_mm_per_deg,
+        dx_mm_per_deg: g.dx_mm_per_deg,
+    })
 }
 
 /// Features of another recording of the same experiment.
@@ -186,11 +211,22 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
         }
     };
     let t_ref = stop.as_ref().map(|s| s.t_stop_s);
+    let slopes = globe_slopes(args.scene.as_deref())?;
+    // the globe at rest over the features' baseline window (last 50 ms)
+    let globe = separate_globe(&p1x, &dx, slopes, 0.05, t_ref);
+    if let (Err(e), false) = (&globe, quiet) {
+        eprintln!("note: no globe track ({e})");
+    }
+    let globe = globe.ok();
     if let Some(out) = &args.out {
-        write_csv(out, &dets, &times, t_ref, mm)?;
+        write_csv(out, &dets, &times, t_ref, mm, globe.as_ref())?;
     }
     let fp = FeatureParams::default();
     let features = compute_features(&dx, t_ref, &fp);
+    let lens_features = globe.as_ref().map(|g| {
+        Trace::new(times.clone(), g.dx_lens_mm.clone())
+            .and_then(|tr| compute_features(&tr, t_ref, &fp))
+    });
     let unc = match (&features, args.bootstrap) {
         (Ok(_), n) if n >= 2 => bootstrap(&dx, t_ref, &fp, n, 3, 1).ok(),
         _ => None,
@@ -229,6 +265,12 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
             "uncertainty": unc,
             "recordings": 1 + args.repeats.len(),
             "spread_over_recordings": repeat_stats,
+            "globe": globe.as_ref().map(|g| json!({
+                "slopes": g.slopes,
+                "p1_rest_mm": g.p1_rest_mm,
+                "peak_after_stop_deg": g.peak_after_deg,
+            })),
+            "features_lens_only": lens_features.as_ref().and_then(|f| f.as_ref().ok()),
             "analysis_s": secs,
             "csv": args.out.as_ref().map(|p| p.display().to_string()),
         });
@@ -279,6 +321,18 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
             }
             Err(e) => println!("features    not computed: {e}"),
         }
+        if let Some(g) = &globe {
+            println!(
+                "globe       from P1 ({:+.4} mm/°): {} after the stop; lens-only Y_peak {}",
+                g.slopes.p1_mm_per_deg,
+                g.peak_after_deg
+                    .map_or("—".into(), |p| format!("≤ {p:.3}°")),
+                match &lens_features {
+                    Some(Ok(f)) => format!("{:.4} mm", f.y_peak_mm),
+                    _ => "—".into(),
+                }
+            );
+        }
         if let Some(r) = &repeat_stats {
             println!(
                 "over {} recordings: Y_peak {:.4} ± {:.4} mm, t_1/2 {:.4} ± {:.4} s, t_1/4 {:.4} ± {:.4} s",
@@ -305,15 +359,19 @@ fn write_csv(
     times: &[f64],
     t_ref: Option<f64>,
     mm: f64,
+    globe: Option<&GlobeSeparation>,
 ) -> Result<()> {
     let f = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
     let mut w = std::io::BufWriter::new(f);
     writeln!(
         w,
-        "frame,t_s,t_from_stop_s,dx_mm,sigma_dx_mm,p1_x_mm,p1_y_mm,p4_x_mm,p4_y_mm,n_p1,n_p4,confidence,status"
+        "frame,t_s,t_from_stop_s,dx_mm,sigma_dx_mm,p1_x_mm,p1_y_mm,p4_x_mm,p4_y_mm,n_p1,n_p4,confidence,status,globe_deg,dx_lens_mm"
     )?;
+    let finite = |v: f64| v.is_finite().then_some(v);
     let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
-    for (d, &t) in dets.iter().zip(times) {
+    for (k, (d, &t)) in dets.iter().zip(times).enumerate() {
+        let globe_deg = globe.and_then(|g| finite(g.globe_deg[k]));
+        let dx_lens = globe.and_then(|g| finite(g.dx_lens_mm[k]));
         let status = match &d.rejection {
             None => "ok".to_string(),
             Some(Rejection::ReadError(_)) => "read_error".into(),
@@ -323,7 +381,7 @@ fn write_csv(
         };
         writeln!(
             w,
-            "{},{:.7},{},{},{},{},{},{},{},{},{},{:.4},{}",
+            "{},{:.7},{},{},{},{},{},{},{},{},{},{:.4},{},{},{}",
             d.index,
             t,
             o(t_ref.map(|r| t - r)),
@@ -336,7 +394,9 @@ fn write_csv(
             d.p1.as_ref().map_or(0, |r| r.spots.len()),
             d.p4.as_ref().map_or(0, |r| r.spots.len()),
             d.confidence,
-            status
+            status,
+            o(globe_deg),
+            o(dx_lens)
         )?;
     }
     w.flush()?;

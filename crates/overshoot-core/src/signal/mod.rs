@@ -13,10 +13,13 @@
 //!   method.
 //! - [`uncertainty`]: statistics over repeated recordings and a moving-block
 //!   residual bootstrap.
+//! - [`globe`]: the globe's angle from the P1 track, and the trace with the
+//!   globe's share taken out.
 
 pub mod align;
 pub mod error;
 pub mod features;
+pub mod globe;
 pub mod pencil;
 pub mod smooth;
 pub mod trace;
