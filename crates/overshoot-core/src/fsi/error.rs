@@ -13,8 +13,10 @@ pub enum FsiError {
     BadMesh(String),
     #[error("triangle {triangle} is degenerate or inverted (det J ≤ 0)")]
     DegenerateElement { triangle: usize },
+    /// The message carries the cause; it is not also the `source()` (that
+    /// printed it twice in `anyhow` chains).
     #[error("linear solver: {0}")]
-    Solve(#[from] SolveError),
+    Solve(SolveError),
     #[error("simulation diverged at t = {t_s:.6} s (step {step}) in region `{region}`: {reason}")]
     Diverged {
         t_s: f64,
@@ -26,4 +28,24 @@ pub enum FsiError {
     Cancelled { t_s: f64, step: usize },
     #[error("steady solver did not converge in {iterations} iterations (residual {residual:.3e})")]
     NotConverged { iterations: usize, residual: f64 },
+}
+
+impl From<SolveError> for FsiError {
+    fn from(e: SolveError) -> Self {
+        Self::Solve(e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_solver_error_is_printed_once() {
+        let e = FsiError::from(SolveError::NonFinite);
+        let text = e.to_string();
+        assert!(text.starts_with("linear solver: "), "{text}");
+        // a chain printer (anyhow's `{:#}`) would repeat a source
+        assert!(std::error::Error::source(&e).is_none());
+    }
 }

@@ -47,7 +47,7 @@ pub fn params_from_scene(
     let mut regions = Vec::new();
     for r in &mesh.regions {
         let n = r.name.to_lowercase();
-        let material = if n.contains("zonule") {
+        let material = if is_zonule_region(&n) {
             let z = &scene.zonules;
             Material::Solid {
                 young_pa: z.youngs_modulus.si(),
@@ -157,6 +157,12 @@ pub fn params_from_scene(
 }
 
 /// The zonule regions' pre-stress from `[zonules] pretension` (none when 0).
+/// Whether a (lower-cased) mesh region name is one of the zonule bands,
+/// which take the scene's `[zonules]` material and pretension.
+fn is_zonule_region(lower_name: &str) -> bool {
+    lower_name.contains("zonule")
+}
+
 fn zonule_prestress(scene: &Scene, mesh: &TriMesh) -> Vec<RegionPrestress> {
     let s = scene.zonules.pretension.si();
     if s <= 0.0 {
@@ -164,7 +170,7 @@ fn zonule_prestress(scene: &Scene, mesh: &TriMesh) -> Vec<RegionPrestress> {
     }
     mesh.regions
         .iter()
-        .filter(|r| r.name.contains("zonule"))
+        .filter(|r| is_zonule_region(&r.name.to_lowercase()))
         .map(|r| RegionPrestress {
             region: r.name.clone(),
             stress_pa: s,

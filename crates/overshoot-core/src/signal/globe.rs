@@ -165,7 +165,10 @@ mod tests {
         assert!(s.dx_lens_mm[17].is_nan());
         let peak = s.peak_after_deg.unwrap();
         let expected = t.iter().fold(0.0_f64, |m, &tk| m.max(globe(tk).abs()));
-        assert!((peak - expected).abs() < 1e-9 && peak > 0.1, "{peak} vs {expected}");
+        assert!(
+            (peak - expected).abs() < 1e-9 && peak > 0.1,
+            "{peak} vs {expected}"
+        );
     }
 
     #[test]
