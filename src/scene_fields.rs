@@ -12,7 +12,9 @@
 //! beside it; typing a bare number keeps that unit, typing `"12000 kPa"`
 //! switches unit.
 
-use overshoot_core::scene::quantity::{Density, Dimension, Length, Pressure, Quantity, Viscosity};
+use overshoot_core::scene::quantity::{
+    Density, Dimension, Length, Pressure, Quantity, Time, Viscosity,
+};
 use overshoot_core::scene::{MeshPreset, Scene, SceneError};
 
 /// How a field is read and written.
@@ -548,6 +550,51 @@ pub fn field_groups() -> Vec<FieldGroup> {
                 ),
             ],
         },
+        FieldGroup {
+            title: "Solver",
+            fields: vec![
+                quantity_field!(
+                    "simulation.time_step",
+                    "Time step",
+                    "Crank–Nicolson step; 0.2 ms keeps the history within ≈ 3 % of 0.05 ms, 0.4 ms ≈ 10 % (BENCHMARKS.md)",
+                    Time,
+                    |s| s.simulation.time_step
+                ),
+                FieldSpec {
+                    key: "damping.single_factorisation",
+                    label: "Single factorisation",
+                    help: "factorise once at C_max with the damping remainder explicit: faster, but ≈ 30 % off in history",
+                    kind: FieldKind::Flag {
+                        get: |s: &Scene| s.damping.single_factorisation,
+                        set: |s: &mut Scene, v: bool| s.damping.single_factorisation = v,
+                    },
+                },
+                number_field!(
+                    "damping.level_tolerance",
+                    "Damping band tolerance",
+                    "refactorise when C(t) leaves [C_k/(1 + tol), C_k] (0.5 is within 0.4 % of 0.02)",
+                    |s| s.damping.level_tolerance
+                ),
+                FieldSpec {
+                    key: "simulation.geometric_nonlinearity",
+                    label: "Geometric nonlinearity",
+                    help: "St. Venant–Kirchhoff solids (F = I + ∇u); diverges on the untensioned default scene, converges with zonule pretension",
+                    kind: FieldKind::Flag {
+                        get: |s: &Scene| s.simulation.geometric_nonlinearity,
+                        set: |s: &mut Scene, v: bool| s.simulation.geometric_nonlinearity = v,
+                    },
+                },
+                FieldSpec {
+                    key: "simulation.convection",
+                    label: "Convection",
+                    help: "Navier–Stokes convection (explicit); off = unsteady Stokes, the default",
+                    kind: FieldKind::Flag {
+                        get: |s: &Scene| s.simulation.convection,
+                        set: |s: &mut Scene, v: bool| s.simulation.convection = v,
+                    },
+                },
+            ],
+        },
     ]
 }
 
@@ -601,6 +648,18 @@ mod tests {
         assert!(e.contains("no conic of apical radius"), "{e}");
         let e = apply_edit(&scene, &field("materials.lens.poisson_ratio"), "0.49 mm").unwrap_err();
         assert!(e.contains("not a number"), "{e}");
+    }
+
+    #[test]
+    fn solver_settings_are_editable_and_checked() {
+        let scene = Scene::porcine_default();
+        let s = apply_edit(&scene, &field("simulation.time_step"), "0.1 ms").unwrap();
+        assert!((s.simulation.time_step.si() - 1e-4).abs() < 1e-15);
+        // a step longer than the output interval is refused by the scene
+        assert!(apply_edit(&scene, &field("simulation.time_step"), "1 ms").is_err());
+        let s = apply_edit(&scene, &field("damping.level_tolerance"), "0.1").unwrap();
+        assert!((s.damping.level_tolerance - 0.1).abs() < 1e-15);
+        assert!(apply_edit(&scene, &field("damping.level_tolerance"), "-1").is_err());
     }
 
     #[test]

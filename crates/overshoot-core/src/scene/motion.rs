@@ -130,8 +130,9 @@ pub struct DampingParams {
     /// `[C_k/(1 + tol), C_k]` (see `fsi::DampingParams`). Default 0.5.
     #[serde(default = "default_level_tolerance")]
     pub level_tolerance: f64,
-    /// Factorise once at C_max and keep the remainder explicit (faster;
-    /// splitting error measured in docs/porcine-gap.md). Default false.
+    /// Factorise once at C_max and keep the remainder explicit (faster, but
+    /// its splitting error puts the history ≈ 30 % off at Δt 0.4 ms: BENCHMARKS.md,
+    /// "Time-step convergence of the whole history"). Default false.
     #[serde(default)]
     pub single_factorisation: bool,
 }
