@@ -218,6 +218,20 @@ macro_rules! number_field {
     };
 }
 
+macro_rules! flag_field {
+    ($key:expr, $label:expr, $help:expr, |$s:ident| $place:expr) => {
+        FieldSpec {
+            key: $key,
+            label: $label,
+            help: $help,
+            kind: FieldKind::Flag {
+                get: |$s: &Scene| $place,
+                set: |$s: &mut Scene, v: bool| $place = v,
+            },
+        }
+    };
+}
+
 macro_rules! solid_fields {
     ($name:ident, $key:literal, $title:literal) => {
         vec![
@@ -415,15 +429,12 @@ pub fn field_groups() -> Vec<FieldGroup> {
             fields: [
                 solid_fields!(cornea, "cornea", "Cornea"),
                 solid_fields!(sclera, "sclera", "Sclera"),
-                vec![FieldSpec {
-                    key: "materials.sclera.rigid",
-                    label: "Sclera rigid",
-                    help: "the sclera moves rigidly with the prescribed rotation (as in the study)",
-                    kind: FieldKind::Flag {
-                        get: |s: &Scene| s.materials.sclera.rigid,
-                        set: |s: &mut Scene, v: bool| s.materials.sclera.rigid = v,
-                    },
-                }],
+                vec![flag_field!(
+                    "materials.sclera.rigid",
+                    "Sclera rigid",
+                    "the sclera moves rigidly with the prescribed rotation (as in the study)",
+                    |s| s.materials.sclera.rigid
+                )],
                 solid_fields!(ciliary_body, "ciliary_body", "Ciliary body"),
                 solid_fields!(lens, "lens", "Lens"),
             ]
@@ -560,39 +571,30 @@ pub fn field_groups() -> Vec<FieldGroup> {
                     Time,
                     |s| s.simulation.time_step
                 ),
-                FieldSpec {
-                    key: "damping.single_factorisation",
-                    label: "Single factorisation",
-                    help: "factorise once at C_max with the damping remainder explicit: faster, but ≈ 30 % off in history",
-                    kind: FieldKind::Flag {
-                        get: |s: &Scene| s.damping.single_factorisation,
-                        set: |s: &mut Scene, v: bool| s.damping.single_factorisation = v,
-                    },
-                },
+                flag_field!(
+                    "damping.single_factorisation",
+                    "Single factorisation",
+                    "factorise once at C_max with the damping remainder explicit: faster, but ≈ 30 % off in history",
+                    |s| s.damping.single_factorisation
+                ),
                 number_field!(
                     "damping.level_tolerance",
                     "Damping band tolerance",
                     "refactorise when C(t) leaves [C_k/(1 + tol), C_k] (0.5 is within 0.4 % of 0.02)",
                     |s| s.damping.level_tolerance
                 ),
-                FieldSpec {
-                    key: "simulation.geometric_nonlinearity",
-                    label: "Geometric nonlinearity",
-                    help: "St. Venant–Kirchhoff solids (F = I + ∇u); diverges on the untensioned default scene, converges with zonule pretension",
-                    kind: FieldKind::Flag {
-                        get: |s: &Scene| s.simulation.geometric_nonlinearity,
-                        set: |s: &mut Scene, v: bool| s.simulation.geometric_nonlinearity = v,
-                    },
-                },
-                FieldSpec {
-                    key: "simulation.convection",
-                    label: "Convection",
-                    help: "Navier–Stokes convection (explicit); off = unsteady Stokes, the default",
-                    kind: FieldKind::Flag {
-                        get: |s: &Scene| s.simulation.convection,
-                        set: |s: &mut Scene, v: bool| s.simulation.convection = v,
-                    },
-                },
+                flag_field!(
+                    "simulation.geometric_nonlinearity",
+                    "Geometric nonlinearity",
+                    "St. Venant–Kirchhoff solids (F = I + ∇u); diverges on the untensioned default scene, converges with zonule pretension",
+                    |s| s.simulation.geometric_nonlinearity
+                ),
+                flag_field!(
+                    "simulation.convection",
+                    "Convection",
+                    "Navier–Stokes convection (explicit); off = unsteady Stokes, the default",
+                    |s| s.simulation.convection
+                ),
             ],
         },
     ]

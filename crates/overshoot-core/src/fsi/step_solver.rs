@@ -250,8 +250,8 @@ mod tests {
             / scale
     }
 
-    #[test]
-    fn ldlt_and_lu_give_the_same_steps_on_the_rotating_toy_eye() {
+    /// The rotating toy eye (8 rings) with Table 3 damping on the lens.
+    fn damped_toy_eye() -> (TriMesh, FsiParams) {
         let mesh = eye_checks::toy_eye_mesh(8);
         let mut params = eye_checks::toy_eye_params(
             eye_checks::lens_material(),
@@ -259,8 +259,14 @@ mod tests {
             1.0,
             0.5,
         );
-        params.time.dt_s = 2e-4;
         params.damping = Some(eye_checks::lens_damping());
+        (mesh, params)
+    }
+
+    #[test]
+    fn ldlt_and_lu_give_the_same_steps_on_the_rotating_toy_eye() {
+        let (mesh, mut params) = damped_toy_eye();
+        params.time.dt_s = 2e-4;
         let lu = run(&mesh, params.clone(), LinearSolverKind::Lu, 40);
         let ldlt = run(&mesh, params, LinearSolverKind::Ldlt, 40);
         let dv = max_rel_diff(&lu.state.v, &ldlt.state.v);
@@ -300,14 +306,7 @@ mod tests {
 
     #[test]
     fn refactorisation_from_the_damping_pencil_equals_a_fresh_assembly() {
-        let mesh = eye_checks::toy_eye_mesh(8);
-        let mut params = eye_checks::toy_eye_params(
-            eye_checks::lens_material(),
-            RotationProfile::default(),
-            1.0,
-            0.5,
-        );
-        params.damping = Some(eye_checks::lens_damping());
+        let (mesh, params) = damped_toy_eye();
         let solver = FsiSolver::new(&mesh, params).unwrap();
         let ops = &solver.ops;
         let (dt, th) = (2e-4, 0.5);
