@@ -46,6 +46,9 @@ impl SupernodalSweeps {
             return None;
         };
         let n = sn.nrows();
+        if n >= u32::MAX as usize {
+            return None; // row indices are kept as u32
+        }
         let n_s = sn.n_supernodes();
         let begin = sn.supernode_begin();
         let end = sn.supernode_end();
@@ -73,9 +76,6 @@ impl SupernodalSweeps {
             }
             None => ((0..n).collect(), (0..n).collect()),
         };
-        if n >= u32::MAX as usize {
-            return None;
-        }
         Some(Self {
             starts,
             value_ptr,

@@ -75,7 +75,7 @@ pub fn separate_globe(
             ),
         });
     }
-    if !usable(rest_window_s, 0.0) || rest_window_s < 0.0 {
+    if !(rest_window_s.is_finite() && rest_window_s > 0.0) {
         return Err(SignalError::InvalidParameter {
             field: "rest_window_s",
             message: format!("{rest_window_s} s: must be > 0"),
