@@ -66,6 +66,15 @@ pub struct BenchFsiArgs {
     /// run with `--write-pose`); each row reports its history deviation from it.
     #[arg(long)]
     pub reference_pose: Option<PathBuf>,
+    /// Porcine mode: models to sweep — `0` the full finite-element run,
+    /// `N > 0` the reduced-order model with N Krylov states per sequence
+    /// (`overshoot_core::fsi::reduced`); default `0`.
+    #[arg(long, value_delimiter = ',')]
+    pub reduced_states: Vec<usize>,
+    /// Porcine mode, reduced model: Krylov shift as a multiple of the time
+    /// step (`s₀ = 1/(θ·K·Δt)`; 1 = the run's own factorisation).
+    #[arg(long, default_value_t = 12.0)]
+    pub reduced_shift_steps: f64,
 }
 
 /// `--linear-solver` values.
@@ -98,6 +107,8 @@ pub fn run(args: BenchFsiArgs) -> Result<()> {
             write_pose: args.write_pose,
             linear_solver: args.linear_solver.into_iter().map(Into::into).collect(),
             reference_pose: args.reference_pose,
+            reduced_states: args.reduced_states,
+            reduced_shift_steps: args.reduced_shift_steps,
             json: args.json,
         });
     }

@@ -17,6 +17,7 @@ use clap::ValueEnum;
 use overshoot_core::fem::LinearSolverKind;
 use overshoot_core::fsi::history_deviation::{CameraSampling, pose_deviation};
 use overshoot_core::fsi::porcine::{PAPER_TABLE2_EXPERIMENT, PAPER_TABLE2_SIMULATION, summarise};
+use overshoot_core::fsi::reduced::{ReducedOptions, ReducedSolver};
 use overshoot_core::fsi::{FsiParams, FsiSolver, Material, NoControl};
 use overshoot_core::mesh::TriMesh;
 use overshoot_core::scene::{MeshPreset, Scene};
@@ -45,6 +46,9 @@ pub struct PorcineSweep {
     /// A reference `lens_pose.csv` (e.g. a small-step run written by
     /// `--write-pose`): each row reports its history deviation from it.
     pub reference_pose: Option<PathBuf>,
+    /// Models: 0 = full run, N = reduced with N states per sequence.
+    pub reduced_states: Vec<usize>,
+    pub reduced_shift_steps: f64,
     pub json: bool,
 }
 
@@ -181,6 +185,11 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
     } else {
         sweep.linear_solver.clone()
     };
+    let model_list = if sweep.reduced_states.is_empty() {
+        vec![0]
+    } else {
+        sweep.reduced_states.clone()
+    };
     let c_max = base.damping.as_ref().map_or(0.0, |d| d.c_max_pa_s());
     let t_stop = base.rotation.end_s();
     if !sweep.json {
@@ -200,10 +209,12 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
     let mut rows = Vec::new();
     for &e_kpa in &e_list {
         for &dt_ms in &dt_list {
-            for (&single, &kind) in single_list
+            let combos: Vec<(bool, LinearSolverKind, usize)> = single_list
                 .iter()
-                .flat_map(|s| solver_list.iter().map(move |k| (s, k)))
-            {
+                .flat_map(|&s| solver_list.iter().map(move |&k| (s, k)))
+                .flat_map(|(s, k)| model_list.iter().map(move |&m| (s, k, m)))
+                .collect();
+            for (single, kind, reduced) in combos {
                 let mut p = base.clone();
                 p.linear_solver = kind;
                 set_zonule_modulus(&mut p, e_kpa * 1e3);
@@ -227,20 +238,33 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                 for _ in 0..sweep.repeats.max(1) {
                     let c = Instant::now();
                     let cpu0 = process_cpu_s().unwrap_or(f64::NAN);
-                    let mut solver = FsiSolver::new(&mesh, p.clone())?;
-                    first_factor_s = solver.output.stats.factor_s;
-                    let out = solver.run(&NoControl, &mut |_| {})?;
+                    let out = if reduced == 0 {
+                        let mut solver = FsiSolver::new(&mesh, p.clone())?;
+                        first_factor_s = solver.output.stats.factor_s;
+                        let out = solver.run(&NoControl, &mut |_| {})?;
+                        solve_s = solver.solve_time_s();
+                        out
+                    } else {
+                        let opts = ReducedOptions {
+                            states_per_sequence: reduced,
+                            shift_steps: sweep.reduced_shift_steps,
+                            ..Default::default()
+                        };
+                        let mut rom = ReducedSolver::new(&mesh, p.clone(), &opts)?;
+                        first_factor_s = rom.output_stats().factor_s;
+                        rom.run(&NoControl, None)?
+                    };
                     walls.push(c.elapsed().as_secs_f64());
                     cpus.push(process_cpu_s().unwrap_or(f64::NAN) - cpu0);
-                    solve_s = solver.solve_time_s();
                     last = Some(out);
                 }
                 let out = last.expect("at least one repeat");
                 if let Some(dir) = &sweep.write_pose {
                     let label = format!(
-                        "{}_e{e_kpa}kpa_dt{dt_ms}ms_{}",
+                        "{}_e{e_kpa}kpa_dt{dt_ms}ms_{}{}",
                         format!("{:?}", sweep.preset).to_lowercase(),
-                        if single { "single" } else { "adaptive" }
+                        if single { "single" } else { "adaptive" },
+                        if reduced == 0 { String::new() } else { format!("_reduced{reduced}") }
                     );
                     write_pose_csv(&dir.join(label), &out.lens_pose)?;
                 }
@@ -256,6 +280,9 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                     "dt_ms": dt_ms,
                     "single_factorisation": single,
                     "linear_solver": kind,
+                    "model": if reduced == 0 { "full".to_string() } else { format!("reduced({reduced} states per sequence)") },
+                    "reduced_dimension": st.reduced_dimension,
+                    "basis_s": st.basis_s,
                     "factor_entries": st.factor_entries,
                     "refinement_steps": st.refinement_steps,
                     "convection": p.convection,
@@ -313,6 +340,12 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                         f.and_then(|f| f.t_quarter_s)
                             .map_or("-".into(), |t| format!("{t:.4} s")),
                     );
+                    if reduced > 0 {
+                        println!(
+                            "    reduced-order model: {} states per sequence, dimension {}, basis {:.2} s (of the wall time above)",
+                            reduced, st.reduced_dimension, st.basis_s
+                        );
+                    }
                     if let Some(d) = deviation {
                         println!(
                             "    history deviation from the reference (max |Δ| / max |ref|): dec {:.2} %  tilt {:.2} %  eq4 {:.2} % | as the camera sees it (640 fps, 1/640 s exposure): dec {:.2} %  tilt {:.2} %  eq4 {:.2} %",

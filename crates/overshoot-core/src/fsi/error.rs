@@ -26,6 +26,9 @@ pub enum FsiError {
     },
     #[error("cancelled at t = {t_s:.6} s (step {step})")]
     Cancelled { t_s: f64, step: usize },
+    /// The reduced-order model cannot represent this scene or run.
+    #[error("reduced-order model: {0}")]
+    Reduced(String),
     #[error("steady solver did not converge in {iterations} iterations (residual {residual:.3e})")]
     NotConverged { iterations: usize, residual: f64 },
 }

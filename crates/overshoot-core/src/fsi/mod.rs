@@ -164,6 +164,7 @@ pub mod params;
 pub mod porcine;
 pub mod prestress;
 mod products;
+pub mod reduced;
 pub mod rotation;
 pub mod solver;
 pub mod steady;

@@ -145,6 +145,14 @@ pub struct RunStats {
     /// Iterative-refinement steps the LDLᵀ solves needed.
     #[serde(default)]
     pub refinement_steps: usize,
+    /// Dimension of the reduced-order model ([`super::reduced`]); 0 for a
+    /// full finite-element run.
+    #[serde(default)]
+    pub reduced_dimension: usize,
+    /// Wall time to build the reduced basis and operators (s); 0 for a
+    /// full run.
+    #[serde(default)]
+    pub basis_s: f64,
 }
 
 /// Everything a run produces except field frames (streamed to a sink).

@@ -44,10 +44,25 @@ struct ForceSet {
     elems: Vec<usize>,
 }
 
-struct LensSetup {
-    fit: RigidFit,
-    pivot: [f64; 2],
-    axis: [f64; 2],
+pub(super) struct LensSetup {
+    pub(super) fit: RigidFit,
+    pub(super) pivot: [f64; 2],
+    pub(super) axis: [f64; 2],
+}
+
+impl LensSetup {
+    /// The lens pose for displacements `u` (layout `[x (n), y (n)]`) read
+    /// through `fit` (this setup's fit, or one renumbered to a compact `u`).
+    pub(super) fn pose(&self, fit: &RigidFit, u: &[f64], n: usize, t_s: f64) -> LensPose {
+        let (phi, d) = fit.fit(u, n, self.pivot);
+        let perp = [-self.axis[1], self.axis[0]];
+        LensPose {
+            t_s,
+            dec_mm: 1e3 * (d[0] * perp[0] + d[1] * perp[1]),
+            axial_mm: 1e3 * (d[0] * self.axis[0] + d[1] * self.axis[1]),
+            tilt_deg: phi.to_degrees(),
+        }
+    }
 }
 
 /// Picard corrections per step of the St. Venant–Kirchhoff remainder.
@@ -57,21 +72,21 @@ const NL_PICARD_ITERATIONS: usize = 2;
 pub struct FsiSolver {
     pub params: FsiParams,
     pub ops: Operators,
-    lu: StepSolver,
-    eta_level: f64,
+    pub(super) lu: StepSolver,
+    pub(super) eta_level: f64,
     pub state: FsiState,
     fluid_elems: Vec<usize>,
     force_sets: Vec<ForceSet>,
-    probes: Vec<(usize, usize, [f64; 2])>,
-    lens: Option<LensSetup>,
+    pub(super) probes: Vec<(usize, usize, [f64; 2])>,
+    pub(super) lens: Option<LensSetup>,
     pub output: FsiOutput,
     energy0_j: f64,
     energy_in_j: f64,
-    n_vertices: usize,
+    pub(super) n_vertices: usize,
     last_r: Vec<f64>,
-    extra_load: Option<ExtraLoad>,
+    pub(super) extra_load: Option<ExtraLoad>,
     /// Set by [`FsiSolver::fix_damping_level`]: never refactorise.
-    fixed_level: bool,
+    pub(super) fixed_level: bool,
     /// `(step, kinetic, elastic)` of the current state, so each step
     /// evaluates the energies of the new level only.
     energy_cache: Option<(usize, f64, f64)>,
@@ -666,14 +681,7 @@ impl FsiSolver {
             });
         }
         if let Some(l) = &self.lens {
-            let (phi, d) = l.fit.fit(&self.state.u, n_v, l.pivot);
-            let perp = [-l.axis[1], l.axis[0]];
-            self.output.lens_pose.push(LensPose {
-                t_s: t,
-                dec_mm: 1e3 * (d[0] * perp[0] + d[1] * perp[1]),
-                axial_mm: 1e3 * (d[0] * l.axis[0] + d[1] * l.axis[1]),
-                tilt_deg: phi.to_degrees(),
-            });
+            self.output.lens_pose.push(l.pose(&l.fit, &self.state.u, n_v, t));
         }
     }
 

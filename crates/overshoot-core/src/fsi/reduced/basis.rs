@@ -1,0 +1,248 @@
+//! The reduced basis: rational-Krylov sequences of the step matrix, then
+//! one M-orthonormal basis of their union (see [`super`] for the method).
+
+use nalgebra::DMatrix;
+
+use crate::fem::SolveError;
+
+use super::super::error::FsiError;
+use super::super::operators::Operators;
+use super::super::step_solver::StepSolver;
+
+/// `out = M v` for a velocity-layout vector (`[x (n_v), y (n_v)]`, the
+/// scalar ρ-mass applied per component).
+pub(super) fn mass_apply(ops: &Operators, v: &[f64], out: &mut [f64]) {
+    let n_v = ops.n_v;
+    for c in 0..2 {
+        ops.mass
+            .mul_vec(&v[c * n_v..(c + 1) * n_v], &mut out[c * n_v..(c + 1) * n_v]);
+    }
+}
+
+/// The Coriolis force per unit ω of a velocity, `G v = 2(M v_y, −M v_x)`,
+/// with the fixed rows zeroed.
+pub(super) fn coriolis_apply(ops: &Operators, v: &[f64]) -> Vec<f64> {
+    let n_v = ops.n_v;
+    let mut mv = vec![0.0; 2 * n_v];
+    mass_apply(ops, v, &mut mv);
+    let mut g = vec![0.0; 2 * n_v];
+    for i in 0..n_v {
+        g[i] = 2.0 * mv[n_v + i];
+        g[n_v + i] = -2.0 * mv[i];
+    }
+    for (i, gi) in g.iter_mut().enumerate() {
+        if ops.dirichlet.is_fixed[i] {
+            *gi = 0.0;
+        }
+    }
+    g
+}
+
+/// Solves the step system for a momentum right-hand side `momentum`
+/// (fixed rows forced to 0) and solid-constraint rows `solid_constraint`
+/// (fluid constraint rows 0: the velocity comes out discretely
+/// divergence-free there). Returns the velocity part.
+fn solve_velocity(
+    ops: &Operators,
+    lu: &StepSolver,
+    momentum: &[f64],
+    solid_constraint: Option<&[f64]>,
+) -> Result<Vec<f64>, FsiError> {
+    let n2 = 2 * ops.n_v;
+    let mut x = vec![0.0; ops.n()];
+    for i in 0..n2 {
+        if !ops.dirichlet.is_fixed[i] {
+            x[i] = momentum[i];
+        }
+    }
+    if let Some(c) = solid_constraint {
+        for k in 0..ops.n_p {
+            if ops.p_solid[k] {
+                x[n2 + k] = c[k];
+            }
+        }
+    }
+    if let Some(k) = ops.pinned {
+        x[k] = 0.0;
+    }
+    lu.solve_in_place(&mut x)?;
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(SolveError::NonFinite.into());
+    }
+    x.truncate(n2);
+    for i in 0..n2 {
+        if ops.dirichlet.is_fixed[i] {
+            x[i] = 0.0;
+        }
+    }
+    Ok(x)
+}
+
+/// Velocity parts of an Arnoldi sequence of `len` states of the
+/// first-order operator `T = (s₀E − 𝒜)⁻¹E` with `s₀ = 1/(θΔt)`, started
+/// from the load `load` (`x₀ = (s₀E − 𝒜)⁻¹(0, f)`), using the step matrix
+/// `lu` factorised for `(Δt, θ)` at the damping level of interest.
+///
+/// State `x = (u, v)`; one application solves
+/// `S v′ = θ(M v − K w)`, `w = θΔt u`, with the solid constraint rows
+/// `B_s w/(θ²Δt)` (so the mixed pressure condenses `K + K_vol`), and sets
+/// `u′ = θΔt (u + v′)`. The Arnoldi inner product is Euclidean on
+/// `(s₀u, v)`, which puts both halves on one scale.
+pub(super) fn krylov_velocities(
+    ops: &Operators,
+    lu: &StepSolver,
+    dt_s: f64,
+    theta: f64,
+    load: &[f64],
+    len: usize,
+    coriolis_omega: f64,
+) -> Result<Vec<Vec<f64>>, FsiError> {
+    let n2 = 2 * ops.n_v;
+    let th_dt = theta * dt_s;
+    // states (s₀u, v), orthonormal
+    let mut states: Vec<(Vec<f64>, Vec<f64>)> = Vec::with_capacity(len);
+    let v0: Vec<f64> = solve_velocity(ops, lu, load, None)?
+        .into_iter()
+        .map(|x| theta * x)
+        .collect();
+    // s₀u₀ = s₀θΔt v₀ = v₀
+    let mut next = (v0.clone(), v0);
+    let mut mv = vec![0.0; n2];
+    let mut kw = vec![0.0; n2];
+    let mut bw = vec![0.0; ops.n_p];
+    while states.len() < len {
+        let norm0 = state_norm(&next);
+        if !(norm0 > 0.0) {
+            break;
+        }
+        for _ in 0..2 {
+            for (su, v) in &states {
+                let c = dot(su, &next.0) + dot(v, &next.1);
+                axpy(-c, su, &mut next.0);
+                axpy(-c, v, &mut next.1);
+            }
+        }
+        let norm = state_norm(&next);
+        // an (almost) invariant subspace: nothing new to add
+        if !(norm > 1e-10 * norm0) {
+            break;
+        }
+        scale(1.0 / norm, &mut next.0);
+        scale(1.0 / norm, &mut next.1);
+        states.push(next);
+        let (su, v) = states.last().expect("just pushed");
+        // w = θΔt u = θΔt (s₀u)/s₀ = θ²Δt² (s₀u)
+        let w: Vec<f64> = su.iter().map(|x| th_dt * th_dt * x).collect();
+        mass_apply(ops, v, &mut mv);
+        ops.stiff.mul_vec(&w, &mut kw);
+        let momentum: Vec<f64> = mv.iter().zip(&kw).map(|(m, k)| m - k).collect();
+        ops.div.mul_vec(&w, &mut bw);
+        let constraint: Vec<f64> = bw.iter().map(|b| b / (theta * th_dt)).collect();
+        let mut v1: Vec<f64> = solve_velocity(ops, lu, &momentum, Some(&constraint))?
+            .into_iter()
+            .map(|x| theta * x)
+            .collect();
+        // with Coriolis at ω̂ the shifted operator has −ω̂G beside S/θ; one
+        // fixed-point correction (ω̂/s₀ ≈ 10⁻³: the vector to ≈ 10⁻⁶, ample
+        // for a subspace)
+        if coriolis_omega != 0.0 {
+            let g = coriolis_apply(ops, &v1);
+            let rhs: Vec<f64> = momentum
+                .iter()
+                .zip(&g)
+                .map(|(m, gi)| m + coriolis_omega * gi)
+                .collect();
+            v1 = solve_velocity(ops, lu, &rhs, Some(&constraint))?
+                .into_iter()
+                .map(|x| theta * x)
+                .collect();
+        }
+        // s₀u′ = s₀θΔt(u + v′) = s₀u + v′
+        let su1: Vec<f64> = su.iter().zip(&v1).map(|(a, b)| a + b).collect();
+        next = (su1, v1);
+    }
+    Ok(states.into_iter().map(|(_, v)| v).collect())
+}
+
+/// An M-orthonormal basis of the span of `vectors` (columns of the
+/// result), dropping directions whose singular value is below
+/// `rel_tol` of the largest (after scaling every vector to unit M-norm):
+/// eigen-decomposition of the Gram matrix, then one Cholesky pass that
+/// restores orthonormality to round-off. Returns `(V, M V)`.
+pub(super) fn m_orthonormal(
+    ops: &Operators,
+    vectors: &[Vec<f64>],
+    rel_tol: f64,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), FsiError> {
+    let n2 = 2 * ops.n_v;
+    let m = vectors.len();
+    let mut x = DMatrix::<f64>::zeros(n2, m);
+    let mut mx = DMatrix::<f64>::zeros(n2, m);
+    let mut tmp = vec![0.0; n2];
+    for (j, v) in vectors.iter().enumerate() {
+        mass_apply(ops, v, &mut tmp);
+        let norm = dot(v, &tmp).sqrt();
+        if !(norm > 0.0) {
+            continue;
+        }
+        for i in 0..n2 {
+            x[(i, j)] = v[i] / norm;
+            mx[(i, j)] = tmp[i] / norm;
+        }
+    }
+    let gram = x.tr_mul(&mx);
+    let gram = 0.5 * (&gram + gram.transpose());
+    let eig = gram.symmetric_eigen();
+    let lmax = eig.eigenvalues.iter().fold(0.0f64, |a, &b| a.max(b));
+    let keep: Vec<usize> = (0..m)
+        .filter(|&k| eig.eigenvalues[k] > rel_tol * rel_tol * lmax)
+        .collect();
+    if keep.is_empty() {
+        return Err(FsiError::Reduced(
+            "the Krylov vectors are all zero: the loads do not move anything".into(),
+        ));
+    }
+    let mut t = DMatrix::<f64>::zeros(m, keep.len());
+    for (c, &k) in keep.iter().enumerate() {
+        let s = 1.0 / eig.eigenvalues[k].sqrt();
+        for r in 0..m {
+            t[(r, c)] = eig.eigenvectors[(r, k)] * s;
+        }
+    }
+    let mut v = &x * &t;
+    let mut mv = &mx * &t;
+    // second pass: V ← V L⁻ᵀ with L Lᵀ = Vᵀ M V
+    let gram2 = v.tr_mul(&mv);
+    let gram2 = 0.5 * (&gram2 + gram2.transpose());
+    let chol = gram2.cholesky().ok_or_else(|| {
+        FsiError::Reduced("the reduced basis lost its rank in re-orthonormalisation".into())
+    })?;
+    let l_inv = chol
+        .l()
+        .solve_lower_triangular(&DMatrix::identity(keep.len(), keep.len()))
+        .ok_or_else(|| FsiError::Reduced("singular Cholesky factor of the basis".into()))?;
+    let r_inv = l_inv.transpose();
+    v = &v * &r_inv;
+    mv = &mv * &r_inv;
+    Ok((v, mv))
+}
+
+fn state_norm(s: &(Vec<f64>, Vec<f64>)) -> f64 {
+    (dot(&s.0, &s.0) + dot(&s.1, &s.1)).sqrt()
+}
+
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
+    }
+}
+
+fn scale(a: f64, x: &mut [f64]) {
+    for xi in x {
+        *xi *= a;
+    }
+}

@@ -1,0 +1,465 @@
+//! # Reduced-order model of the linear FSI run (rational Krylov, Galerkin)
+//!
+//! With convection and geometric nonlinearity off, the discrete model of
+//! [`super`] is linear, its operators are fixed, and time enters only
+//! through four scalars: the damping level C(t), α(t) and ω²(t) (Euler
+//! and centrifugal loads on two fixed load vectors) and ω(t) (Coriolis).
+//! Its response to those loads lives, to high accuracy, in a subspace of
+//! a few hundred dimensions. This module builds that subspace from the
+//! solver's own step factorisation and runs the **same θ-scheme** on the
+//! projected system — every step is then a few dense r×r products
+//! instead of two sparse triangular sweeps over the factor.
+//!
+//! ## Basis
+//!
+//! First-order form of the semi-discrete system, state `x = (u, v)`:
+//! `E ẋ = 𝒜 x + b(t)` with `E = diag(I, M)`,
+//! `𝒜 = [[0, I], [−(K + K_vol), −(A + η D)]]` on the discretely
+//! divergence-free velocities (`K_vol = B_sᵀ P_s⁻¹ B_s`, the condensed
+//! mixed solid pressure). At the real shift `s₀ = 1/(θΔt)` the shifted
+//! operator `(s₀E − 𝒜)` reduces to the step matrix itself,
+//! `s₀M + A + ηD + (K + K_vol)/s₀ = S(Δt, θ, η)/θ`, so the rational Krylov
+//! sequence `x_{k+1} = (s₀E − 𝒜)⁻¹ E x_k`, `x₀ = (s₀E − 𝒜)⁻¹ (0, f)` costs
+//! one triangular solve per vector with the factorisation the solver
+//! already has ([`basis::krylov_velocities`]; Arnoldi-orthonormalised). A
+//! real shift matches the moments of the transfer function about `s₀`,
+//! which is what time-domain (Laguerre-type) reduction uses: the disc
+//! `|s − s₀| < s₀` reaches every stable pole's neighbourhood on the
+//! frequency axis as the sequence grows.
+//!
+//! One sequence per load vector (Euler, centrifugal), per damping level
+//! (by default the run's C_min and C_max — the damping enters the reduced
+//! model exactly as `η D_r`, but the subspace must contain the responses
+//! at every level) and per rotation rate (ω = 0 and the run's largest ω
+//! in the shifted operator, see [`ReducedOptions::coriolis_sequences`]).
+//! The velocity parts of all sequences span the basis (the displacement
+//! parts lie in the same span: `u_{k+1} = θΔt (u_k + v_{k+1})`); one
+//! M-orthonormal basis `V` of their union is made by a truncated Gram
+//! eigen-decomposition and one Cholesky pass ([`basis::m_orthonormal`]).
+//! Every basis vector comes from a step solve with homogeneous fluid
+//! constraint rows, so `B_f V = 0`: the fluid pressure drops out of the
+//! projection, and the solid pressure is condensed exactly
+//! ([`project`]).
+//!
+//! ## Reduced system and time scheme
+//!
+//! `v = V b`, `u = V a`:
+//!
+//! ```text
+//! ḃ + (A_r + η(t) D_r) b + K_r a = ᾱ f_α + ω²‾ f_c + ω G_r b,   ȧ = b
+//! ```
+//!
+//! stepped exactly as the full solver steps (θ-method, damping level in
+//! the same tolerance band with the explicit remainder `(C − η_k) D_r bⁿ`,
+//! Coriolis at the extrapolated `b*`, step means of α and ω²), so the
+//! reduced run differs from the full one only by the projection error.
+//! The energy budget is the projected one and closes to round-off at
+//! θ = ½; the wall work is zero (the rotating wall is at rest in the eye
+//! frame; nonzero prescribed velocities are refused).
+//!
+//! ## Outputs
+//!
+//! Lens pose (the same rigid fit, on the lens vertices reconstructed from
+//! their rows of `V`), probe histories, energy budget and, when a sink
+//! asks for them, vertex fields (displacement, velocity; pressure only in
+//! the solids — **the fluid pressure is not reconstructed and reads 0**).
+//!
+//! ## Scope (refused with [`FsiError::Reduced`] otherwise)
+//!
+//! Linear runs only: convection, geometric nonlinearity, extra loads,
+//! nonzero prescribed velocities and a nonzero initial rotation rate are
+//! refused, as are force boundaries (their drag and lift need the fluid
+//! pressure). Accuracy against the full run is measured, not assumed: see
+//! the tests and BENCHMARKS.md ("Reduced-order model").
+
+mod basis;
+mod divergence;
+mod project;
+mod stepper;
+#[cfg(test)]
+mod tests;
+
+use std::time::Instant;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::mesh::TriMesh;
+
+use super::error::FsiError;
+use super::locate::{RigidFit, interpolate};
+use super::output::{FsiOutput, ProbeHistory, RunStats};
+use super::params::FsiParams;
+use super::solver::FsiSolver;
+use super::step_solver::StepSolver;
+use project::ReducedOperators;
+
+/// How the reduced basis is built.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReducedOptions {
+    /// Arnoldi states per (load vector, damping level) sequence.
+    pub states_per_sequence: usize,
+    /// Damping levels (Pa·s) at which sequences are built; empty: the
+    /// smallest and largest C(t) of the run (0 without damping).
+    pub damping_levels_pa_s: Vec<f64>,
+    /// Also build every sequence with the Coriolis coupling of the largest
+    /// rotation rate in the shifted operator (`−ω̂G` beside `S/θ`): the
+    /// load sequences at ω = 0 alone miss the Coriolis response (measured:
+    /// a 4–5 % plateau of the decentration error on the toy eye).
+    pub coriolis_sequences: bool,
+    /// The Krylov shift `s₀ = 1/(θ·K·Δt)` as the multiple `K` of the
+    /// run's time step: `K = 1` reuses the run's own factorisation, larger
+    /// `K` costs one more factorisation and puts the shift nearer the
+    /// frequencies of the response. Moment matching about a real shift
+    /// converges for frequencies below the lowest pole at a rate that
+    /// degrades like `ω_p²/s₀²` when `s₀ ≫ ω_p`: on the porcine scene
+    /// (lens mode ≈ 60 Hz) `K = 1` (s₀ = 10⁴ s⁻¹) did not converge at all
+    /// (80–270 % history error), `K = 8–12` (s₀ ≈ 600–800 s⁻¹) did.
+    pub shift_steps: f64,
+    /// Singular values of the union of sequences below this fraction of the
+    /// largest are dropped.
+    pub rel_tol: f64,
+}
+
+impl Default for ReducedOptions {
+    fn default() -> Self {
+        Self {
+            states_per_sequence: 24,
+            coriolis_sequences: true,
+            shift_steps: 12.0,
+            damping_levels_pa_s: Vec::new(),
+            rel_tol: 1e-7,
+        }
+    }
+}
+
+/// Lens pose read from the reduced coordinates.
+struct ReducedLens {
+    setup: super::solver::LensSetup,
+    /// The lens vertices renumbered 0..m.
+    fit: RigidFit,
+    /// Rows of `V` at the lens vertices: `[x (m), y (m)]` × r.
+    rows: DMatrix<f64>,
+}
+
+/// State of the reduced system.
+#[derive(Clone, Debug)]
+struct ReducedState {
+    t_s: f64,
+    step: usize,
+    /// Velocity coordinates `b` (`v = V b`).
+    b: DVector<f64>,
+    b_prev: DVector<f64>,
+    /// Displacement coordinates `a` (`u = V a`).
+    a: DVector<f64>,
+}
+
+/// A reduced-order run of a linear FSI scene (see the module doc).
+pub struct ReducedSolver {
+    params: FsiParams,
+    ops: ReducedOperators,
+    /// Cholesky factor of the reduced step matrix at `eta_level`.
+    step_factor: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    eta_level: f64,
+    fixed_level: bool,
+    state: ReducedState,
+    lens: Option<ReducedLens>,
+    /// `(probe index, rows of V interpolated at the probe: 2 × r)`.
+    probes: Vec<(usize, DMatrix<f64>)>,
+    /// Rows of `V` at the vertices, `[x (n_vertices), y (n_vertices)]` × r,
+    /// for field frames.
+    vertex_rows: DMatrix<f64>,
+    /// Solid pressure per vertex per basis vector (n_vertices × r).
+    vertex_pressure: DMatrix<f64>,
+    output: FsiOutput,
+    energy0_j: f64,
+    energy_in_j: f64,
+}
+
+impl ReducedSolver {
+    /// Assembles the full model, factorises it, builds the basis and
+    /// projects (the full factorisation is dropped afterwards).
+    pub fn new(mesh: &TriMesh, params: FsiParams, opts: &ReducedOptions) -> Result<Self, FsiError> {
+        Self::from_full(FsiSolver::new(mesh, params)?, opts)
+    }
+
+    /// Builds the reduced model from a freshly made full solver (at step
+    /// 0), reusing its operators and factorisation.
+    pub fn from_full(full: FsiSolver, opts: &ReducedOptions) -> Result<Self, FsiError> {
+        Self::from_full_with(full, opts, Vec::new())
+    }
+
+    /// As [`from_full`](Self::from_full), with `extra` velocity vectors
+    /// added to the basis (e.g. snapshots of a full run, for tests).
+    pub(crate) fn from_full_with(
+        mut full: FsiSolver,
+        opts: &ReducedOptions,
+        extra: Vec<Vec<f64>>,
+    ) -> Result<Self, FsiError> {
+        check_scope(&full)?;
+        if opts.states_per_sequence == 0
+            || !(opts.rel_tol > 0.0 && opts.rel_tol < 1.0)
+            || !(opts.shift_steps > 0.0 && opts.shift_steps.is_finite())
+        {
+            return Err(FsiError::Reduced(format!(
+                "states per sequence must be ≥ 1, the tolerance in (0, 1) and the shift multiple finite and > 0 (got {}, {}, {})",
+                opts.states_per_sequence, opts.rel_tol, opts.shift_steps
+            )));
+        }
+        let clock = Instant::now();
+        let (dt, th) = (full.params.time.dt_s, full.params.time.theta);
+        let levels = damping_levels(&full.params, opts)?;
+        let omega_max = rotation_rate_max(&full.params);
+        let omegas: Vec<f64> = if opts.coriolis_sequences && omega_max > 0.0 {
+            vec![0.0, omega_max]
+        } else {
+            vec![0.0]
+        };
+        let (eta_level0, fixed_level0) = (full.eta_level, full.fixed_level);
+        let n_v = full.ops.n_v;
+        let mut loads = [vec![0.0; 2 * n_v], vec![0.0; 2 * n_v]];
+        for i in 0..n_v {
+            loads[0][i] = full.ops.gy[i];
+            loads[0][n_v + i] = -full.ops.gx[i];
+            loads[1][i] = full.ops.gx[i];
+            loads[1][n_v + i] = full.ops.gy[i];
+        }
+        let mut vectors = Vec::new();
+        let mut factorisations = 0;
+        let mut factor_s = 0.0;
+        // the Krylov shift s₀ = 1/(θ Δt_shift): the run's own step matrix
+        // unless another shift is asked for
+        let shift_dt = opts.shift_steps * dt;
+        if shift_dt != dt {
+            let c = Instant::now();
+            full.lu = StepSolver::factor(
+                &full.ops,
+                full.params.linear_solver,
+                shift_dt,
+                th,
+                full.eta_level,
+            )?;
+            factor_s += c.elapsed().as_secs_f64();
+            factorisations += 1;
+        }
+        for &eta in &levels {
+            if eta != full.eta_level {
+                let c = Instant::now();
+                full.lu.refactor(&full.ops, shift_dt, th, eta)?;
+                factor_s += c.elapsed().as_secs_f64();
+                factorisations += 1;
+                full.eta_level = eta;
+            }
+            for &omega in &omegas {
+                for f in &loads {
+                    vectors.extend(basis::krylov_velocities(
+                        &full.ops,
+                        &full.lu,
+                        shift_dt,
+                        th,
+                        f,
+                        opts.states_per_sequence,
+                        omega,
+                    )?);
+                }
+            }
+        }
+        vectors.extend(extra);
+        let projector = divergence::DivergenceProjector::new(&full.ops)?;
+        for v in &mut vectors {
+            projector.project(v)?;
+        }
+        let (v, mv) = basis::m_orthonormal(&full.ops, &vectors, opts.rel_tol)?;
+        let ops = ReducedOperators::project(&full.ops, &v, &mv)?;
+        let r = v.ncols();
+        let lens = full.lens.take().map(|setup| {
+            let m = setup.fit.nodes.len();
+            let mut rows = DMatrix::<f64>::zeros(2 * m, r);
+            for (k, &i) in setup.fit.nodes.iter().enumerate() {
+                for j in 0..r {
+                    rows[(k, j)] = v[(i, j)];
+                    rows[(m + k, j)] = v[(n_v + i, j)];
+                }
+            }
+            let fit = RigidFit {
+                nodes: (0..m).collect(),
+                weights: setup.fit.weights.clone(),
+                reference: setup.fit.reference.clone(),
+            };
+            ReducedLens { setup, fit, rows }
+        });
+        let probes = full
+            .probes
+            .iter()
+            .map(|&(k, tri, rr)| {
+                let mut rows = DMatrix::<f64>::zeros(2, r);
+                for j in 0..r {
+                    let val = interpolate(&full.ops.vspace, v.column(j).as_slice(), tri, rr);
+                    rows[(0, j)] = val[0];
+                    rows[(1, j)] = val[1];
+                }
+                (k, rows)
+            })
+            .collect();
+        let nv = full.n_vertices;
+        let mut vertex_rows = DMatrix::<f64>::zeros(2 * nv, r);
+        for i in 0..nv {
+            for j in 0..r {
+                vertex_rows[(i, j)] = v[(i, j)];
+                vertex_rows[(nv + i, j)] = v[(n_v + i, j)];
+            }
+        }
+        let mut vertex_pressure = DMatrix::<f64>::zeros(nv, r);
+        let mut owner = vec![None; nv];
+        for (k, &(vtx, g)) in full.ops.pspace.dof_owner.iter().enumerate() {
+            // as the full solver's frames: a fluid dof wins the vertex
+            if g == 0 || owner[vtx].is_none() {
+                owner[vtx] = Some((k, g));
+            }
+        }
+        for (vtx, o) in owner.iter().enumerate() {
+            if let Some((k, g)) = *o
+                && g != 0
+            {
+                for j in 0..r {
+                    vertex_pressure[(vtx, j)] = ops.solid_pressure[(k, j)];
+                }
+            }
+        }
+        let (eta_level, fixed_level) = (eta_level0, fixed_level0);
+        let step_factor = stepper::step_matrix(&ops, dt, th, eta_level)?;
+        let stats = RunStats {
+            n_unknowns: full.ops.n(),
+            n_velocity_dofs: 2 * n_v,
+            n_pressure_dofs: full.ops.n_p,
+            factor_entries: full.output.stats.factor_entries,
+            factorisations: full.output.stats.factorisations + factorisations,
+            assemble_s: full.output.stats.assemble_s,
+            factor_s: full.output.stats.factor_s + factor_s,
+            reduced_dimension: r,
+            basis_s: clock.elapsed().as_secs_f64() - factor_s,
+            ..Default::default()
+        };
+        let output = FsiOutput {
+            probes: full
+                .output
+                .probes
+                .iter()
+                .map(|p| ProbeHistory {
+                    samples: Vec::new(),
+                    ..p.clone()
+                })
+                .collect(),
+            stats,
+            ..Default::default()
+        };
+        let zero = DVector::zeros(r);
+        Ok(Self {
+            params: full.params.clone(),
+            ops,
+            step_factor,
+            eta_level,
+            fixed_level,
+            state: ReducedState {
+                t_s: 0.0,
+                step: 0,
+                b: zero.clone(),
+                b_prev: zero.clone(),
+                a: zero,
+            },
+            lens,
+            probes,
+            vertex_rows,
+            vertex_pressure,
+            output,
+            energy0_j: 0.0,
+            energy_in_j: 0.0,
+        })
+    }
+
+    /// Counters and timings so far (the build's factorisations and basis
+    /// time included).
+    pub fn output_stats(&self) -> &RunStats {
+        &self.output.stats
+    }
+
+    /// Dimension of the reduced model.
+    pub fn dimension(&self) -> usize {
+        self.state.b.len()
+    }
+
+    /// Largest |B_f V| over the fluid constraint rows relative to the
+    /// largest |B V| (should be round-off: the basis is divergence-free in
+    /// the fluid).
+    pub fn fluid_divergence_rel(&self) -> f64 {
+        self.ops.fluid_divergence_rel
+    }
+}
+
+/// Refuses what the reduced model does not represent.
+fn check_scope(full: &FsiSolver) -> Result<(), FsiError> {
+    let p = &full.params;
+    let refuse = |what: &str| Err(FsiError::Reduced(format!("{what}; run the full solver")));
+    if full.state.step != 0 {
+        return refuse("the full solver has already stepped");
+    }
+    if p.convection {
+        return refuse("convection is nonlinear");
+    }
+    if p.geometric_nonlinearity {
+        return refuse("geometric nonlinearity is nonlinear");
+    }
+    if full.extra_load.is_some() {
+        return refuse("extra body loads are not projected");
+    }
+    if !p.force_boundaries.is_empty() {
+        return refuse("boundary forces need the fluid pressure, which is not reconstructed");
+    }
+    if full.ops.dirichlet.amp.iter().any(|&a| a != 0.0) {
+        return refuse("nonzero prescribed velocities (inflow, moving wall) are not projected");
+    }
+    if p.rotation.omega_rad_s(0.0) != 0.0 {
+        return refuse("the rotation must start from rest (ω(0) = 0)");
+    }
+    Ok(())
+}
+
+/// The damping levels of the basis sequences.
+fn damping_levels(params: &FsiParams, opts: &ReducedOptions) -> Result<Vec<f64>, FsiError> {
+    if !opts.damping_levels_pa_s.is_empty() {
+        if let Some(bad) = opts
+            .damping_levels_pa_s
+            .iter()
+            .find(|&&c| !(c >= 0.0 && c.is_finite()))
+        {
+            return Err(FsiError::Reduced(format!(
+                "damping level {bad} Pa·s is not finite and ≥ 0"
+            )));
+        }
+        return Ok(opts.damping_levels_pa_s.clone());
+    }
+    let Some(d) = params.damping.as_ref() else {
+        return Ok(vec![0.0]);
+    };
+    let (dt, end) = (params.time.dt_s, params.time.end_s);
+    let n = ((end / dt).ceil() as usize).max(1);
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for k in 0..=n {
+        let c = d.c_pa_s((k as f64 * dt).min(end));
+        lo = lo.min(c);
+        hi = hi.max(c);
+    }
+    // both ends of the run's C(t): measured on the porcine scene (coarse,
+    // 24 states), C_min and C_max gave a 1.8 % history error with 149
+    // dimensions; adding their geometric mean (16 states, 129 dimensions)
+    // 2.1–4.0 %
+    Ok(if hi > lo { vec![lo, hi] } else { vec![hi] })
+}
+
+/// The largest |ω| of the run's rotation (sampled at every step).
+fn rotation_rate_max(params: &FsiParams) -> f64 {
+    let (dt, end) = (params.time.dt_s, params.time.end_s);
+    let n = ((end / dt).ceil() as usize).max(1);
+    (0..=n)
+        .map(|k| params.rotation.omega_rad_s((k as f64 * dt).min(end)).abs())
+        .fold(0.0, f64::max)
+}

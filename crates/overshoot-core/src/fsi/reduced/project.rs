@@ -1,0 +1,197 @@
+//! Galerkin projection of the finite-element operators onto the reduced
+//! basis (see [`super`]): `A_r = VᵀAV`, `D_r`, `K_r = Vᵀ(K + K_vol)V` with
+//! the mixed solid pressure condensed, `G_r` (Coriolis) and the two load
+//! vectors.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::fem::CsrMatrix;
+
+use super::super::error::FsiError;
+use super::super::operators::Operators;
+use super::basis::dot;
+
+/// The reduced operators (`M_r = I`: the basis is M-orthonormal).
+pub(super) struct ReducedOperators {
+    /// Fluid viscosity `VᵀAV`.
+    pub a: DMatrix<f64>,
+    /// Unit Kelvin–Voigt operator `VᵀDV`.
+    pub d: DMatrix<f64>,
+    /// Shear plus condensed volumetric stiffness `Vᵀ(K + B_sᵀP_s⁻¹B_s)V`.
+    pub k: DMatrix<f64>,
+    /// Coriolis `VᵀGV`, `G v = 2(M v_y, −M v_x)`: the force is `ω G v`.
+    pub g: DMatrix<f64>,
+    /// Euler load per unit α: `Vᵀ(g_y, −g_x)`.
+    pub f_alpha: DVector<f64>,
+    /// Centrifugal load per unit ω²: `Vᵀ(g_x, g_y)`.
+    pub f_centrifugal: DVector<f64>,
+    /// Largest `|B_f φ|_q / Σ_j |B_qj φ_j|` over the fluid constraint rows
+    /// and basis vectors: the basis should be divergence-free in the fluid
+    /// (round-off; a check).
+    pub fluid_divergence_rel: f64,
+    /// Solid pressure level of each basis vector as a displacement,
+    /// `−P_s⁻¹ B_s V` (n_p × r; 0 on fluid unknowns).
+    pub solid_pressure: DMatrix<f64>,
+}
+
+/// `Vᵀ(X V)` for a sparse symmetric `X` over the velocity layout, over
+/// the rows where `X` has entries only (the damping lives on the zonules,
+/// the stiffness on the solids, the viscosity on the fluid).
+fn project_sparse(x: &CsrMatrix, v: &DMatrix<f64>) -> DMatrix<f64> {
+    let r = v.ncols();
+    let rows: Vec<usize> = (0..x.nrows)
+        .filter(|&i| x.row_ptr[i + 1] > x.row_ptr[i])
+        .collect();
+    let mut xv = DMatrix::<f64>::zeros(rows.len(), r);
+    let mut vs = DMatrix::<f64>::zeros(rows.len(), r);
+    for j in 0..r {
+        let col = v.column(j);
+        for (k, &i) in rows.iter().enumerate() {
+            xv[(k, j)] = (x.row_ptr[i]..x.row_ptr[i + 1])
+                .map(|e| x.val[e] * col[x.col[e]])
+                .sum();
+            vs[(k, j)] = col[i];
+        }
+    }
+    let p = vs.tr_mul(&xv);
+    0.5 * (&p + p.transpose())
+}
+
+impl ReducedOperators {
+    /// Projects the operators of `ops` onto the M-orthonormal `v` (with
+    /// `mv = M V`).
+    pub(super) fn project(
+        ops: &Operators,
+        v: &DMatrix<f64>,
+        mv: &DMatrix<f64>,
+    ) -> Result<Self, FsiError> {
+        let (n2, r) = v.shape();
+        let n_v = ops.n_v;
+        let a = project_sparse(&ops.visc, v);
+        let d = project_sparse(&ops.damp, v);
+        let mut k = project_sparse(&ops.stiff, v);
+        // condensed mixed pressure: K_vol = B_sᵀ P_s⁻¹ B_s
+        let n_p = ops.n_p;
+        let mut bv = DMatrix::<f64>::zeros(n_p, r);
+        for j in 0..r {
+            ops.div
+                .mul_vec(v.column(j).as_slice(), bv.column_mut(j).as_mut_slice());
+        }
+        // |B_f V| against Σ|B_f||V| on the fluid rows the solver imposes
+        let mut fluid_div = 0.0f64;
+        for q in 0..n_p {
+            if ops.p_solid[q] || ops.pinned == Some(2 * n_v + q) {
+                continue;
+            }
+            for j in 0..r {
+                let col = v.column(j);
+                let scale: f64 = (ops.div.row_ptr[q]..ops.div.row_ptr[q + 1])
+                    .map(|e| (ops.div.val[e] * col[ops.div.col[e]]).abs())
+                    .sum();
+                if scale > 0.0 {
+                    fluid_div = fluid_div.max(bv[(q, j)].abs() / scale);
+                }
+            }
+        }
+        let mut ys = DMatrix::<f64>::zeros(n_p, r);
+        let mut zs = DMatrix::<f64>::zeros(n_p, r);
+        for j in 0..r {
+            let y: Vec<f64> = (0..n_p)
+                .map(|q| if ops.p_solid[q] { bv[(q, j)] } else { 0.0 })
+                .collect();
+            let z = solve_pressure_mass(&ops.pmass, &ops.p_solid, &y)?;
+            ys.column_mut(j).copy_from_slice(&y);
+            zs.column_mut(j).copy_from_slice(&z);
+        }
+        let kvol = ys.tr_mul(&zs);
+        k += 0.5 * (&kvol + kvol.transpose());
+        // Coriolis from M V
+        let mut gv = DMatrix::<f64>::zeros(n2, r);
+        for j in 0..r {
+            for i in 0..n_v {
+                gv[(i, j)] = 2.0 * mv[(n_v + i, j)];
+                gv[(n_v + i, j)] = -2.0 * mv[(i, j)];
+            }
+        }
+        let g = v.tr_mul(&gv);
+        let mut fa = vec![0.0; n2];
+        let mut fc = vec![0.0; n2];
+        for i in 0..n_v {
+            fa[i] = ops.gy[i];
+            fa[n_v + i] = -ops.gx[i];
+            fc[i] = ops.gx[i];
+            fc[n_v + i] = ops.gy[i];
+        }
+        let reduce = |f: &[f64]| DVector::from_fn(r, |j, _| dot(v.column(j).as_slice(), f));
+        Ok(Self {
+            a,
+            d,
+            k,
+            g,
+            f_alpha: reduce(&fa),
+            f_centrifugal: reduce(&fc),
+            fluid_divergence_rel: fluid_div,
+            solid_pressure: -zs,
+        })
+    }
+}
+
+/// Solves `P_s z = y` on the solid pressure unknowns (`P_s` the pressure
+/// mass weighted by 1/λ: symmetric positive definite there) by
+/// Jacobi-preconditioned conjugate gradients to a relative residual of
+/// 1e-13 (a mass matrix: a few dozen iterations).
+fn solve_pressure_mass(p: &CsrMatrix, solid: &[bool], y: &[f64]) -> Result<Vec<f64>, FsiError> {
+    let n = y.len();
+    let diag: Vec<f64> = (0..n)
+        .map(|i| if solid[i] { p.get(i, i) } else { 0.0 })
+        .collect();
+    if let Some(i) = (0..n).find(|&i| solid[i] && !(diag[i] > 0.0)) {
+        return Err(FsiError::Reduced(format!(
+            "solid pressure unknown {i} has no positive mass (1/λ = 0?)"
+        )));
+    }
+    let apply = |x: &[f64], out: &mut [f64]| {
+        p.mul_vec(x, out);
+        for i in 0..n {
+            if !solid[i] {
+                out[i] = 0.0;
+            }
+        }
+    };
+    let precond = |r: &[f64]| -> Vec<f64> {
+        (0..n)
+            .map(|i| if solid[i] { r[i] / diag[i] } else { 0.0 })
+            .collect()
+    };
+    let mut x = vec![0.0; n];
+    let mut r: Vec<f64> = y.to_vec();
+    let norm_y = dot(y, y).sqrt();
+    if norm_y == 0.0 {
+        return Ok(x);
+    }
+    let mut z = precond(&r);
+    let mut d = z.clone();
+    let mut rz = dot(&r, &z);
+    let mut ad = vec![0.0; n];
+    for _ in 0..500 {
+        apply(&d, &mut ad);
+        let alpha = rz / dot(&d, &ad);
+        for i in 0..n {
+            x[i] += alpha * d[i];
+            r[i] -= alpha * ad[i];
+        }
+        if dot(&r, &r).sqrt() <= 1e-13 * norm_y {
+            return Ok(x);
+        }
+        z = precond(&r);
+        let rz1 = dot(&r, &z);
+        let beta = rz1 / rz;
+        rz = rz1;
+        for i in 0..n {
+            d[i] = z[i] + beta * d[i];
+        }
+    }
+    Err(FsiError::Reduced(
+        "the solid pressure mass solve did not converge in 500 iterations".into(),
+    ))
+}
