@@ -235,6 +235,7 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                 let mut solve_s = 0.0;
                 let mut last = None;
                 let mut first_factor_s = 0.0;
+                let mut build = None;
                 for _ in 0..sweep.repeats.max(1) {
                     let c = Instant::now();
                     let cpu0 = process_cpu_s().unwrap_or(f64::NAN);
@@ -252,6 +253,7 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                         };
                         let mut rom = ReducedSolver::new(&mesh, p.clone(), &opts)?;
                         first_factor_s = rom.output_stats().factor_s;
+                        build = Some(rom.build_times());
                         rom.run(&NoControl, None)?
                     };
                     walls.push(c.elapsed().as_secs_f64());
@@ -283,6 +285,11 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                     "model": if reduced == 0 { "full".to_string() } else { format!("reduced({reduced} states per sequence)") },
                     "reduced_dimension": st.reduced_dimension,
                     "basis_s": st.basis_s,
+                    "basis_build": build.map(|b| serde_json::json!({
+                        "factor_s": b.factor_s, "krylov_s": b.krylov_s,
+                        "divergence_s": b.divergence_s, "orthonormal_s": b.orthonormal_s,
+                        "project_s": b.project_s, "raw_vectors": b.raw_vectors,
+                    })),
                     "factor_entries": st.factor_entries,
                     "refinement_steps": st.refinement_steps,
                     "convection": p.convection,
@@ -342,8 +349,14 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                     );
                     if reduced > 0 {
                         println!(
-                            "    reduced-order model: {} states per sequence, dimension {}, basis {:.2} s (of the wall time above)",
-                            reduced, st.reduced_dimension, st.basis_s
+                            "    reduced-order model: {} states per sequence, dimension {}, basis {:.2} s (of the wall time above){}",
+                            reduced,
+                            st.reduced_dimension,
+                            st.basis_s,
+                            build.map_or(String::new(), |b| format!(
+                                ": {} Krylov vectors {:.2} s, extra factorisations {:.2} s, divergence projection {:.2} s, M-orthonormalisation {:.2} s, operator projection {:.2} s",
+                                b.raw_vectors, b.krylov_s, b.factor_s, b.divergence_s, b.orthonormal_s, b.project_s
+                            ))
                         );
                     }
                     if let Some(d) = deviation {

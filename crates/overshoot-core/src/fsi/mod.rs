@@ -122,6 +122,18 @@
 //! `(C − η)·D·v*` (second order) was tried and diverges on the porcine
 //! scene within 16 ms.
 //!
+//! ## Reduced-order model ([`reduced`])
+//!
+//! With convection and geometric nonlinearity off the model is linear, and
+//! [`reduced::ReducedSolver`] runs the same θ-scheme on a Galerkin
+//! projection onto rational Krylov sequences of the step matrix (module
+//! doc there). Measured against the full run at the same Δt (camera
+//! view): toy eye 0.27 % (dec) with 151 dimensions; porcine coarse 1.8 % /
+//! 1.4 % / 1.4 % (dec / tilt / eq. 4) with 149 dimensions in 10.6 s, 0.6 %
+//! / 0.4 % / 0.7 % with 200 in 14.5 s, against 28.6 s for the full run —
+//! the basis (Krylov solves and dense projections), not the 0.05 ms
+//! reduced steps, is the cost.
+//!
 //! ## Verification figures (measured on the shared 2-core box, branch `fsi`)
 //!
 //! | check | result | command |

@@ -8,6 +8,7 @@ use crate::fem::SolveError;
 use super::super::error::FsiError;
 use super::super::operators::Operators;
 use super::super::step_solver::StepSolver;
+use super::dense;
 
 /// `out = M v` for a velocity-layout vector (`[x (n_v), y (n_v)]`, the
 /// scalar ρ-mass applied per component).
@@ -190,7 +191,7 @@ pub(super) fn m_orthonormal(
             mx[(i, j)] = tmp[i] / norm;
         }
     }
-    let gram = x.tr_mul(&mx);
+    let gram = dense::tr_mul(&x, &mx);
     let gram = 0.5 * (&gram + gram.transpose());
     let eig = gram.symmetric_eigen();
     let lmax = eig.eigenvalues.iter().fold(0.0f64, |a, &b| a.max(b));
@@ -209,10 +210,10 @@ pub(super) fn m_orthonormal(
             t[(r, c)] = eig.eigenvectors[(r, k)] * s;
         }
     }
-    let mut v = &x * &t;
-    let mut mv = &mx * &t;
+    let mut v = dense::mul(&x, &t);
+    let mut mv = dense::mul(&mx, &t);
     // second pass: V ← V L⁻ᵀ with L Lᵀ = Vᵀ M V
-    let gram2 = v.tr_mul(&mv);
+    let gram2 = dense::tr_mul(&v, &mv);
     let gram2 = 0.5 * (&gram2 + gram2.transpose());
     let chol = gram2.cholesky().ok_or_else(|| {
         FsiError::Reduced("the reduced basis lost its rank in re-orthonormalisation".into())
@@ -222,8 +223,8 @@ pub(super) fn m_orthonormal(
         .solve_lower_triangular(&DMatrix::identity(keep.len(), keep.len()))
         .ok_or_else(|| FsiError::Reduced("singular Cholesky factor of the basis".into()))?;
     let r_inv = l_inv.transpose();
-    v = &v * &r_inv;
-    mv = &mv * &r_inv;
+    v = dense::mul(&v, &r_inv);
+    mv = dense::mul(&mv, &r_inv);
     Ok((v, mv))
 }
 

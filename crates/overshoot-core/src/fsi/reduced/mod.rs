@@ -27,11 +27,12 @@
 //! `|s − s₀| < s₀` reaches every stable pole's neighbourhood on the
 //! frequency axis as the sequence grows.
 //!
-//! One sequence per load vector (Euler, centrifugal), per damping level
-//! (by default the run's C_min and C_max — the damping enters the reduced
-//! model exactly as `η D_r`, but the subspace must contain the responses
-//! at every level) and per rotation rate (ω = 0 and the run's largest ω
-//! in the shifted operator, see [`ReducedOptions::coriolis_sequences`]).
+//! One sequence per load vector (Euler, centrifugal) and per damping level
+//! (by default C_min … C_max, one level per factor 10 — the damping enters
+//! the reduced model exactly as `η D_r`, but the subspace must contain the
+//! responses at every level), with the Coriolis coupling of the run's
+//! largest ω in the shifted operator
+//! ([`ReducedOptions::coriolis_sequences`]).
 //! The velocity parts of all sequences span the basis (the displacement
 //! parts lie in the same span: `u_{k+1} = θΔt (u_k + v_{k+1})`); one
 //! M-orthonormal basis `V` of their union is made by a truncated Gram
@@ -73,6 +74,7 @@
 //! the tests and BENCHMARKS.md ("Reduced-order model").
 
 mod basis;
+mod dense;
 mod divergence;
 mod project;
 mod stepper;
@@ -98,13 +100,17 @@ use project::ReducedOperators;
 pub struct ReducedOptions {
     /// Arnoldi states per (load vector, damping level) sequence.
     pub states_per_sequence: usize,
-    /// Damping levels (Pa·s) at which sequences are built; empty: the
-    /// smallest and largest C(t) of the run (0 without damping).
+    /// Damping levels (Pa·s) at which sequences are built; empty: C_min …
+    /// C_max of the run, one level per factor 10 (both ends included; 0
+    /// without damping).
     pub damping_levels_pa_s: Vec<f64>,
-    /// Also build every sequence with the Coriolis coupling of the largest
-    /// rotation rate in the shifted operator (`−ω̂G` beside `S/θ`): the
-    /// load sequences at ω = 0 alone miss the Coriolis response (measured:
-    /// a 4–5 % plateau of the decentration error on the toy eye).
+    /// Build the sequences with the Coriolis coupling of the run's largest
+    /// rotation rate ω̂ in the shifted operator (`−ω̂G` beside `S/θ`)
+    /// instead of at ω = 0. Measured: at ω = 0 alone the decentration error
+    /// stalls at 4–5 % on the toy eye; on the porcine scene the ω̂
+    /// sequences alone did as well as ω = 0 and ω̂ together (1.9 / 2.1 /
+    /// 1.5 % against 1.8 / 1.4 / 1.4 %, dec / tilt / eq. 4) at half the
+    /// vectors.
     pub coriolis_sequences: bool,
     /// The Krylov shift `s₀ = 1/(θ·K·Δt)` as the multiple `K` of the
     /// run's time step: `K = 1` reuses the run's own factorisation, larger
@@ -173,6 +179,24 @@ pub struct ReducedSolver {
     output: FsiOutput,
     energy0_j: f64,
     energy_in_j: f64,
+    build_times: BuildTimes,
+}
+
+/// Where the basis build spent its wall time (s).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BuildTimes {
+    /// The extra factorisations (shifted step matrix, damping levels).
+    pub factor_s: f64,
+    /// Krylov solves and Arnoldi orthogonalisation.
+    pub krylov_s: f64,
+    /// Fluid-divergence projection of the raw vectors.
+    pub divergence_s: f64,
+    /// M-orthonormalisation of their union.
+    pub orthonormal_s: f64,
+    /// Galerkin projection of the operators.
+    pub project_s: f64,
+    /// Krylov vectors before deflation.
+    pub raw_vectors: usize,
 }
 
 impl ReducedSolver {
@@ -210,7 +234,7 @@ impl ReducedSolver {
         let levels = damping_levels(&full.params, opts)?;
         let omega_max = rotation_rate_max(&full.params);
         let omegas: Vec<f64> = if opts.coriolis_sequences && omega_max > 0.0 {
-            vec![0.0, omega_max]
+            vec![omega_max]
         } else {
             vec![0.0]
         };
@@ -264,12 +288,25 @@ impl ReducedSolver {
             }
         }
         vectors.extend(extra);
+        let krylov_s = clock.elapsed().as_secs_f64() - factor_s;
         let projector = divergence::DivergenceProjector::new(&full.ops)?;
         for v in &mut vectors {
             projector.project(v)?;
         }
+        let divergence_s = clock.elapsed().as_secs_f64() - factor_s - krylov_s;
         let (v, mv) = basis::m_orthonormal(&full.ops, &vectors, opts.rel_tol)?;
+        let orthonormal_s = clock.elapsed().as_secs_f64() - factor_s - krylov_s - divergence_s;
         let ops = ReducedOperators::project(&full.ops, &v, &mv)?;
+        let project_s =
+            clock.elapsed().as_secs_f64() - factor_s - krylov_s - divergence_s - orthonormal_s;
+        let build_times = BuildTimes {
+            factor_s,
+            krylov_s,
+            divergence_s,
+            orthonormal_s,
+            project_s,
+            raw_vectors: vectors.len(),
+        };
         let r = v.ncols();
         let lens = full.lens.take().map(|setup| {
             let m = setup.fit.nodes.len();
@@ -373,6 +410,7 @@ impl ReducedSolver {
             output,
             energy0_j: 0.0,
             energy_in_j: 0.0,
+            build_times,
         })
     }
 
@@ -380,6 +418,11 @@ impl ReducedSolver {
     /// time included).
     pub fn output_stats(&self) -> &RunStats {
         &self.output.stats
+    }
+
+    /// Where the basis build spent its time.
+    pub fn build_times(&self) -> BuildTimes {
+        self.build_times
     }
 
     /// Dimension of the reduced model.
@@ -448,11 +491,18 @@ fn damping_levels(params: &FsiParams, opts: &ReducedOptions) -> Result<Vec<f64>,
         lo = lo.min(c);
         hi = hi.max(c);
     }
-    // both ends of the run's C(t): measured on the porcine scene (coarse,
-    // 24 states), C_min and C_max gave a 1.8 % history error with 149
-    // dimensions; adding their geometric mean (16 states, 129 dimensions)
-    // 2.1–4.0 %
-    Ok(if hi > lo { vec![lo, hi] } else { vec![hi] })
+    // C_min … C_max, one level per factor 10: measured on the porcine scene
+    // (coarse, 24 states, shift 12 Δt), the ends alone (5, 400 Pa·s) gave
+    // 1.9 / 2.1 / 1.5 % (dec / tilt / eq. 4), three levels (5, 45, 400)
+    // 0.6 / 0.2 / 0.8 %
+    if !(hi > 0.0) {
+        return Ok(vec![0.0]);
+    }
+    let lo = lo.max(1e-3 * hi);
+    let intervals = ((hi / lo).log10().ceil() as usize).max(1);
+    Ok((0..=intervals)
+        .map(|k| lo * (hi / lo).powf(k as f64 / intervals as f64))
+        .collect())
 }
 
 /// The largest |ω| of the run's rotation (sampled at every step).

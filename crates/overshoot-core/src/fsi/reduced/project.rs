@@ -10,6 +10,7 @@ use crate::fem::CsrMatrix;
 use super::super::error::FsiError;
 use super::super::operators::Operators;
 use super::basis::dot;
+use super::dense;
 
 /// The reduced operators (`M_r = I`: the basis is M-orthonormal).
 pub(super) struct ReducedOperators {
@@ -53,7 +54,7 @@ fn project_sparse(x: &CsrMatrix, v: &DMatrix<f64>) -> DMatrix<f64> {
             vs[(k, j)] = col[i];
         }
     }
-    let p = vs.tr_mul(&xv);
+    let p = dense::tr_mul(&vs, &xv);
     0.5 * (&p + p.transpose())
 }
 
@@ -103,7 +104,7 @@ impl ReducedOperators {
             ys.column_mut(j).copy_from_slice(&y);
             zs.column_mut(j).copy_from_slice(&z);
         }
-        let kvol = ys.tr_mul(&zs);
+        let kvol = dense::tr_mul(&ys, &zs);
         k += 0.5 * (&kvol + kvol.transpose());
         // Coriolis from M V
         let mut gv = DMatrix::<f64>::zeros(n2, r);
@@ -113,7 +114,7 @@ impl ReducedOperators {
                 gv[(n_v + i, j)] = -2.0 * mv[(i, j)];
             }
         }
-        let g = v.tr_mul(&gv);
+        let g = dense::tr_mul(v, &gv);
         let mut fa = vec![0.0; n2];
         let mut fc = vec![0.0; n2];
         for i in 0..n_v {

@@ -40,10 +40,11 @@ fn reduced_deviation(
     (dev, rom, out)
 }
 
-/// Measured (2026-12-15, defaults: 24 states per sequence, shift 12 Δt):
-/// dimension 151, history within 0.27 % (dec), 0.02 % (tilt), 0.48 %
-/// (eq. 4) as the camera sees it; without the Coriolis sequences 5.0 % /
-/// 1.6 % / 10.6 %.
+/// Measured (2026-12-15, defaults: 24 states per sequence, shift 12 Δt,
+/// sequences at ω̂ on 3 damping levels): dimension 117, history within
+/// 1.0 % (dec), 0.7 % (tilt), 1.2 % (eq. 4) as the camera sees it; with
+/// sequences at both ω = 0 and ω̂ (151 dimensions) 0.27 / 0.02 / 0.48 %;
+/// at ω = 0 only 5.0 % / 1.6 % / 10.6 %.
 #[test]
 fn reduced_run_follows_the_full_run_on_the_damped_toy_eye() {
     let (mesh, params) = damped_toy_eye();
@@ -55,7 +56,7 @@ fn reduced_run_follows_the_full_run_on_the_damped_toy_eye() {
         out.energy_closure(),
         rom.fluid_divergence_rel()
     );
-    assert!(dev.dec_camera < 0.01 && dev.tilt_camera < 0.01 && dev.eq4_camera < 0.015, "{dev:?}");
+    assert!(dev.dec_camera < 0.02 && dev.tilt_camera < 0.02 && dev.eq4_camera < 0.025, "{dev:?}");
     assert!(out.energy_closure() < 1e-8, "{}", out.energy_closure());
     assert!(rom.fluid_divergence_rel() < 1e-6, "{}", rom.fluid_divergence_rel());
     assert_eq!(out.lens_pose.len(), reference.len());

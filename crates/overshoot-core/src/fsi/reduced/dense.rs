@@ -1,0 +1,57 @@
+//! Dense products of tall basis matrices through faer's matrix
+//! multiplication (its AVX2/FMA kernels; nalgebra's `tr_mul` on the same
+//! sizes was measured ≈ 7 Gflop/s, the largest cost of the basis build).
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+use nalgebra::DMatrix;
+
+fn view(a: &DMatrix<f64>) -> MatRef<'_, f64> {
+    MatRef::from_column_major_slice(a.as_slice(), a.nrows(), a.ncols())
+}
+
+/// `aᵀ b`.
+pub(super) fn tr_mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    assert_eq!(a.nrows(), b.nrows(), "tr_mul: row counts differ");
+    let mut out = DMatrix::<f64>::zeros(a.ncols(), b.ncols());
+    let (r, c) = out.shape();
+    matmul(
+        MatMut::from_column_major_slice_mut(out.as_mut_slice(), r, c),
+        Accum::Replace,
+        view(a).transpose(),
+        view(b),
+        1.0,
+        Par::Seq,
+    );
+    out
+}
+
+/// `a b`.
+pub(super) fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    assert_eq!(a.ncols(), b.nrows(), "mul: inner dimensions differ");
+    let mut out = DMatrix::<f64>::zeros(a.nrows(), b.ncols());
+    let (r, c) = out.shape();
+    matmul(
+        MatMut::from_column_major_slice_mut(out.as_mut_slice(), r, c),
+        Accum::Replace,
+        view(a),
+        view(b),
+        1.0,
+        Par::Seq,
+    );
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn products_agree_with_nalgebra() {
+        let a = DMatrix::<f64>::from_fn(37, 5, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+        let b = DMatrix::<f64>::from_fn(37, 4, |i, j| ((i * 5 + j) % 7) as f64 * 0.5);
+        let c = DMatrix::<f64>::from_fn(5, 3, |i, j| (i as f64) - (j as f64) * 0.25);
+        assert!((tr_mul(&a, &b) - a.tr_mul(&b)).abs().max() < 1e-12);
+        assert!((mul(&a, &c) - &a * &c).abs().max() < 1e-12);
+    }
+}
