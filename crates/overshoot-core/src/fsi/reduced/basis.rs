@@ -136,28 +136,24 @@ pub(super) fn krylov_velocities(
         let w: Vec<f64> = su.iter().map(|x| th_dt * th_dt * x).collect();
         mass_apply(ops, v, &mut mv);
         ops.stiff.mul_vec(&w, &mut kw);
-        let momentum: Vec<f64> = mv.iter().zip(&kw).map(|(m, k)| m - k).collect();
+        let mut momentum: Vec<f64> = mv.iter().zip(&kw).map(|(m, k)| m - k).collect();
+        // Coriolis at ω̂: the shifted operator has −ω̂G beside S/θ, i.e.
+        // `(S/θ) v′ = … + ω̂ G v′`; with v′ ≈ v/s₀ lagged to the current
+        // vector (one solve instead of a fixed point: ω̂/s₀ ≈ 0.03 on the
+        // porcine run, and a subspace generator needs no more)
+        if coriolis_omega != 0.0 {
+            let g = coriolis_apply(ops, v);
+            let c = coriolis_omega * th_dt;
+            for (m, gi) in momentum.iter_mut().zip(&g) {
+                *m += c * gi;
+            }
+        }
         ops.div.mul_vec(&w, &mut bw);
         let constraint: Vec<f64> = bw.iter().map(|b| b / (theta * th_dt)).collect();
-        let mut v1: Vec<f64> = solve_velocity(ops, lu, &momentum, Some(&constraint))?
+        let v1: Vec<f64> = solve_velocity(ops, lu, &momentum, Some(&constraint))?
             .into_iter()
             .map(|x| theta * x)
             .collect();
-        // with Coriolis at ω̂ the shifted operator has −ω̂G beside S/θ; one
-        // fixed-point correction (ω̂/s₀ ≈ 10⁻³: the vector to ≈ 10⁻⁶, ample
-        // for a subspace)
-        if coriolis_omega != 0.0 {
-            let g = coriolis_apply(ops, &v1);
-            let rhs: Vec<f64> = momentum
-                .iter()
-                .zip(&g)
-                .map(|(m, gi)| m + coriolis_omega * gi)
-                .collect();
-            v1 = solve_velocity(ops, lu, &rhs, Some(&constraint))?
-                .into_iter()
-                .map(|x| theta * x)
-                .collect();
-        }
         // s₀u′ = s₀θΔt(u + v′) = s₀u + v′
         let su1: Vec<f64> = su.iter().zip(&v1).map(|(a, b)| a + b).collect();
         next = (su1, v1);
@@ -172,7 +168,7 @@ pub(super) fn krylov_velocities(
 /// restores orthonormality to round-off. Returns `(V, M V)`.
 pub(super) fn m_orthonormal(
     ops: &Operators,
-    vectors: &[Vec<f64>],
+    vectors: Vec<Vec<f64>>,
     rel_tol: f64,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), FsiError> {
     let n2 = 2 * ops.n_v;
@@ -180,9 +176,11 @@ pub(super) fn m_orthonormal(
     let mut x = DMatrix::<f64>::zeros(n2, m);
     let mut mx = DMatrix::<f64>::zeros(n2, m);
     let mut tmp = vec![0.0; n2];
-    for (j, v) in vectors.iter().enumerate() {
-        mass_apply(ops, v, &mut tmp);
-        let norm = dot(v, &tmp).sqrt();
+    // each vector is dropped once copied (memory: the paper preset's 144
+    // vectors are 230 MB)
+    for (j, v) in vectors.into_iter().enumerate() {
+        mass_apply(ops, &v, &mut tmp);
+        let norm = dot(&v, &tmp).sqrt();
         if !(norm > 0.0) {
             continue;
         }
@@ -211,7 +209,9 @@ pub(super) fn m_orthonormal(
         }
     }
     let mut v = dense::mul(&x, &t);
+    drop(x);
     let mut mv = dense::mul(&mx, &t);
+    drop(mx);
     // second pass: V ← V L⁻ᵀ with L Lᵀ = Vᵀ M V
     let gram2 = dense::tr_mul(&v, &mv);
     let gram2 = 0.5 * (&gram2 + gram2.transpose());

@@ -200,39 +200,51 @@ pub struct BuildTimes {
 }
 
 impl ReducedSolver {
-    /// Assembles the full model, factorises it, builds the basis and
-    /// projects (the full factorisation is dropped afterwards).
+    /// Assembles the full model, factorises its step matrix at the shifted
+    /// time step only (the run's own step matrix is never needed), builds
+    /// the basis and projects; the full factorisation is dropped afterwards.
     pub fn new(mesh: &TriMesh, params: FsiParams, opts: &ReducedOptions) -> Result<Self, FsiError> {
-        Self::from_full(FsiSolver::new(mesh, params)?, opts)
+        check_options(opts)?;
+        let mut shifted = params.clone();
+        shifted.time.dt_s = opts.shift_steps * params.time.dt_s;
+        shifted.time.output_interval_s = shifted.time.output_interval_s.max(shifted.time.dt_s);
+        Self::build(FsiSolver::new(mesh, shifted)?, params, opts, Vec::new())
     }
 
     /// Builds the reduced model from a freshly made full solver (at step
-    /// 0), reusing its operators and factorisation.
+    /// 0), reusing its operators (and its factorisation when the shift is
+    /// one step).
     pub fn from_full(full: FsiSolver, opts: &ReducedOptions) -> Result<Self, FsiError> {
-        Self::from_full_with(full, opts, Vec::new())
+        let params = full.params.clone();
+        Self::build(full, params, opts, Vec::new())
     }
 
     /// As [`from_full`](Self::from_full), with `extra` velocity vectors
     /// added to the basis (e.g. snapshots of a full run, for tests).
+    #[cfg(test)]
     pub(crate) fn from_full_with(
+        full: FsiSolver,
+        opts: &ReducedOptions,
+        extra: Vec<Vec<f64>>,
+    ) -> Result<Self, FsiError> {
+        let params = full.params.clone();
+        Self::build(full, params, opts, extra)
+    }
+
+    /// The build: `full` holds the operators and a factorisation of its own
+    /// `params.time.dt_s`; `params` is the run to reduce (same model).
+    fn build(
         mut full: FsiSolver,
+        params: FsiParams,
         opts: &ReducedOptions,
         extra: Vec<Vec<f64>>,
     ) -> Result<Self, FsiError> {
         check_scope(&full)?;
-        if opts.states_per_sequence == 0
-            || !(opts.rel_tol > 0.0 && opts.rel_tol < 1.0)
-            || !(opts.shift_steps > 0.0 && opts.shift_steps.is_finite())
-        {
-            return Err(FsiError::Reduced(format!(
-                "states per sequence must be ≥ 1, the tolerance in (0, 1) and the shift multiple finite and > 0 (got {}, {}, {})",
-                opts.states_per_sequence, opts.rel_tol, opts.shift_steps
-            )));
-        }
+        check_options(opts)?;
         let clock = Instant::now();
-        let (dt, th) = (full.params.time.dt_s, full.params.time.theta);
-        let levels = damping_levels(&full.params, opts)?;
-        let omega_max = rotation_rate_max(&full.params);
+        let (dt, th) = (params.time.dt_s, params.time.theta);
+        let levels = damping_levels(&params, opts)?;
+        let omega_max = rotation_rate_max(&params);
         let omegas: Vec<f64> = if opts.coriolis_sequences && omega_max > 0.0 {
             vec![omega_max]
         } else {
@@ -253,7 +265,7 @@ impl ReducedSolver {
         // the Krylov shift s₀ = 1/(θ Δt_shift): the run's own step matrix
         // unless another shift is asked for
         let shift_dt = opts.shift_steps * dt;
-        if shift_dt != dt {
+        if shift_dt != full.params.time.dt_s {
             let c = Instant::now();
             full.lu = StepSolver::factor(
                 &full.ops,
@@ -294,7 +306,8 @@ impl ReducedSolver {
             projector.project(v)?;
         }
         let divergence_s = clock.elapsed().as_secs_f64() - factor_s - krylov_s;
-        let (v, mv) = basis::m_orthonormal(&full.ops, &vectors, opts.rel_tol)?;
+        let raw_vectors = vectors.len();
+        let (v, mv) = basis::m_orthonormal(&full.ops, vectors, opts.rel_tol)?;
         let orthonormal_s = clock.elapsed().as_secs_f64() - factor_s - krylov_s - divergence_s;
         let ops = ReducedOperators::project(&full.ops, &v, &mv)?;
         let project_s =
@@ -305,7 +318,7 @@ impl ReducedSolver {
             divergence_s,
             orthonormal_s,
             project_s,
-            raw_vectors: vectors.len(),
+            raw_vectors,
         };
         let r = v.ncols();
         let lens = full.lens.take().map(|setup| {
@@ -391,7 +404,7 @@ impl ReducedSolver {
         };
         let zero = DVector::zeros(r);
         Ok(Self {
-            params: full.params.clone(),
+            params,
             ops,
             step_factor,
             eta_level,
@@ -436,6 +449,19 @@ impl ReducedSolver {
     pub fn fluid_divergence_rel(&self) -> f64 {
         self.ops.fluid_divergence_rel
     }
+}
+
+fn check_options(opts: &ReducedOptions) -> Result<(), FsiError> {
+    if opts.states_per_sequence == 0
+        || !(opts.rel_tol > 0.0 && opts.rel_tol < 1.0)
+        || !(opts.shift_steps > 0.0 && opts.shift_steps.is_finite())
+    {
+        return Err(FsiError::Reduced(format!(
+            "states per sequence must be ≥ 1, the tolerance in (0, 1) and the shift multiple finite and > 0 (got {}, {}, {})",
+            opts.states_per_sequence, opts.rel_tol, opts.shift_steps
+        )));
+    }
+    Ok(())
 }
 
 /// Refuses what the reduced model does not represent.
