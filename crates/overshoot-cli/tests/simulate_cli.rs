@@ -264,3 +264,50 @@ convection = true
     );
     assert_eq!(line.matches("diverged").count(), 1, "{line}");
 }
+
+/// `--reduced-states` on the eye scene: the reduced-order model writes the
+/// same file set, says what it is in the summary, and is refused for case
+/// files with a message that names the flag.
+#[test]
+fn reduced_model_simulates_the_eye_scene_and_refuses_case_files() {
+    let dir = temp_dir("reduced");
+    let scene =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/porcine_ex_vivo_2024.toml");
+    let out = cli()
+        .arg("simulate")
+        .arg(&scene)
+        .args([
+            "--preset",
+            "coarse",
+            "--end-s",
+            "0.02",
+            "--reduced-states",
+            "8",
+            "--vtu-every",
+            "0",
+            "--out",
+        ])
+        .arg(&dir)
+        .arg("--json")
+        .output()
+        .unwrap();
+    let v = json(&out);
+    assert_eq!(v["reduced_model"]["states_per_sequence"], 8);
+    let dim = v["reduced_model"]["dimension"].as_u64().unwrap();
+    assert!(dim > 10 && dim <= 48, "dimension {dim}");
+    assert_eq!(v["steps"], 100);
+    let pose = std::fs::read_to_string(dir.join("lens_pose.csv")).unwrap();
+    assert!(pose.lines().count() > 40, "{pose}");
+    let closure = v["energy"]["closure_rel"].as_f64().unwrap();
+    assert!(closure < 1e-8, "energy closure {closure}");
+    let refused = cli()
+        .arg("simulate")
+        .arg(benchmarks().join("spin_up.toml"))
+        .args(["--reduced-states", "8", "--out"])
+        .arg(temp_dir("reduced-case"))
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("--reduced-states"), "{err}");
+}

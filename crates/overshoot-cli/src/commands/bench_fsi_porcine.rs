@@ -266,7 +266,11 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                         "{}_e{e_kpa}kpa_dt{dt_ms}ms_{}{}",
                         format!("{:?}", sweep.preset).to_lowercase(),
                         if single { "single" } else { "adaptive" },
-                        if reduced == 0 { String::new() } else { format!("_reduced{reduced}") }
+                        if reduced == 0 {
+                            String::new()
+                        } else {
+                            format!("_reduced{reduced}")
+                        }
                     );
                     write_pose_csv(&dir.join(label), &out.lens_pose)?;
                 }

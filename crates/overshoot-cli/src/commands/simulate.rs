@@ -17,6 +17,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use overshoot_core::fsi::case::{Case, SolveMode, is_case_file, run_case};
+use overshoot_core::fsi::reduced::{ReducedOptions, ReducedSolver};
 use overshoot_core::fsi::{FsiSolver, RunControl};
 use serde_json::{Map, Value};
 
@@ -50,6 +51,13 @@ pub struct SimulateArgs {
     /// Write only every N-th field frame to the ParaView series (0 = none).
     #[arg(long, default_value_t = 1)]
     pub vtu_every: usize,
+    /// Scenes: run the reduced-order model (`overshoot_core::fsi::reduced`)
+    /// with N Krylov states per sequence instead of the full solver — a
+    /// fast preview of linear runs (convection and geometric nonlinearity
+    /// off; the fluid pressure in its frames reads 0). 24 states kept the
+    /// porcine lens-pose history within 1–2 % of the full run (BENCHMARKS.md).
+    #[arg(long)]
+    pub reduced_states: Option<usize>,
     /// Fail (exit 1) when a result is outside its reference tolerance.
     #[arg(long)]
     pub check: bool,
@@ -110,6 +118,12 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     summary.insert("input".into(), args.case.display().to_string().into());
     let bar = Bar::new();
     let result = if is_case_file(&text) {
+        if args.reduced_states.is_some() {
+            bail!(
+                "--reduced-states applies to eye scenes only; {} is an FSI case file",
+                args.case.display()
+            );
+        }
         run_case_file(&args, &bar, &mut summary)
     } else {
         run_scene(&args, &bar, &mut summary).map(|()| 0)
@@ -221,9 +235,31 @@ fn run_scene(args: &SimulateArgs, bar: &Bar, summary: &mut Map<String, Value>) -
     }
     summary.insert("kind".into(), "scene".into());
     summary.insert("preset".into(), format!("{preset:?}").to_lowercase().into());
-    let mut solver = FsiSolver::new(&mesh, params.clone())?;
     let mut series = VtuSeries::new(&args.out, &mesh, &params, args.vtu_every);
-    let out = solver.run(bar, &mut |f| series.push(f))?;
+    let out = match args.reduced_states {
+        None => {
+            let mut solver = FsiSolver::new(&mesh, params.clone())?;
+            solver.run(bar, &mut |f| series.push(f))?
+        }
+        Some(states) => {
+            let opts = ReducedOptions {
+                states_per_sequence: states,
+                ..Default::default()
+            };
+            let mut rom = ReducedSolver::new(&mesh, params.clone(), &opts)?;
+            let out = rom.run(bar, Some(&mut |f| series.push(f)))?;
+            summary.insert(
+                "reduced_model".into(),
+                serde_json::json!({
+                    "states_per_sequence": states,
+                    "dimension": out.stats.reduced_dimension,
+                    "basis_s": out.stats.basis_s,
+                    "fluid_pressure": "not reconstructed: 0 in the field frames",
+                }),
+            );
+            out
+        }
+    };
     write_csvs(&args.out, &out, &out.forces)?;
     summarise(summary, &mesh, &out, &out.forces, &series);
     summary.insert("vtu_files".into(), series.finish()?.into());

@@ -681,7 +681,9 @@ impl FsiSolver {
             });
         }
         if let Some(l) = &self.lens {
-            self.output.lens_pose.push(l.pose(&l.fit, &self.state.u, n_v, t));
+            self.output
+                .lens_pose
+                .push(l.pose(&l.fit, &self.state.u, n_v, t));
         }
     }
 

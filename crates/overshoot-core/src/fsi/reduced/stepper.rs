@@ -7,8 +7,8 @@ use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 
 use super::super::error::FsiError;
 use super::super::output::{EnergyStep, FieldFrame, FsiOutput, LensPose, ProbeSample, RunControl};
-use super::project::ReducedOperators;
 use super::ReducedSolver;
+use super::project::ReducedOperators;
 
 /// Cholesky factor of `I/Δt + θ(A_r + η D_r) + θ²Δt K_r` (symmetric
 /// positive definite: M_r = I and the rest is positive semi-definite).
@@ -57,8 +57,8 @@ impl ReducedSolver {
         let ops = &self.ops;
         let st = &self.state;
         let eta_l = self.eta_level;
-        let mut forces = means.alpha_rad_s2 * &ops.f_alpha
-            + means.omega_sq_rad2_s2 * &ops.f_centrifugal;
+        let mut forces =
+            means.alpha_rad_s2 * &ops.f_alpha + means.omega_sq_rad2_s2 * &ops.f_centrifugal;
         if omega != 0.0 {
             forces += omega * (&ops.g * &b_star);
         }

@@ -41,8 +41,10 @@ fn reduced_deviation(
 }
 
 /// Measured (2026-12-15, defaults: 24 states per sequence, shift 12 Δt,
-/// sequences at ω̂ on 3 damping levels): dimension 117, history within
-/// 1.0 % (dec), 0.7 % (tilt), 1.2 % (eq. 4) as the camera sees it; with
+/// sequences at ω̂ on 3 damping levels, lagged Coriolis coupling):
+/// dimension 113, history within 1.5 % (dec), 0.8 % (tilt), 2.1 % (eq. 4)
+/// as the camera sees it (with a fixed-point Coriolis solve, twice the
+/// solves: 1.0 / 0.7 / 1.2 %); with
 /// sequences at both ω = 0 and ω̂ (151 dimensions) 0.27 / 0.02 / 0.48 %;
 /// at ω = 0 only 5.0 % / 1.6 % / 10.6 %.
 #[test]
@@ -56,9 +58,16 @@ fn reduced_run_follows_the_full_run_on_the_damped_toy_eye() {
         out.energy_closure(),
         rom.fluid_divergence_rel()
     );
-    assert!(dev.dec_camera < 0.02 && dev.tilt_camera < 0.02 && dev.eq4_camera < 0.025, "{dev:?}");
+    assert!(
+        dev.dec_camera < 0.02 && dev.tilt_camera < 0.02 && dev.eq4_camera < 0.025,
+        "{dev:?}"
+    );
     assert!(out.energy_closure() < 1e-8, "{}", out.energy_closure());
-    assert!(rom.fluid_divergence_rel() < 1e-6, "{}", rom.fluid_divergence_rel());
+    assert!(
+        rom.fluid_divergence_rel() < 1e-6,
+        "{}",
+        rom.fluid_divergence_rel()
+    );
     assert_eq!(out.lens_pose.len(), reference.len());
     let without_coriolis = ReducedOptions {
         coriolis_sequences: false,
@@ -66,7 +75,10 @@ fn reduced_run_follows_the_full_run_on_the_damped_toy_eye() {
     };
     let (dev_nc, _, _) = reduced_deviation(&mesh, &params, &reference, &without_coriolis);
     println!("without the Coriolis sequences: {dev_nc:?}");
-    assert!(dev_nc.dec_camera > 2.0 * dev.dec_camera, "{dev_nc:?} vs {dev:?}");
+    assert!(
+        dev_nc.dec_camera > 2.0 * dev.dec_camera,
+        "{dev_nc:?} vs {dev:?}"
+    );
 }
 
 /// With the full run's own velocities in the basis the reduced run
@@ -104,10 +116,19 @@ fn reduced_run_with_the_full_trajectory_in_its_basis_reproduces_it() {
 fn reduced_model_refuses_what_it_does_not_represent() {
     let (mesh, params) = damped_toy_eye();
     for (what, p) in [
-        ("convection", FsiParams { convection: true, ..params.clone() }),
+        (
+            "convection",
+            FsiParams {
+                convection: true,
+                ..params.clone()
+            },
+        ),
         (
             "geometric nonlinearity",
-            FsiParams { geometric_nonlinearity: true, ..params.clone() },
+            FsiParams {
+                geometric_nonlinearity: true,
+                ..params.clone()
+            },
         ),
     ] {
         match ReducedSolver::new(&mesh, p, &ReducedOptions::default()) {
