@@ -128,11 +128,12 @@
 //! [`reduced::ReducedSolver`] runs the same θ-scheme on a Galerkin
 //! projection onto rational Krylov sequences of the step matrix (module
 //! doc there). Measured against the full run at the same Δt (camera
-//! view): toy eye 0.27 % (dec) with 151 dimensions; porcine coarse 1.8 % /
-//! 1.4 % / 1.4 % (dec / tilt / eq. 4) with 149 dimensions in 10.6 s, 0.6 %
-//! / 0.4 % / 0.7 % with 200 in 14.5 s, against 28.6 s for the full run —
-//! the basis (Krylov solves and dense projections), not the 0.05 ms
-//! reduced steps, is the cost.
+//! view, default 24 states per sequence): toy eye 1.5 / 0.8 / 2.1 %
+//! (dec / tilt / eq. 4, 113 dimensions); porcine coarse 0.45 / 0.20 /
+//! 0.75 % (116 dimensions) in 4.8 s against 27.3 s for the full run;
+//! paper 1.0 / 0.3 / 1.7 % in 32 s and 1.5 GiB against 184 s. The basis
+//! (Krylov solves and dense projections), not the 0.05 ms reduced steps,
+//! is the cost (BENCHMARKS.md, "Reduced-order model").
 //!
 //! ## Verification figures (measured on the shared 2-core box, branch `fsi`)
 //!
