@@ -314,12 +314,21 @@ pub fn accuracy(a: BenchAccuracyArgs) -> Result<()> {
     for (title, rows) in sweeps {
         println!("\n{title}");
         println!(
-            "  {:<44} {:>9} {:>10} {:>9} {:>10} {:>9} {:>6}",
-            "case", "accepted", "RMS px", "RMS µm", "bias px", "max px", "conf"
+            "  {:<44} {:>9} {:>10} {:>9} {:>10} {:>9} {:>6} {:>9} {:>9}",
+            "case",
+            "accepted",
+            "RMS px",
+            "RMS µm",
+            "bias px",
+            "max px",
+            "conf",
+            "P1 x px",
+            "P4 x px"
         );
+        let spot = |v: Option<f64>| v.map_or("—".to_string(), |e| format!("{e:.4}"));
         for r in rows {
             println!(
-                "  {:<44} {:>4}/{:<4} {:>10.4} {:>9.3} {:>10.4} {:>9.4} {:>6.2}",
+                "  {:<44} {:>4}/{:<4} {:>10.4} {:>9.3} {:>10.4} {:>9.4} {:>6.2} {:>9} {:>9}",
                 r.label,
                 r.accepted,
                 r.frames,
@@ -327,7 +336,9 @@ pub fn accuracy(a: BenchAccuracyArgs) -> Result<()> {
                 r.rms_dx_um,
                 r.bias_dx_px,
                 r.max_abs_dx_px,
-                r.mean_confidence
+                r.mean_confidence,
+                spot(r.rms_p1_x_px),
+                spot(r.rms_p4_x_px)
             );
         }
     }

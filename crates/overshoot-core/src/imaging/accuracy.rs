@@ -6,10 +6,14 @@
 //! centre uniform in ±15 px around the frame centre, P4 − P1 uniform in
 //! ±20 px × ±5 px), optionally `missing_per_ring` random LEDs removed from
 //! each ring, and reports over the accepted frames the RMS, bias and largest
-//! error of Δx [px and µm at the eye], plus the rejected fraction.
+//! error of Δx [px and µm at the eye], plus the rejected fraction, and the
+//! RMS x error of single P1 and P4 spots against their true centres (every
+//! true spot matched to the nearest detected spot within [`SPOT_MATCH_PX`],
+//! accepted frames or not).
 
 use super::detect::{DetectParams, detect_frame};
 use super::rng::Rng;
+use super::spots::Spot;
 use super::testrender::{RenderSpec, SpotShape, Stray, render};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -25,6 +29,36 @@ pub struct AccuracyRow {
     pub bias_dx_px: f64,
     pub max_abs_dx_px: f64,
     pub mean_confidence: f64,
+    /// RMS x error of single P1 spots [px] (None if none was matched).
+    #[serde(default)]
+    pub rms_p1_x_px: Option<f64>,
+    /// RMS x error of single P4 spots [px].
+    #[serde(default)]
+    pub rms_p4_x_px: Option<f64>,
+}
+
+/// Largest distance between a true spot centre and the detected spot
+/// matched to it [px].
+pub const SPOT_MATCH_PX: f64 = 1.0;
+
+/// x errors [px] of the detected spots nearest to each true centre (within
+/// [`SPOT_MATCH_PX`]; unmatched true spots are skipped).
+pub fn spot_x_errors(detected: &[Spot], truth_px: &[(f64, f64)]) -> Vec<f64> {
+    truth_px
+        .iter()
+        .filter_map(|&(x, y)| {
+            detected
+                .iter()
+                .map(|s| (s.x_px - x, (s.x_px - x).hypot(s.y_px - y)))
+                .filter(|&(_, d)| d <= SPOT_MATCH_PX)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(ex, _)| ex)
+        })
+        .collect()
+}
+
+fn rms(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt())
 }
 
 impl AccuracyRow {
@@ -45,7 +79,16 @@ impl AccuracyRow {
             bias_dx_px: ok.iter().map(|e| e.0).sum::<f64>() / n,
             max_abs_dx_px: ok.iter().map(|e| e.0.abs()).fold(0.0, f64::max),
             mean_confidence: ok.iter().map(|e| e.1).sum::<f64>() / n,
+            rms_p1_x_px: None,
+            rms_p4_x_px: None,
         }
+    }
+
+    /// The same row with the per-spot x errors [px] of P1 and P4.
+    pub fn with_spot_errors(mut self, p1_x_px: &[f64], p4_x_px: &[f64]) -> Self {
+        self.rms_p1_x_px = rms(p1_x_px);
+        self.rms_p4_x_px = rms(p4_x_px);
+        self
     }
 }
 
@@ -83,7 +126,8 @@ pub fn run_case(
     params: &DetectParams,
     mm_per_px: f64,
 ) -> AccuracyRow {
-    let results: Vec<Option<(f64, f64)>> = (0..frames)
+    type FrameResult = (Option<(f64, f64)>, Vec<f64>, Vec<f64>);
+    let results: Vec<FrameResult> = (0..frames)
         .into_par_iter()
         .map(|k| {
             let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37_79B9));
@@ -106,12 +150,18 @@ pub fn run_case(
                 }
             }
             let (frame, truth) = render(&spec, k);
-            let d = detect_frame(&frame, params, false);
-            d.dx_px.map(|dx| (dx - truth.dx_px, d.confidence))
+            let d = detect_frame(&frame, params, true);
+            (
+                d.dx_px.map(|dx| (dx - truth.dx_px, d.confidence)),
+                spot_x_errors(&d.spots, &spec.p1.spot_centres()),
+                spot_x_errors(&d.spots, &spec.p4.spot_centres()),
+            )
         })
         .collect();
-    let ok: Vec<(f64, f64)> = results.iter().flatten().copied().collect();
-    AccuracyRow::from_errors(label, frames, &ok, mm_per_px)
+    let ok: Vec<(f64, f64)> = results.iter().filter_map(|r| r.0).collect();
+    let p1: Vec<f64> = results.iter().flat_map(|r| r.1.iter().copied()).collect();
+    let p4: Vec<f64> = results.iter().flat_map(|r| r.2.iter().copied()).collect();
+    AccuracyRow::from_errors(label, frames, &ok, mm_per_px).with_spot_errors(&p1, &p4)
 }
 
 /// The standard sweeps: (title, rows). `frames` per case.

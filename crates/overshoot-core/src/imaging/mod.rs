@@ -39,6 +39,7 @@ mod pipeline_tests;
 pub mod rank;
 pub mod rings;
 pub mod rng;
+mod saturated;
 pub mod source;
 pub mod spots;
 pub mod testrender;

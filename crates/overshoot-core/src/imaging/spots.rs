@@ -42,6 +42,7 @@
 
 use super::frame::{Frame, Pixels};
 use super::rank::{RankScratch, kth_smallest_u16};
+use super::saturated::{CensoredFitParams, FitPixel, fit_censored_gaussian};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of spot detection (defaults suit 1280×1024 frames with spots of
@@ -83,6 +84,13 @@ pub struct SpotParams {
     /// than this many times as far above the background as L' (the
     /// detection contrast, not `level_frac`, cut the spot). Default 2.
     pub wide_level_ratio: f64,
+    /// Centre of a spot with clipped pixels from a censored Gaussian fit of
+    /// its unclipped wings (step 5; [`super::saturated`]) instead of the
+    /// centroid of its plateau. Default true.
+    pub saturated_fit: bool,
+    /// Pixels around a saturated part's bounding box given to the fit [px].
+    /// Default 2.
+    pub saturated_margin_px: usize,
 }
 
 impl Default for SpotParams {
@@ -102,6 +110,8 @@ impl Default for SpotParams {
             background_weights: true,
             wide_max_rms_px: 2.5,
             wide_level_ratio: 2.0,
+            saturated_fit: true,
+            saturated_margin_px: 2,
         }
     }
 }
@@ -559,20 +569,22 @@ fn split_and_measure(
             && var.sqrt() <= p.wide_max_rms_px;
         // The part's bounding box grown by ⌈σ_w⌉ (inclusive, window pixels):
         // the wings around the part, not whatever else the window holds.
-        let grow = sigma_w.ceil() as i64;
-        let bbox = part.iter().fold(
+        let part_box = part.iter().fold(
             (i64::MAX, i64::MAX, i64::MIN, i64::MIN),
             |(x0, y0, x1, y1), &i| {
                 let (x, y) = ((i % ww) as i64, (i / ww) as i64);
                 (x0.min(x), y0.min(y), x1.max(x), y1.max(y))
             },
         );
-        let bbox = (
-            (bbox.0 - grow).max(0),
-            (bbox.1 - grow).max(0),
-            (bbox.2 + grow).min(ww as i64 - 1),
-            (bbox.3 + grow).min(wh as i64 - 1),
-        );
+        let grown = |g: i64| {
+            (
+                (part_box.0 - g).max(0),
+                (part_box.1 - g).max(0),
+                (part_box.2 + g).min(ww as i64 - 1),
+                (part_box.3 + g).min(wh as i64 - 1),
+            )
+        };
+        let bbox = grown(sigma_w.ceil() as i64);
         let foreign = |j: usize| {
             let o = owner[j];
             (o >= 2 && o != id) || (blob.label[j] != 0 && blob.label[j] != blob.id)
@@ -626,6 +638,39 @@ fn split_and_measure(
                 break;
             }
         }
+        if p.saturated_fit && peak >= full {
+            // Step 5: the plateau carries no position; fit the wings with
+            // the clipped pixels as "≥ full scale" constraints.
+            let fb = grown(p.saturated_margin_px as i64);
+            let mut pixels = Vec::with_capacity(((fb.2 - fb.0 + 1) * (fb.3 - fb.1 + 1)) as usize);
+            for y in fb.1..=fb.3 {
+                for x in fb.0..=fb.2 {
+                    let (x, y) = (x as usize, y as usize);
+                    if foreign(y * ww + x) {
+                        continue;
+                    }
+                    let v = at(x, y);
+                    pixels.push(FitPixel {
+                        x: (r.x0 + x) as i64,
+                        y: (r.y0 + y) as i64,
+                        value: v as f64,
+                        clipped: v >= full,
+                    });
+                }
+            }
+            let fp = CensoredFitParams {
+                max_iterations: 20,
+                max_shift_px: 1.0,
+                min_wing_pixels: 4,
+                wing_floor_dn: p.min_contrast * full as f64,
+            };
+            let sigma0 = (var / 2.0).sqrt().max(0.5);
+            if let Some(f) = fit_censored_gaussian(&pixels, bg, full as f64, (cx, cy), sigma0, &fp)
+            {
+                cx = f.x_px;
+                cy = f.y_px;
+            }
+        }
         out.push(Spot {
             x_px: cx,
             y_px: cy,
@@ -676,6 +721,62 @@ mod tests {
             }
         }
         (sum / n as f64).sqrt()
+    }
+
+    /// RMS and largest centre error over a 6×6 grid of sub-pixel offsets of
+    /// a spot of peak `amp_dn` (before pixel integration) and σ `sigma_px`
+    /// over 8 DN, 8-bit.
+    fn grid_errors(params: &SpotParams, amp_dn: f64, sigma_px: f64) -> (f64, f64) {
+        let (mut sum, mut worst, mut n) = (0.0, 0.0f64, 0);
+        for i in 0..6 {
+            for j in 0..6 {
+                let (x0, y0) = (15.0 + i as f64 / 6.0, 16.0 + j as f64 / 6.0);
+                let frame = dim_spot_frame(x0, y0, amp_dn, sigma_px, 8.0);
+                let (spots, _) = find_spots(&frame, params);
+                assert_eq!(spots.len(), 1, "({x0}, {y0}): {spots:?}");
+                let e2 = (spots[0].x_px - x0).powi(2) + (spots[0].y_px - y0).powi(2);
+                sum += e2;
+                worst = worst.max(e2.sqrt());
+                n += 1;
+            }
+        }
+        ((sum / n as f64).sqrt(), worst)
+    }
+
+    #[test]
+    fn saturated_spot_centre_from_its_unclipped_wings() {
+        // P1 of the traced frames: ≈ 6× full scale, σ ≈ 0.7 px, 2×3 clipped
+        // pixels; and a broader spot at 2.5× full scale.
+        let plain = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        for (amp, sigma, want) in [(6.0 * 247.0, 0.7, 0.02), (2.5 * 247.0, 2.0, 0.01)] {
+            let (fit, fit_max) = grid_errors(&SpotParams::default(), amp, sigma);
+            let (cen, cen_max) = grid_errors(&plain, amp, sigma);
+            eprintln!(
+                "saturated spot peak {amp} DN σ {sigma} px: fit RMS {fit:.4} (max {fit_max:.4}) px, \
+                 centroid RMS {cen:.4} (max {cen_max:.4}) px"
+            );
+            assert!(fit < want, "fit RMS {fit} px");
+            assert!(fit < 0.5 * cen, "fit {fit} vs centroid {cen}");
+        }
+    }
+
+    #[test]
+    fn unsaturated_spots_keep_the_centroid() {
+        // No clipped pixel: the fit must not run, results bit-identical.
+        let off = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        for (amp, sigma) in [(200.0, 1.0), (60.0, 2.0), (12.0, 1.3)] {
+            let frame = dim_spot_frame(15.3, 16.7, amp, sigma, 8.0);
+            assert_eq!(
+                find_spots(&frame, &SpotParams::default()),
+                find_spots(&frame, &off)
+            );
+        }
     }
 
     #[test]

@@ -13,10 +13,11 @@
 //! and P4 (what an unbiased detector converges to), in pixels. The error is
 //! `detector Δx − truth Δx`; rows report RMS, bias and the largest error over
 //! the accepted frames, and how many were accepted (the rest are marked by
-//! the detector, not guessed).
+//! the detector, not guessed), and the RMS x error of single P1 and P4 spots
+//! against the renderer's exposure-mean spot centres.
 
 use super::SynthError;
-use crate::imaging::accuracy::AccuracyRow;
+use crate::imaging::accuracy::{AccuracyRow, spot_x_errors};
 use crate::imaging::rng::Rng;
 use crate::imaging::{DetectParams, Frame as ImagingFrame, detect_frame};
 use crate::optics::render::raster::Frame;
@@ -84,7 +85,11 @@ fn case_renderer(
     Ok(r)
 }
 
-/// Render and analyse one frame; `Some((error_px, confidence))` if accepted.
+/// One analysed frame: `Some((Δx error px, confidence))` if accepted, and the
+/// x errors [px] of the P1 and P4 spots matched to their true centres.
+type FrameResult = (Option<(f64, f64)>, Vec<f64>, Vec<f64>);
+
+/// Render and analyse one frame.
 fn one_frame(
     scene: &Scene,
     case: &OpticsCase,
@@ -92,7 +97,7 @@ fn one_frame(
     seed: u64,
     k: usize,
     params: &DetectParams,
-) -> Result<Option<(f64, f64)>, SynthError> {
+) -> Result<FrameResult, SynthError> {
     let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let pose = EyePose::from_deg_mm(
         rng.range(-3.0, 3.0),
@@ -132,8 +137,20 @@ fn one_frame(
             "frame {k}: the renderer traced fewer than 3 spots of P1 or P4 at {pose:?}"
         )));
     };
-    let d = detect_frame(&image, params, false);
-    Ok(d.dx_px.map(|dx| (dx - (c4.x_px - c1.x_px), d.confidence)))
+    let d = detect_frame(&image, params, true);
+    let centres = |i: PurkinjeImage| -> Vec<(f64, f64)> {
+        truth
+            .spots
+            .iter()
+            .filter(|s| s.image == i)
+            .map(|s| (s.x_px, s.y_px))
+            .collect()
+    };
+    Ok((
+        d.dx_px.map(|dx| (dx - (c4.x_px - c1.x_px), d.confidence)),
+        spot_x_errors(&d.spots, &centres(PurkinjeImage::P1)),
+        spot_x_errors(&d.spots, &centres(PurkinjeImage::P4)),
+    ))
 }
 
 /// Run one case over `frames` frames.
@@ -145,18 +162,16 @@ pub fn run_optics_case(
     crop: (u32, u32),
 ) -> Result<AccuracyRow, SynthError> {
     let params = DetectParams::default();
-    let results: Vec<Option<(f64, f64)>> = (0..frames)
+    let results: Vec<FrameResult> = (0..frames)
         .into_par_iter()
         .map(|k| one_frame(scene, case, crop, seed, k, &params))
         .collect::<Result<_, _>>()?;
     let renderer = case_renderer(scene, case, crop, seed, &[])?;
     let mm_per_px = renderer.pixel_m * 1e3;
-    Ok(AccuracyRow::from_errors(
-        &case.label,
-        frames,
-        &results.into_iter().flatten().collect::<Vec<_>>(),
-        mm_per_px,
-    ))
+    let ok: Vec<(f64, f64)> = results.iter().filter_map(|r| r.0).collect();
+    let p1: Vec<f64> = results.iter().flat_map(|r| r.1.iter().copied()).collect();
+    let p4: Vec<f64> = results.iter().flat_map(|r| r.2.iter().copied()).collect();
+    Ok(AccuracyRow::from_errors(&case.label, frames, &ok, mm_per_px).with_spot_errors(&p1, &p4))
 }
 
 /// The standard sweeps on optics-renderer frames: (title, rows), `frames` per case.
