@@ -46,6 +46,9 @@ pub(super) struct CensoredFitParams {
     pub min_wing_pixels: usize,
     /// Signal above the background that makes a pixel a wing pixel [DN].
     pub wing_floor_dn: f64,
+    /// Converged when an accepted step moves the centre by less than this
+    /// (|Δc_x| + |Δc_y|) [px].
+    pub tolerance_px: f64,
 }
 
 /// One pixel of the fit: position [px], value [DN], clipped at full scale.
@@ -278,26 +281,28 @@ pub(super) fn fit_censored_gaussian(
         let next = prob.evaluate(&trial, true);
         if next.cost.is_finite() && next.cost <= cur.cost {
             let moved = (trial[0] - th[0]).abs() + (trial[1] - th[1]).abs();
-            let rel = (cur.cost - next.cost) / cur.cost.max(1e-12);
             th = trial;
             cur = next;
             lambda = (lambda * 0.3).max(1e-7);
-            if moved < 1e-4 && rel < 1e-6 {
+            // The centre is what is wanted: stop when it stands still (the
+            // widths and flux may still creep along their shallow valley).
+            if moved < p.tolerance_px {
                 converged = true;
                 break;
             }
         } else {
             lambda *= 10.0;
             if lambda > 1e6 {
-                // No descent left from here: a minimum to the model's accuracy.
+                // No descent left even for tiny steps: at the minimum to
+                // rounding (a noise-free spot the model fits exactly).
                 converged = true;
                 break;
             }
         }
     }
     let shift = ((th[0] - start.0).powi(2) + (th[1] - start.1).powi(2)).sqrt();
-    let ok = th.iter().all(|v| v.is_finite()) && shift <= p.max_shift_px;
-    (ok && (converged || p.max_iterations > 0)).then(|| CensoredFit {
+    let ok = converged && th.iter().all(|v| v.is_finite()) && shift <= p.max_shift_px;
+    ok.then(|| CensoredFit {
         x_px: th[0],
         y_px: th[1],
         sigma_x_px: th[3].exp(),

@@ -91,6 +91,9 @@ pub struct SpotParams {
     /// Pixels around a saturated part's bounding box given to the fit [px].
     /// Default 2.
     pub saturated_margin_px: usize,
+    /// Smallest share of a part's pixels (above its centroid level) that
+    /// must be clipped for the fit to replace the centroid. Default 0.2.
+    pub saturated_min_clipped_frac: f64,
 }
 
 impl Default for SpotParams {
@@ -112,6 +115,7 @@ impl Default for SpotParams {
             wide_level_ratio: 2.0,
             saturated_fit: true,
             saturated_margin_px: 2,
+            saturated_min_clipped_frac: 0.2,
         }
     }
 }
@@ -638,7 +642,14 @@ fn split_and_measure(
                 break;
             }
         }
-        if p.saturated_fit && peak >= full {
+        let clipped = part
+            .iter()
+            .filter(|&&i| at(i % ww, i / ww) >= full)
+            .count();
+        if p.saturated_fit
+            && clipped > 0
+            && clipped as f64 >= p.saturated_min_clipped_frac * part.len() as f64
+        {
             // Step 5: the plateau carries no position; fit the wings with
             // the clipped pixels as "≥ full scale" constraints.
             let fb = grown(p.saturated_margin_px as i64);
@@ -663,6 +674,7 @@ fn split_and_measure(
                 max_shift_px: 1.0,
                 min_wing_pixels: 4,
                 wing_floor_dn: p.min_contrast * full as f64,
+                tolerance_px: 1e-3,
             };
             let sigma0 = (var / 2.0).sqrt().max(0.5);
             if let Some(f) = fit_censored_gaussian(&pixels, bg, full as f64, (cx, cy), sigma0, &fp)
