@@ -642,10 +642,7 @@ fn split_and_measure(
                 break;
             }
         }
-        let clipped = part
-            .iter()
-            .filter(|&&i| at(i % ww, i / ww) >= full)
-            .count();
+        let clipped = part.iter().filter(|&&i| at(i % ww, i / ww) >= full).count();
         if p.saturated_fit
             && clipped > 0
             && clipped as f64 >= p.saturated_min_clipped_frac * part.len() as f64
@@ -703,6 +700,19 @@ mod tests {
     /// Pixel-integrated Gaussian spot (peak `amp_dn` before integration, σ
     /// `sigma_px`) at (`x0`, `y0`) on a flat background, 8-bit, no noise.
     fn dim_spot_frame(x0: f64, y0: f64, amp_dn: f64, sigma_px: f64, bg_dn: f64) -> Frame {
+        spot_frame(x0, y0, amp_dn, sigma_px, bg_dn, None)
+    }
+
+    /// The same with read noise `read_dn` [DN RMS] and shot noise of
+    /// variance `shot_gain`·signal [DN²] drawn from `noise`, if given.
+    fn spot_frame(
+        x0: f64,
+        y0: f64,
+        amp_dn: f64,
+        sigma_px: f64,
+        bg_dn: f64,
+        mut noise: Option<(&mut crate::imaging::rng::Rng, f64, f64)>,
+    ) -> Frame {
         let (w, h) = (32usize, 32usize);
         // ∫ over a pixel of exp(−t²/2σ²) dt, per axis.
         let cdf = |t: f64| 0.5 * (1.0 + erf(t / (sigma_px * std::f64::consts::SQRT_2)));
@@ -713,7 +723,11 @@ mod tests {
         let mut data = vec![0u8; w * h];
         for y in 0..h {
             for x in 0..w {
-                let v = bg_dn + amp_dn * band(x0, x) * band(y0, y);
+                let signal = amp_dn * band(x0, x) * band(y0, y);
+                let mut v = bg_dn + signal;
+                if let Some((rng, read_dn, shot_gain)) = noise.as_mut() {
+                    v += (*read_dn * *read_dn + *shot_gain * signal).sqrt() * rng.normal();
+                }
                 data[y * w + x] = v.round().clamp(0.0, 255.0) as u8;
             }
         }
@@ -763,7 +777,9 @@ mod tests {
             saturated_fit: false,
             ..SpotParams::default()
         };
-        for (amp, sigma, want) in [(6.0 * 247.0, 0.7, 0.02), (2.5 * 247.0, 2.0, 0.01)] {
+        // Measured (noise-free, 8-bit): fit 0.0012 / 0.0002 px RMS, plateau
+        // centroid 0.096 / 0.0073 px.
+        for (amp, sigma, want) in [(6.0 * 247.0, 0.7, 0.005), (2.5 * 247.0, 2.0, 0.002)] {
             let (fit, fit_max) = grid_errors(&SpotParams::default(), amp, sigma);
             let (cen, cen_max) = grid_errors(&plain, amp, sigma);
             eprintln!(
@@ -773,6 +789,55 @@ mod tests {
             assert!(fit < want, "fit RMS {fit} px");
             assert!(fit < 0.5 * cen, "fit {fit} vs centroid {cen}");
         }
+    }
+
+    #[test]
+    fn saturated_spot_with_noise_still_beats_the_plateau_centroid() {
+        // P1-like (6× full scale, σ 0.7 px) with 0.3 DN read noise and shot
+        // noise of variance 0.05·signal, four noise draws per offset.
+        let plain = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        let mut rng = crate::imaging::rng::Rng::new(7);
+        let (mut fit, mut cen, mut n) = (0.0, 0.0, 0);
+        for i in 0..6 {
+            for j in 0..6 {
+                let (x0, y0) = (15.0 + i as f64 / 6.0, 16.0 + j as f64 / 6.0);
+                for _ in 0..4 {
+                    let frame = spot_frame(x0, y0, 1482.0, 0.7, 8.0, Some((&mut rng, 0.3, 0.05)));
+                    let err = |p: &SpotParams| {
+                        let (spots, _) = find_spots(&frame, p);
+                        assert_eq!(spots.len(), 1, "({x0}, {y0}): {spots:?}");
+                        (spots[0].x_px - x0).powi(2) + (spots[0].y_px - y0).powi(2)
+                    };
+                    fit += err(&SpotParams::default());
+                    cen += err(&plain);
+                    n += 1;
+                }
+            }
+        }
+        let (fit, cen) = ((fit / n as f64).sqrt(), (cen / n as f64).sqrt());
+        eprintln!("noisy saturated spot: fit RMS {fit:.4} px, centroid RMS {cen:.4} px");
+        // Measured: fit 0.0064 px, centroid 0.096 px.
+        assert!(
+            fit < 0.015 && fit < 0.25 * cen,
+            "fit {fit} vs centroid {cen}"
+        );
+    }
+
+    #[test]
+    fn spot_clipped_only_at_its_tip_keeps_the_centroid() {
+        // 1.05× full scale, σ 2 px: a handful of clipped pixels, under the
+        // `saturated_min_clipped_frac` share, so the centroid stays.
+        let frame = dim_spot_frame(15.3, 16.7, 1.05 * 247.0 * 1.1, 2.0, 8.0);
+        let (spots, _) = find_spots(&frame, &SpotParams::default());
+        assert!(spots[0].saturated, "{spots:?}");
+        let off = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        assert_eq!(spots, find_spots(&frame, &off).0);
     }
 
     #[test]
