@@ -49,6 +49,9 @@ pub(super) struct CensoredFitParams {
     /// Converged when an accepted step moves the centre by less than this
     /// (|Δc_x| + |Δc_y|) [px].
     pub tolerance_px: f64,
+    /// Fit a background gradient (β_x, β_y) [DN/px] besides the fixed level
+    /// b: absorbs the wing of a dim neighbour overlapping the fit box.
+    pub fit_gradient: bool,
 }
 
 /// One pixel of the fit: position [px], value [DN], clipped at full scale.
@@ -108,9 +111,12 @@ fn axis_factors(lo: i64, hi: i64, c: f64, sigma: f64, out: &mut Vec<[f64; 3]>) {
 /// Sum of squared residuals and (optionally) the normal equations JᵀJ, Jᵀr.
 struct Normal {
     cost: f64,
-    jtj: [[f64; 5]; 5],
-    jtr: [f64; 5],
+    jtj: [[f64; NP]; NP],
+    jtr: [f64; NP],
 }
+
+/// Parameters θ = (c_x, c_y, ln Φ, ln σ_x, ln σ_y, β_x, β_y).
+const NP: usize = 7;
 
 /// The reusable state of a fit (pixel bounds and per-axis factor buffers).
 struct Problem<'a> {
@@ -123,24 +129,27 @@ struct Problem<'a> {
     y_hi: i64,
     gx: Vec<[f64; 3]>,
     gy: Vec<[f64; 3]>,
+    /// Origin of the background gradient [px] (the starting centre).
+    origin: (f64, f64),
+    fit_gradient: bool,
 }
 
 impl Problem<'_> {
-    /// θ = (c_x, c_y, ln Φ, ln σ_x, ln σ_y).
-    fn evaluate(&mut self, th: &[f64; 5], with_jacobian: bool) -> Normal {
+    fn evaluate(&mut self, th: &[f64; NP], with_jacobian: bool) -> Normal {
         let (flux, sx, sy) = (th[2].exp(), th[3].exp(), th[4].exp());
         axis_factors(self.x_lo, self.x_hi, th[0], sx, &mut self.gx);
         axis_factors(self.y_lo, self.y_hi, th[1], sy, &mut self.gy);
         let mut n = Normal {
             cost: 0.0,
-            jtj: [[0.0; 5]; 5],
-            jtr: [0.0; 5],
+            jtj: [[0.0; NP]; NP],
+            jtr: [0.0; NP],
         };
         for p in self.pixels {
             let fx = self.gx[(p.x - self.x_lo) as usize];
             let fy = self.gy[(p.y - self.y_lo) as usize];
             let s = flux * fx[0] * fy[0];
-            let m = self.bg + s;
+            let (dx, dy) = (p.x as f64 - self.origin.0, p.y as f64 - self.origin.1);
+            let m = self.bg + th[5] * dx + th[6] * dy + s;
             let r = if p.clipped {
                 if m >= self.full {
                     continue;
@@ -154,33 +163,45 @@ impl Problem<'_> {
                 continue;
             }
             // ∂m/∂θ.
+            let (jx, jy) = if self.fit_gradient {
+                (dx, dy)
+            } else {
+                (0.0, 0.0)
+            };
             let j = [
                 flux * fx[1] * fy[0],
                 flux * fx[0] * fy[1],
                 s,
                 flux * fx[2] * fy[0],
                 flux * fx[0] * fy[2],
+                jx,
+                jy,
             ];
-            for a in 0..5 {
+            for a in 0..NP {
                 n.jtr[a] += j[a] * r;
                 for b in 0..=a {
                     n.jtj[a][b] += j[a] * j[b];
                 }
             }
         }
-        for a in 0..5 {
+        for a in 0..NP {
             for b in 0..a {
                 n.jtj[b][a] = n.jtj[a][b];
             }
+        }
+        if !self.fit_gradient {
+            // β stays 0: unit pivots, zero right-hand side.
+            n.jtj[5][5] = 1.0;
+            n.jtj[6][6] = 1.0;
         }
         n
     }
 }
 
-/// Solve the symmetric positive definite 5×5 system A x = b (Cholesky).
-fn solve5(a: &[[f64; 5]; 5], b: &[f64; 5]) -> Option<[f64; 5]> {
-    let mut l = [[0.0; 5]; 5];
-    for i in 0..5 {
+/// Solve the symmetric positive definite system A x = b (Cholesky).
+fn solve_spd(a: &[[f64; NP]; NP], b: &[f64; NP]) -> Option<[f64; NP]> {
+    let mut l = [[0.0; NP]; NP];
+    for i in 0..NP {
         for j in 0..=i {
             let mut s = a[i][j];
             for k in 0..j {
@@ -196,23 +217,70 @@ fn solve5(a: &[[f64; 5]; 5], b: &[f64; 5]) -> Option<[f64; 5]> {
             }
         }
     }
-    let mut y = [0.0; 5];
-    for i in 0..5 {
+    let mut y = [0.0; NP];
+    for i in 0..NP {
         let mut s = b[i];
         for k in 0..i {
             s -= l[i][k] * y[k];
         }
         y[i] = s / l[i][i];
     }
-    let mut x = [0.0; 5];
-    for i in (0..5).rev() {
+    let mut x = [0.0; NP];
+    for i in (0..NP).rev() {
         let mut s = y[i];
-        for k in i + 1..5 {
+        for k in i + 1..NP {
             s -= l[k][i] * x[k];
         }
         x[i] = s / l[i][i];
     }
     Some(x)
+}
+
+/// Levenberg–Marquardt from `th`; the parameters and whether it converged.
+fn levenberg_marquardt(
+    prob: &mut Problem,
+    mut th: [f64; NP],
+    p: &CensoredFitParams,
+) -> ([f64; NP], bool) {
+    let mut cur = prob.evaluate(&th, true);
+    let mut lambda = 1e-3;
+    for _ in 0..p.max_iterations {
+        let mut a = cur.jtj;
+        for (i, row) in a.iter_mut().enumerate() {
+            row[i] += lambda * cur.jtj[i][i].max(1e-12);
+        }
+        let Some(step) = solve_spd(&a, &cur.jtr) else {
+            lambda *= 10.0;
+            continue;
+        };
+        let mut trial = th;
+        for (t, d) in trial.iter_mut().zip(&step) {
+            *t += d;
+        }
+        // Widths outside [0.2, 50] px are not this kind of spot.
+        trial[3] = trial[3].clamp(0.2f64.ln(), 50f64.ln());
+        trial[4] = trial[4].clamp(0.2f64.ln(), 50f64.ln());
+        let next = prob.evaluate(&trial, true);
+        if next.cost.is_finite() && next.cost <= cur.cost {
+            let moved = (trial[0] - th[0]).abs() + (trial[1] - th[1]).abs();
+            th = trial;
+            cur = next;
+            lambda = (lambda * 0.3).max(1e-7);
+            // The centre is what is wanted: stop when it stands still (the
+            // widths and flux may still creep along their shallow valley).
+            if moved < p.tolerance_px {
+                return (th, true);
+            }
+        } else {
+            lambda *= 10.0;
+            if lambda > 1e6 {
+                // No descent left even for tiny steps: at the minimum to
+                // rounding (a noise-free spot the model fits exactly).
+                return (th, true);
+            }
+        }
+    }
+    (th, false)
 }
 
 /// Fit the censored Gaussian to `pixels` (background `bg`, full scale
@@ -251,6 +319,8 @@ pub(super) fn fit_censored_gaussian(
         y_hi,
         gx: Vec::with_capacity((x_hi - x_lo + 1) as usize),
         gy: Vec::with_capacity((y_hi - y_lo + 1) as usize),
+        origin: start,
+        fit_gradient: p.fit_gradient,
     };
     // Start: the Gaussian of width σ₀ whose clipped disc has the area of the
     // clipped pixels, i.e. peak = F_s·exp(r_c²/2σ₀²) with π r_c² = clipped.
@@ -258,48 +328,8 @@ pub(super) fn fit_censored_gaussian(
     let rc2 = clipped as f64 / std::f64::consts::PI;
     let peak0 = (full - bg) * (rc2 / (2.0 * s0 * s0)).min(20.0).exp();
     let flux0 = peak0 * 2.0 * std::f64::consts::PI * s0 * s0;
-    let mut th = [start.0, start.1, flux0.ln(), s0.ln(), s0.ln()];
-    let mut cur = prob.evaluate(&th, true);
-    let mut lambda = 1e-3;
-    let mut converged = false;
-    for _ in 0..p.max_iterations {
-        let mut a = cur.jtj;
-        for (i, row) in a.iter_mut().enumerate() {
-            row[i] += lambda * cur.jtj[i][i].max(1e-12);
-        }
-        let Some(step) = solve5(&a, &cur.jtr) else {
-            lambda *= 10.0;
-            continue;
-        };
-        let mut trial = th;
-        for (t, d) in trial.iter_mut().zip(&step) {
-            *t += d;
-        }
-        // Widths outside [0.2, 50] px are not this kind of spot.
-        trial[3] = trial[3].clamp(0.2f64.ln(), 50f64.ln());
-        trial[4] = trial[4].clamp(0.2f64.ln(), 50f64.ln());
-        let next = prob.evaluate(&trial, true);
-        if next.cost.is_finite() && next.cost <= cur.cost {
-            let moved = (trial[0] - th[0]).abs() + (trial[1] - th[1]).abs();
-            th = trial;
-            cur = next;
-            lambda = (lambda * 0.3).max(1e-7);
-            // The centre is what is wanted: stop when it stands still (the
-            // widths and flux may still creep along their shallow valley).
-            if moved < p.tolerance_px {
-                converged = true;
-                break;
-            }
-        } else {
-            lambda *= 10.0;
-            if lambda > 1e6 {
-                // No descent left even for tiny steps: at the minimum to
-                // rounding (a noise-free spot the model fits exactly).
-                converged = true;
-                break;
-            }
-        }
-    }
+    let th0 = [start.0, start.1, flux0.ln(), s0.ln(), s0.ln(), 0.0, 0.0];
+    let (th, converged) = levenberg_marquardt(&mut prob, th0, p);
     let shift = ((th[0] - start.0).powi(2) + (th[1] - start.1).powi(2)).sqrt();
     let ok = converged && th.iter().all(|v| v.is_finite()) && shift <= p.max_shift_px;
     ok.then(|| CensoredFit {

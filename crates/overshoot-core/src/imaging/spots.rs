@@ -94,6 +94,9 @@ pub struct SpotParams {
     /// Smallest share of a part's pixels (above its centroid level) that
     /// must be clipped for the fit to replace the centroid. Default 0.2.
     pub saturated_min_clipped_frac: f64,
+    /// The fit also takes a background gradient (a dim neighbour's wing,
+    /// e.g. P2 3.3 px beside P1). Default true.
+    pub saturated_fit_gradient: bool,
 }
 
 impl Default for SpotParams {
@@ -116,6 +119,7 @@ impl Default for SpotParams {
             saturated_fit: true,
             saturated_margin_px: 2,
             saturated_min_clipped_frac: 0.2,
+            saturated_fit_gradient: true,
         }
     }
 }
@@ -672,6 +676,7 @@ fn split_and_measure(
                 min_wing_pixels: 4,
                 wing_floor_dn: p.min_contrast * full as f64,
                 tolerance_px: 1e-3,
+                fit_gradient: p.saturated_fit_gradient,
             };
             let sigma0 = (var / 2.0).sqrt().max(0.5);
             if let Some(f) = fit_censored_gaussian(&pixels, bg, full as f64, (cx, cy), sigma0, &fp)
@@ -777,7 +782,7 @@ mod tests {
             saturated_fit: false,
             ..SpotParams::default()
         };
-        // Measured (noise-free, 8-bit): fit 0.0012 / 0.0002 px RMS, plateau
+        // Measured (noise-free, 8-bit): fit 0.0011 / 0.0004 px RMS, plateau
         // centroid 0.096 / 0.0073 px.
         for (amp, sigma, want) in [(6.0 * 247.0, 0.7, 0.005), (2.5 * 247.0, 2.0, 0.002)] {
             let (fit, fit_max) = grid_errors(&SpotParams::default(), amp, sigma);
@@ -823,6 +828,59 @@ mod tests {
         assert!(
             fit < 0.015 && fit < 0.25 * cen,
             "fit {fit} vs centroid {cen}"
+        );
+    }
+
+    #[test]
+    fn saturated_fit_with_a_dim_neighbour_takes_its_wing_as_a_gradient() {
+        // P1 with a P2-like neighbour 3.3 px to its left (σ 1.2 px, 8 DN):
+        // the neighbour's wing tilts the background under P1's wing pixels.
+        let no_gradient = SpotParams {
+            saturated_fit_gradient: false,
+            ..SpotParams::default()
+        };
+        let plain = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        let (mut with, mut without, mut cen, mut n) = (0.0, 0.0, 0.0, 0);
+        for i in 0..6 {
+            for j in 0..6 {
+                let (x0, y0) = (15.0 + i as f64 / 6.0, 16.0 + j as f64 / 6.0);
+                let a = spot_frame(x0, y0, 1482.0, 0.7, 8.0, None);
+                let b = spot_frame(x0 - 3.3, y0, 8.0 * 2.0, 1.2, 0.0, None);
+                let (Pixels::U8(da), Pixels::U8(db)) = (&a.pixels, &b.pixels) else {
+                    unreachable!()
+                };
+                let data = da
+                    .iter()
+                    .zip(db)
+                    .map(|(p, q)| p.saturating_add(*q))
+                    .collect();
+                let frame = Frame::from_u8(0, 32, 32, data).unwrap();
+                let err = |p: &SpotParams| {
+                    let (spots, _) = find_spots(&frame, p);
+                    let s = spots
+                        .iter()
+                        .find(|s| s.saturated)
+                        .unwrap_or_else(|| panic!("{spots:?}"));
+                    (s.x_px - x0).powi(2) + (s.y_px - y0).powi(2)
+                };
+                with += err(&SpotParams::default());
+                without += err(&no_gradient);
+                cen += err(&plain);
+                n += 1;
+            }
+        }
+        let rms = |v: f64| (v / n as f64).sqrt();
+        let (with, without, cen) = (rms(with), rms(without), rms(cen));
+        eprintln!(
+            "saturated spot + neighbour: fit with gradient {with:.4} px, without {without:.4} px, \
+             centroid {cen:.4} px"
+        );
+        assert!(
+            with < without && with < 0.5 * cen,
+            "{with} / {without} / {cen}"
         );
     }
 
