@@ -3,25 +3,31 @@
 //!
 //! A spot whose core is clipped at full scale F_s has a flat top: every
 //! clipped pixel carries the same value whatever the true centre, so a
-//! centroid of the plateau moves in whole pixels (pixel locking). The position
-//! is in the unclipped wing pixels and in the *fact* that the core pixels are
-//! at least F_s. Model of a pixel (i, j) (covering [i − ½, i + ½] ×
-//! [j − ½, j + ½]) above the local background b:
+//! centroid of the plateau moves in whole pixels (pixel locking; P1 of the
+//! traced frames, 6× full scale and σ ≈ 0.6 px, is 4–6 clipped pixels with a
+//! one-pixel rim). The position is in the unclipped rim pixels and in the
+//! *fact* that the core pixels are at least F_s. Model of a pixel (i, j)
+//! (covering [i − ½, i + ½] × [j − ½, j + ½]), in DN:
 //!
 //! ```text
-//! m(i, j) = b + Φ · g(i; c_x, σ_x) · g(j; c_y, σ_y),
+//! m(i, j) = b + β_x (i − x₀) + β_y (j − y₀) + Φ · g(i; c_x, σ_x) · g(j; c_y, σ_y),
 //! g(i; c, σ) = N((i + ½ − c)/σ) − N((i − ½ − c)/σ)      (N: standard normal CDF)
 //! ```
 //!
-//! with the flux Φ [DN·px], centre (c_x, c_y) [px] and widths σ_x, σ_y [px]
-//! (axis-aligned ellipse). Residuals (Tobit-like censoring):
+//! with the local background b (fixed: the window's border median), an
+//! optional background gradient β [DN/px] about the starting centre (x₀, y₀)
+//! — it takes up the wing of a dim neighbour overlapping the fit box, such as
+//! P2 3.3 px beside each P1 spot —, the flux Φ [DN·px], centre (c_x, c_y)
+//! [px] and widths σ_x, σ_y [px] (axis-aligned ellipse). Residuals
+//! (Tobit-like censoring):
 //!
 //! * unclipped pixel of value I: r = I − m;
 //! * clipped pixel (I ≥ F_s): r = F_s − m if m < F_s, else 0 — a one-sided
 //!   constraint "model ≥ full scale" that is inactive once met.
 //!
-//! Levenberg–Marquardt on Σ r² over θ = (c_x, c_y, ln Φ, ln σ_x, ln σ_y)
-//! (logarithms keep Φ and σ positive), with the analytic derivatives
+//! Levenberg–Marquardt on Σ r² over θ = (c_x, c_y, ln Φ, ln σ_x, ln σ_y, β_x,
+//! β_y) (logarithms keep Φ and σ positive; β held at 0 unless
+//! `fit_gradient`), with the analytic derivatives
 //!
 //! ```text
 //! ∂g/∂c     = −(n(u₊) − n(u₋))/σ,   ∂g/∂ln σ = −(u₊ n(u₊) − u₋ n(u₋)),
@@ -29,11 +35,14 @@
 //! ```
 //!
 //! The model is separable, so one iteration costs one N and n per pixel
-//! column and row edge and a 5×5 normal-equation update per pixel (a P1 spot
-//! of the traced frames: ≈ 40 pixels, ≤ `max_iterations` iterations). The fit
-//! starts from the windowed centroid; it is refused (the caller keeps the
-//! centroid) when too few wing pixels carry signal, when it does not
-//! converge, or when it moves the centre farther than `max_shift_px`.
+//! column and row edge and a 7×7 normal-equation update per pixel (a P1 spot
+//! of the traced frames: ≈ 30 pixels). The fit starts from the windowed
+//! centroid and stops when a step moves the centre by less than
+//! `tolerance_px`; it is refused (the caller keeps the centroid) when too few
+//! rim pixels carry signal, when it does not converge in `max_iterations`, or
+//! when it moves the centre farther than `max_shift_px`.
+//!
+//! Measured: see [`super::spots`] (step 5) and BENCHMARKS.md, "Video".
 
 /// Parameters of the censored fit of saturated spots.
 #[derive(Clone, Copy, Debug, PartialEq)]

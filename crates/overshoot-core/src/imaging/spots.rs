@@ -36,6 +36,23 @@
 //!    of its peak and the plain centroid sees only its top; the wings cut the
 //!    P4 spot error by about a third (issue 5: nominal RMS Δx 1.08 → 0.88 µm).
 //!    Bright spots keep step 3 unchanged (there L = L').
+//! 5. Saturated spots (`saturated_fit`): when at least
+//!    `saturated_min_clipped_frac` of a part's pixels are at full scale, its
+//!    centre comes from a censored fit ([`super::saturated`]): a
+//!    pixel-integrated elliptical Gaussian plus a background gradient, fitted
+//!    to the part's bounding box grown by `saturated_margin_px` (other spots'
+//!    pixels excluded), the clipped pixels entering only as "model ≥ full
+//!    scale". P1 of the traced frames (6× full scale, ≈ 1 px wide) is a
+//!    plateau of 4–6 clipped pixels whose centroid locks to the pixel grid;
+//!    the fit reads the centre from the rim. Measured (`overshoot-cli bench
+//!    video-accuracy --renderer optics --frames 100`, nominal row, 2026-12-15):
+//!    P1 x error per spot 0.071 → 0.013 px RMS, Δx 0.875 → 0.745 µm RMS;
+//!    unit tests: a noise-free P1-like spot over a 6×6 grid of sub-pixel
+//!    offsets 0.096 px (centroid) → 0.001 px (fit). A spot clipped only at
+//!    its tip (below the share) keeps the centroid, which is already good
+//!    there and less noisy than a fit (the test renderer's P4 at 1.1× full
+//!    scale got worse with the fit). Cost: ≈ 0.1 ms of CPU per frame with 7
+//!    saturated spots.
 //!
 //! Units: positions in pixels (`_px`, pixel centres at integers), intensities
 //! in digital numbers (DN) above the local background.
@@ -89,7 +106,7 @@ pub struct SpotParams {
     /// centroid of its plateau. Default true.
     pub saturated_fit: bool,
     /// Pixels around a saturated part's bounding box given to the fit [px].
-    /// Default 2.
+    /// Default 1 (2 and 3 measured no better on the traced frames).
     pub saturated_margin_px: usize,
     /// Smallest share of a part's pixels (above its centroid level) that
     /// must be clipped for the fit to replace the centroid. Default 0.2.
@@ -117,7 +134,7 @@ impl Default for SpotParams {
             wide_max_rms_px: 2.5,
             wide_level_ratio: 2.0,
             saturated_fit: true,
-            saturated_margin_px: 2,
+            saturated_margin_px: 1,
             saturated_min_clipped_frac: 0.2,
             saturated_fit_gradient: true,
         }
