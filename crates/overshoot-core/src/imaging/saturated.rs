@@ -144,6 +144,7 @@ struct Problem<'a> {
 }
 
 impl Problem<'_> {
+    #[allow(clippy::needless_range_loop)] // JᵀJ accumulation by (a, b) indices
     fn evaluate(&mut self, th: &[f64; NP], with_jacobian: bool) -> Normal {
         let (flux, sx, sy) = (th[2].exp(), th[3].exp(), th[4].exp());
         axis_factors(self.x_lo, self.x_hi, th[0], sx, &mut self.gx);
@@ -208,6 +209,7 @@ impl Problem<'_> {
 }
 
 /// Solve the symmetric positive definite system A x = b (Cholesky).
+#[allow(clippy::needless_range_loop)] // dense factorisation: indices read as the formulas
 fn solve_spd(a: &[[f64; NP]; NP], b: &[f64; NP]) -> Option<[f64; NP]> {
     let mut l = [[0.0; NP]; NP];
     for i in 0..NP {
