@@ -11,7 +11,8 @@
 //! Detection (per frame, no state between frames, so frames run in parallel):
 //! [`spots`] (noise estimate, coarse 4×4 block-max pass with tiled background
 //! — medians by counting in [`rank`] —, full-resolution level-subtracted and
-//! Gaussian-windowed centroids in the candidate windows) → [`rings`] (MSAC triplet search with a flux gate, LED
+//! Gaussian-windowed centroids in the candidate windows, a censored fit for
+//! saturated spots in `saturated`) → [`rings`] (MSAC triplet search with a flux gate, LED
 //! angle-grid check, P1/P4 labelling by brightness and arc orientation, joint
 //! leave-one-out reassignment) → [`circle_fit`] (Taubin, then geometric
 //! Levenberg–Marquardt with centre standard errors) → [`detect`] (Δx, σ_Δx,

@@ -51,7 +51,7 @@
 //!    offsets 0.096 px (centroid) → 0.001 px (fit). A spot clipped only at
 //!    its tip (below the share) keeps the centroid, which is already good
 //!    there and less noisy than a fit (the test renderer's P4 at 1.1× full
-//!    scale got worse with the fit). Cost: ≈ 0.1 ms of CPU per frame with 7
+//!    scale got worse with the fit). Cost: ≈ 0.08 ms of CPU per frame with 7
 //!    saturated spots.
 //!
 //! Units: positions in pixels (`_px`, pixel centres at integers), intensities
