@@ -36,12 +36,30 @@
 //!    of its peak and the plain centroid sees only its top; the wings cut the
 //!    P4 spot error by about a third (issue 5: nominal RMS Δx 1.08 → 0.88 µm).
 //!    Bright spots keep step 3 unchanged (there L = L').
+//! 5. Saturated spots (`saturated_fit`): when at least
+//!    `saturated_min_clipped_frac` of a part's pixels are at full scale, its
+//!    centre comes from a censored fit ([`super::saturated`]): a
+//!    pixel-integrated elliptical Gaussian plus a background gradient, fitted
+//!    to the part's bounding box grown by `saturated_margin_px` (other spots'
+//!    pixels excluded), the clipped pixels entering only as "model ≥ full
+//!    scale". P1 of the traced frames (6× full scale, ≈ 1 px wide) is a
+//!    plateau of 4–6 clipped pixels whose centroid locks to the pixel grid;
+//!    the fit reads the centre from the rim. Measured (`overshoot-cli bench
+//!    video-accuracy --renderer optics --frames 100`, nominal row, 2026-12-15):
+//!    P1 x error per spot 0.071 → 0.013 px RMS, Δx 0.875 → 0.745 µm RMS;
+//!    unit tests: a noise-free P1-like spot over a 6×6 grid of sub-pixel
+//!    offsets 0.096 px (centroid) → 0.001 px (fit). A spot clipped only at
+//!    its tip (below the share) keeps the centroid, which is already good
+//!    there and less noisy than a fit (the test renderer's P4 at 1.1× full
+//!    scale got worse with the fit). Cost: ≈ 0.08 ms of CPU per frame with 7
+//!    saturated spots.
 //!
 //! Units: positions in pixels (`_px`, pixel centres at integers), intensities
 //! in digital numbers (DN) above the local background.
 
 use super::frame::{Frame, Pixels};
 use super::rank::{RankScratch, kth_smallest_u16};
+use super::saturated::{CensoredFitParams, FitPixel, fit_censored_gaussian};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of spot detection (defaults suit 1280×1024 frames with spots of
@@ -83,6 +101,19 @@ pub struct SpotParams {
     /// than this many times as far above the background as L' (the
     /// detection contrast, not `level_frac`, cut the spot). Default 2.
     pub wide_level_ratio: f64,
+    /// Centre of a spot with clipped pixels from a censored Gaussian fit of
+    /// its unclipped wings (step 5; [`super::saturated`]) instead of the
+    /// centroid of its plateau. Default true.
+    pub saturated_fit: bool,
+    /// Pixels around a saturated part's bounding box given to the fit [px].
+    /// Default 1 (2 and 3 measured no better on the traced frames).
+    pub saturated_margin_px: usize,
+    /// Smallest share of a part's pixels (above its centroid level) that
+    /// must be clipped for the fit to replace the centroid. Default 0.2.
+    pub saturated_min_clipped_frac: f64,
+    /// The fit also takes a background gradient (a dim neighbour's wing,
+    /// e.g. P2 3.3 px beside P1). Default true.
+    pub saturated_fit_gradient: bool,
 }
 
 impl Default for SpotParams {
@@ -102,6 +133,10 @@ impl Default for SpotParams {
             background_weights: true,
             wide_max_rms_px: 2.5,
             wide_level_ratio: 2.0,
+            saturated_fit: true,
+            saturated_margin_px: 1,
+            saturated_min_clipped_frac: 0.2,
+            saturated_fit_gradient: true,
         }
     }
 }
@@ -559,20 +594,22 @@ fn split_and_measure(
             && var.sqrt() <= p.wide_max_rms_px;
         // The part's bounding box grown by ⌈σ_w⌉ (inclusive, window pixels):
         // the wings around the part, not whatever else the window holds.
-        let grow = sigma_w.ceil() as i64;
-        let bbox = part.iter().fold(
+        let part_box = part.iter().fold(
             (i64::MAX, i64::MAX, i64::MIN, i64::MIN),
             |(x0, y0, x1, y1), &i| {
                 let (x, y) = ((i % ww) as i64, (i / ww) as i64);
                 (x0.min(x), y0.min(y), x1.max(x), y1.max(y))
             },
         );
-        let bbox = (
-            (bbox.0 - grow).max(0),
-            (bbox.1 - grow).max(0),
-            (bbox.2 + grow).min(ww as i64 - 1),
-            (bbox.3 + grow).min(wh as i64 - 1),
-        );
+        let grown = |g: i64| {
+            (
+                (part_box.0 - g).max(0),
+                (part_box.1 - g).max(0),
+                (part_box.2 + g).min(ww as i64 - 1),
+                (part_box.3 + g).min(wh as i64 - 1),
+            )
+        };
+        let bbox = grown(sigma_w.ceil() as i64);
         let foreign = |j: usize| {
             let o = owner[j];
             (o >= 2 && o != id) || (blob.label[j] != 0 && blob.label[j] != blob.id)
@@ -626,6 +663,45 @@ fn split_and_measure(
                 break;
             }
         }
+        let clipped = part.iter().filter(|&&i| at(i % ww, i / ww) >= full).count();
+        if p.saturated_fit
+            && clipped > 0
+            && clipped as f64 >= p.saturated_min_clipped_frac * part.len() as f64
+        {
+            // Step 5: the plateau carries no position; fit the wings with
+            // the clipped pixels as "≥ full scale" constraints.
+            let fb = grown(p.saturated_margin_px as i64);
+            let mut pixels = Vec::with_capacity(((fb.2 - fb.0 + 1) * (fb.3 - fb.1 + 1)) as usize);
+            for y in fb.1..=fb.3 {
+                for x in fb.0..=fb.2 {
+                    let (x, y) = (x as usize, y as usize);
+                    if foreign(y * ww + x) {
+                        continue;
+                    }
+                    let v = at(x, y);
+                    pixels.push(FitPixel {
+                        x: (r.x0 + x) as i64,
+                        y: (r.y0 + y) as i64,
+                        value: v as f64,
+                        clipped: v >= full,
+                    });
+                }
+            }
+            let fp = CensoredFitParams {
+                max_iterations: 20,
+                max_shift_px: 1.0,
+                min_wing_pixels: 4,
+                wing_floor_dn: p.min_contrast * full as f64,
+                tolerance_px: 1e-3,
+                fit_gradient: p.saturated_fit_gradient,
+            };
+            let sigma0 = (var / 2.0).sqrt().max(0.5);
+            if let Some(f) = fit_censored_gaussian(&pixels, bg, full as f64, (cx, cy), sigma0, &fp)
+            {
+                cx = f.x_px;
+                cy = f.y_px;
+            }
+        }
         out.push(Spot {
             x_px: cx,
             y_px: cy,
@@ -646,6 +722,19 @@ mod tests {
     /// Pixel-integrated Gaussian spot (peak `amp_dn` before integration, σ
     /// `sigma_px`) at (`x0`, `y0`) on a flat background, 8-bit, no noise.
     fn dim_spot_frame(x0: f64, y0: f64, amp_dn: f64, sigma_px: f64, bg_dn: f64) -> Frame {
+        spot_frame(x0, y0, amp_dn, sigma_px, bg_dn, None)
+    }
+
+    /// The same with read noise `read_dn` [DN RMS] and shot noise of
+    /// variance `shot_gain`·signal [DN²] drawn from `noise`, if given.
+    fn spot_frame(
+        x0: f64,
+        y0: f64,
+        amp_dn: f64,
+        sigma_px: f64,
+        bg_dn: f64,
+        mut noise: Option<(&mut crate::imaging::rng::Rng, f64, f64)>,
+    ) -> Frame {
         let (w, h) = (32usize, 32usize);
         // ∫ over a pixel of exp(−t²/2σ²) dt, per axis.
         let cdf = |t: f64| 0.5 * (1.0 + erf(t / (sigma_px * std::f64::consts::SQRT_2)));
@@ -656,7 +745,11 @@ mod tests {
         let mut data = vec![0u8; w * h];
         for y in 0..h {
             for x in 0..w {
-                let v = bg_dn + amp_dn * band(x0, x) * band(y0, y);
+                let signal = amp_dn * band(x0, x) * band(y0, y);
+                let mut v = bg_dn + signal;
+                if let Some((rng, read_dn, shot_gain)) = noise.as_mut() {
+                    v += (*read_dn * *read_dn + *shot_gain * signal).sqrt() * rng.normal();
+                }
                 data[y * w + x] = v.round().clamp(0.0, 255.0) as u8;
             }
         }
@@ -676,6 +769,166 @@ mod tests {
             }
         }
         (sum / n as f64).sqrt()
+    }
+
+    /// RMS and largest centre error over a 6×6 grid of sub-pixel offsets of
+    /// a spot of peak `amp_dn` (before pixel integration) and σ `sigma_px`
+    /// over 8 DN, 8-bit.
+    fn grid_errors(params: &SpotParams, amp_dn: f64, sigma_px: f64) -> (f64, f64) {
+        let (mut sum, mut worst, mut n) = (0.0, 0.0f64, 0);
+        for i in 0..6 {
+            for j in 0..6 {
+                let (x0, y0) = (15.0 + i as f64 / 6.0, 16.0 + j as f64 / 6.0);
+                let frame = dim_spot_frame(x0, y0, amp_dn, sigma_px, 8.0);
+                let (spots, _) = find_spots(&frame, params);
+                assert_eq!(spots.len(), 1, "({x0}, {y0}): {spots:?}");
+                let e2 = (spots[0].x_px - x0).powi(2) + (spots[0].y_px - y0).powi(2);
+                sum += e2;
+                worst = worst.max(e2.sqrt());
+                n += 1;
+            }
+        }
+        ((sum / n as f64).sqrt(), worst)
+    }
+
+    #[test]
+    fn saturated_spot_centre_from_its_unclipped_wings() {
+        // P1 of the traced frames: ≈ 6× full scale, σ ≈ 0.7 px, 2×3 clipped
+        // pixels; and a broader spot at 2.5× full scale.
+        let plain = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        // Measured (noise-free, 8-bit): fit 0.0011 / 0.0004 px RMS, plateau
+        // centroid 0.096 / 0.0073 px.
+        for (amp, sigma, want) in [(6.0 * 247.0, 0.7, 0.005), (2.5 * 247.0, 2.0, 0.002)] {
+            let (fit, fit_max) = grid_errors(&SpotParams::default(), amp, sigma);
+            let (cen, cen_max) = grid_errors(&plain, amp, sigma);
+            eprintln!(
+                "saturated spot peak {amp} DN σ {sigma} px: fit RMS {fit:.4} (max {fit_max:.4}) px, \
+                 centroid RMS {cen:.4} (max {cen_max:.4}) px"
+            );
+            assert!(fit < want, "fit RMS {fit} px");
+            assert!(fit < 0.5 * cen, "fit {fit} vs centroid {cen}");
+        }
+    }
+
+    #[test]
+    fn saturated_spot_with_noise_still_beats_the_plateau_centroid() {
+        // P1-like (6× full scale, σ 0.7 px) with 0.3 DN read noise and shot
+        // noise of variance 0.05·signal, four noise draws per offset.
+        let plain = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        let mut rng = crate::imaging::rng::Rng::new(7);
+        let (mut fit, mut cen, mut n) = (0.0, 0.0, 0);
+        for i in 0..6 {
+            for j in 0..6 {
+                let (x0, y0) = (15.0 + i as f64 / 6.0, 16.0 + j as f64 / 6.0);
+                for _ in 0..4 {
+                    let frame = spot_frame(x0, y0, 1482.0, 0.7, 8.0, Some((&mut rng, 0.3, 0.05)));
+                    let err = |p: &SpotParams| {
+                        let (spots, _) = find_spots(&frame, p);
+                        assert_eq!(spots.len(), 1, "({x0}, {y0}): {spots:?}");
+                        (spots[0].x_px - x0).powi(2) + (spots[0].y_px - y0).powi(2)
+                    };
+                    fit += err(&SpotParams::default());
+                    cen += err(&plain);
+                    n += 1;
+                }
+            }
+        }
+        let (fit, cen) = ((fit / n as f64).sqrt(), (cen / n as f64).sqrt());
+        eprintln!("noisy saturated spot: fit RMS {fit:.4} px, centroid RMS {cen:.4} px");
+        // Measured: fit 0.0064 px, centroid 0.096 px.
+        assert!(
+            fit < 0.015 && fit < 0.25 * cen,
+            "fit {fit} vs centroid {cen}"
+        );
+    }
+
+    #[test]
+    fn saturated_fit_with_a_dim_neighbour_takes_its_wing_as_a_gradient() {
+        // P1 with a P2-like neighbour 3.3 px to its left (σ 1.2 px, 8 DN):
+        // the neighbour's wing tilts the background under P1's wing pixels.
+        let no_gradient = SpotParams {
+            saturated_fit_gradient: false,
+            ..SpotParams::default()
+        };
+        let plain = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        let (mut with, mut without, mut cen, mut n) = (0.0, 0.0, 0.0, 0);
+        for i in 0..6 {
+            for j in 0..6 {
+                let (x0, y0) = (15.0 + i as f64 / 6.0, 16.0 + j as f64 / 6.0);
+                let a = spot_frame(x0, y0, 1482.0, 0.7, 8.0, None);
+                let b = spot_frame(x0 - 3.3, y0, 8.0 * 2.0, 1.2, 0.0, None);
+                let (Pixels::U8(da), Pixels::U8(db)) = (&a.pixels, &b.pixels) else {
+                    unreachable!()
+                };
+                let data = da
+                    .iter()
+                    .zip(db)
+                    .map(|(p, q)| p.saturating_add(*q))
+                    .collect();
+                let frame = Frame::from_u8(0, 32, 32, data).unwrap();
+                let err = |p: &SpotParams| {
+                    let (spots, _) = find_spots(&frame, p);
+                    let s = spots
+                        .iter()
+                        .find(|s| s.saturated)
+                        .unwrap_or_else(|| panic!("{spots:?}"));
+                    (s.x_px - x0).powi(2) + (s.y_px - y0).powi(2)
+                };
+                with += err(&SpotParams::default());
+                without += err(&no_gradient);
+                cen += err(&plain);
+                n += 1;
+            }
+        }
+        let rms = |v: f64| (v / n as f64).sqrt();
+        let (with, without, cen) = (rms(with), rms(without), rms(cen));
+        eprintln!(
+            "saturated spot + neighbour: fit with gradient {with:.4} px, without {without:.4} px, \
+             centroid {cen:.4} px"
+        );
+        assert!(
+            with < without && with < 0.5 * cen,
+            "{with} / {without} / {cen}"
+        );
+    }
+
+    #[test]
+    fn spot_clipped_only_at_its_tip_keeps_the_centroid() {
+        // 1.05× full scale, σ 2 px: a handful of clipped pixels, under the
+        // `saturated_min_clipped_frac` share, so the centroid stays.
+        let frame = dim_spot_frame(15.3, 16.7, 1.05 * 247.0 * 1.1, 2.0, 8.0);
+        let (spots, _) = find_spots(&frame, &SpotParams::default());
+        assert!(spots[0].saturated, "{spots:?}");
+        let off = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        assert_eq!(spots, find_spots(&frame, &off).0);
+    }
+
+    #[test]
+    fn unsaturated_spots_keep_the_centroid() {
+        // No clipped pixel: the fit must not run, results bit-identical.
+        let off = SpotParams {
+            saturated_fit: false,
+            ..SpotParams::default()
+        };
+        for (amp, sigma) in [(200.0, 1.0), (60.0, 2.0), (12.0, 1.3)] {
+            let frame = dim_spot_frame(15.3, 16.7, amp, sigma, 8.0);
+            assert_eq!(
+                find_spots(&frame, &SpotParams::default()),
+                find_spots(&frame, &off)
+            );
+        }
     }
 
     #[test]
