@@ -249,3 +249,56 @@ fn an_edit_makes_the_result_stale_and_it_is_no_longer_drawn() {
     // The plots stay (labelled stale); Run is offered again.
     harness.get_by_label("Run simulation");
 }
+
+/// The "reduced preview" checkbox runs the reduced-order model: the run
+/// completes, says it is a preview with its dimension, and its lens pose
+/// follows the full run's over the same short span.
+#[test]
+fn the_reduced_preview_runs_and_says_what_it_is() {
+    let mut full = start_run("0.02");
+    wait_for_run(&mut full);
+    let full_pose = full
+        .state()
+        .simulation()
+        .run()
+        .expect("full run")
+        .lens_pose
+        .clone();
+
+    let mut harness = app_harness(AppOptions {
+        hide_timings: true,
+        ..AppOptions::default()
+    });
+    wait_for_mesh(&mut harness, 0);
+    harness
+        .state_mut()
+        .simulation_mut()
+        .panel
+        .set_end_text("0.02");
+    harness.run_steps(1);
+    harness.get_by_label("reduced preview").click();
+    harness.run_steps(1);
+    assert!(harness.state().simulation().panel.reduced_preview);
+    harness.get_by_label("Run simulation").click();
+    harness.run_steps(2);
+    wait_for_run(&mut harness);
+    let run = harness.state().simulation().run().expect("a reduced run");
+    assert_eq!(run.end, RunEnd::Complete, "{:?}", run.end);
+    let dim = run.reduced_dimension.expect("marked as reduced");
+    assert!(dim > 10, "{dim}");
+    assert!(run.frames.len() >= 2);
+    assert_eq!(run.lens_pose.len(), full_pose.len());
+    let peak = full_pose.iter().fold(0.0f64, |m, p| m.max(p.dec_mm.abs()));
+    let worst = run
+        .lens_pose
+        .iter()
+        .zip(&full_pose)
+        .fold(0.0f64, |m, (a, b)| m.max((a.dec_mm - b.dec_mm).abs()));
+    assert!(
+        peak > 0.0 && worst < 0.05 * peak,
+        "worst {worst} of peak {peak}"
+    );
+    harness.get_by_label(&format!(
+        "reduced-order preview: {dim} dimensions (fluid pressure not reconstructed)"
+    ));
+}

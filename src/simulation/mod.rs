@@ -386,6 +386,10 @@ impl Simulation {
                 mesh_generation: now.mesh_generation,
                 end_override_s,
                 budget_bytes: self.budget_bytes,
+                reduced_states: self
+                    .panel
+                    .reduced_preview
+                    .then_some(timeline::REDUCED_PREVIEW_STATES),
             },
             move || ctx.request_repaint(),
         );

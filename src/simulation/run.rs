@@ -14,6 +14,7 @@ use super::frames::{StoredFrame, StoredFrames};
 use super::phases::{PhaseSpan, rotation_phases};
 use crate::mesh_source::MeshProduct;
 use overshoot_core::fsi::output::LensPose;
+use overshoot_core::fsi::reduced::{ReducedOptions, ReducedSolver};
 use overshoot_core::fsi::{FieldFrame, FsiError, FsiParams, FsiSolver, Material, RunControl};
 use overshoot_core::geometry::EyeGeometry;
 use overshoot_core::scene::Scene;
@@ -38,6 +39,9 @@ pub struct RunRequest {
     pub end_override_s: Option<f64>,
     /// Memory budget of the stored frames (bytes).
     pub budget_bytes: usize,
+    /// `Some(N)`: the reduced-order model with N Krylov states per sequence
+    /// (`fsi::reduced`) instead of the full solver.
+    pub reduced_states: Option<usize>,
 }
 
 /// How a run ended.
@@ -90,6 +94,9 @@ pub struct SimRun {
     pub solid_region: Vec<bool>,
     pub end: RunEnd,
     pub unknowns: usize,
+    /// Dimension of the reduced-order model when the run was a reduced
+    /// preview.
+    pub reduced_dimension: Option<usize>,
     pub wall_s: f64,
 }
 
@@ -267,6 +274,21 @@ pub fn params_for(request: &RunRequest) -> Result<FsiParams, String> {
     Ok(params)
 }
 
+/// The full solver or the reduced-order model behind one run.
+enum Stepper {
+    Full(Box<FsiSolver>),
+    Reduced(Box<ReducedSolver>),
+}
+
+impl Stepper {
+    fn output(&self) -> &overshoot_core::fsi::FsiOutput {
+        match self {
+            Self::Full(s) => &s.output,
+            Self::Reduced(r) => r.output(),
+        }
+    }
+}
+
 fn simulate(
     request: &RunRequest,
     progress: &Mutex<RunProgress>,
@@ -280,9 +302,27 @@ fn simulate(
     };
     let mesh = &request.mesh.mesh;
     let time = &params.time;
-    set_stage(progress, "assembling and factorising", time.end_s);
+    set_stage(
+        progress,
+        if request.reduced_states.is_some() {
+            "assembling, factorising and building the reduced basis"
+        } else {
+            "assembling and factorising"
+        },
+        time.end_s,
+    );
     repaint();
-    let mut solver = match FsiSolver::new(mesh, params.clone()) {
+    let built = match request.reduced_states {
+        None => FsiSolver::new(mesh, params.clone()).map(|s| Stepper::Full(Box::new(s))),
+        Some(states) => {
+            let opts = ReducedOptions {
+                states_per_sequence: states,
+                ..Default::default()
+            };
+            ReducedSolver::new(mesh, params.clone(), &opts).map(|r| Stepper::Reduced(Box::new(r)))
+        }
+    };
+    let mut solver = match built {
         Ok(s) => s,
         Err(e) => return SimEvent::Failed(e.to_string()),
     };
@@ -304,11 +344,15 @@ fn simulate(
         repaint,
         last_repaint: Cell::new(Instant::now()),
     };
-    let result = solver.run(&control, &mut |frame: &FieldFrame| {
+    let mut sink = |frame: &FieldFrame| {
         widen_ranges(&mut ranges, frame, &solid_vertex);
         store.push(frame);
         outputs += 1;
-    });
+    };
+    let result = match &mut solver {
+        Stepper::Full(s) => s.run(&control, &mut sink).map(|_| ()),
+        Stepper::Reduced(r) => r.run(&control, Some(&mut sink)).map(|_| ()),
+    };
     let end = match result {
         Ok(_) => RunEnd::Complete,
         Err(FsiError::Cancelled { t_s, .. }) => RunEnd::Cancelled { t_s },
@@ -324,8 +368,12 @@ fn simulate(
         scene: request.scene.clone(),
         mesh: request.mesh.clone(),
         mesh_generation: request.mesh_generation,
-        lens_pose: solver.output.lens_pose.clone(),
-        unknowns: solver.output.stats.n_unknowns,
+        lens_pose: solver.output().lens_pose.clone(),
+        unknowns: solver.output().stats.n_unknowns,
+        reduced_dimension: match &solver {
+            Stepper::Full(_) => None,
+            Stepper::Reduced(r) => Some(r.dimension()),
+        },
         params,
         stored_bytes,
         frames,

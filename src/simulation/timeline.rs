@@ -35,13 +35,21 @@ pub struct TimelinePanel {
     end_text: String,
     /// Simulated seconds per wall-clock second while playing.
     pub speed: f64,
+    /// Run the reduced-order model (`fsi::reduced`) instead of the full
+    /// solver: a preview, several times faster on linear scenes.
+    pub reduced_preview: bool,
 }
+
+/// Krylov states per sequence of the GUI's reduced preview (24: the
+/// measured 0.5 % / 0.2 % / 0.8 % on the porcine coarse run).
+pub const REDUCED_PREVIEW_STATES: usize = 24;
 
 impl Default for TimelinePanel {
     fn default() -> Self {
         Self {
             end_text: String::new(),
             speed: 0.01,
+            reduced_preview: false,
         }
     }
 }
@@ -204,6 +212,10 @@ impl TimelinePanel {
             "simulated time to stop at, in s (e.g. 0.1 for a quick run); empty = the scene's rotation + settling",
         );
         ui.label("s");
+        ui.checkbox(&mut self.reduced_preview, "reduced preview")
+            .on_hover_text(format!(
+                "run a reduced-order model ({REDUCED_PREVIEW_STATES} Krylov states per sequence) of the same scene instead of the full solver: on the porcine coarse mesh ≈ 5 s instead of ≈ 27 s, lens pose within ≈ 0.5–1 % of the full run (BENCHMARKS.md); linear scenes only (convection and geometric nonlinearity off), fluid pressure not reconstructed"
+            ));
         if let Some(error) = error {
             ui.label(
                 RichText::new(error)
@@ -251,6 +263,14 @@ fn run_summary(ui: &mut egui::Ui, run: &SimRun, stale: bool) {
         run.unknowns,
         run.wall_s,
     ));
+    if let Some(dim) = run.reduced_dimension {
+        ui.label(
+            RichText::new(format!(
+                "reduced-order preview: {dim} dimensions (fluid pressure not reconstructed)"
+            ))
+            .color(Color32::from_rgb(190, 110, 0)),
+        );
+    }
 }
 
 fn phase_fill(phase: Phase) -> Option<Color32> {

@@ -207,7 +207,10 @@ impl ReducedSolver {
         check_options(opts)?;
         let mut shifted = params.clone();
         shifted.time.dt_s = opts.shift_steps * params.time.dt_s;
+        // the full solver only assembles and factorises here: its own time
+        // span must merely be valid at the shifted step
         shifted.time.output_interval_s = shifted.time.output_interval_s.max(shifted.time.dt_s);
+        shifted.time.end_s = shifted.time.end_s.max(shifted.time.dt_s);
         Self::build(FsiSolver::new(mesh, shifted)?, params, opts, Vec::new())
     }
 
@@ -425,6 +428,11 @@ impl ReducedSolver {
             energy_in_j: 0.0,
             build_times,
         })
+    }
+
+    /// Everything recorded so far (also after a cancel or a divergence).
+    pub fn output(&self) -> &FsiOutput {
+        &self.output
     }
 
     /// Counters and timings so far (the build's factorisations and basis

@@ -153,3 +153,14 @@ fn reduced_model_refuses_what_it_does_not_represent() {
         Err(FsiError::Reduced(_))
     ));
 }
+
+/// A run shorter than the shifted step (12 Δt) still builds: the shift only
+/// sets the Krylov sequences, not the run.
+#[test]
+fn a_run_shorter_than_the_krylov_shift_builds_and_runs() {
+    let (mesh, mut params) = damped_toy_eye();
+    params.time.end_s = 4.0 * params.time.dt_s;
+    let mut rom = ReducedSolver::new(&mesh, params, &ReducedOptions::default()).unwrap();
+    let out = rom.run(&NoControl, None).unwrap();
+    assert_eq!(out.stats.steps, 4);
+}
