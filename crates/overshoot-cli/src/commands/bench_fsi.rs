@@ -71,10 +71,15 @@ pub struct BenchFsiArgs {
     /// (`overshoot_core::fsi::reduced`); default `0`.
     #[arg(long, value_delimiter = ',')]
     pub reduced_states: Vec<usize>,
-    /// Porcine mode, reduced model: Krylov shift as a multiple of the time
-    /// step (`s₀ = 1/(θ·K·Δt)`; 1 = the run's own factorisation).
-    #[arg(long, default_value_t = 12.0)]
-    pub reduced_shift_steps: f64,
+    /// Porcine mode, reduced model: Krylov shifts as multiples of the time
+    /// step (`s₀ = 1/(θ·K·Δt)`; 1 = the run's own factorisation), one block
+    /// of sequences per shift.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![12.0])]
+    pub reduced_shift_steps: Vec<f64>,
+    /// Porcine mode, reduced model: adapt the shift to the lens ringing read
+    /// from a pilot run (`ReducedOptions::adapt_shift`): `true|false`.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub reduced_adapt_shift: bool,
 }
 
 /// `--linear-solver` values.
@@ -109,6 +114,7 @@ pub fn run(args: BenchFsiArgs) -> Result<()> {
             reference_pose: args.reference_pose,
             reduced_states: args.reduced_states,
             reduced_shift_steps: args.reduced_shift_steps,
+            reduced_adapt_shift: args.reduced_adapt_shift,
             json: args.json,
         });
     }

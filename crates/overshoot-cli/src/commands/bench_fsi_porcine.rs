@@ -48,7 +48,8 @@ pub struct PorcineSweep {
     pub reference_pose: Option<PathBuf>,
     /// Models: 0 = full run, N = reduced with N states per sequence.
     pub reduced_states: Vec<usize>,
-    pub reduced_shift_steps: f64,
+    pub reduced_shift_steps: Vec<f64>,
+    pub reduced_adapt_shift: bool,
     pub json: bool,
 }
 
@@ -248,7 +249,8 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                     } else {
                         let opts = ReducedOptions {
                             states_per_sequence: reduced,
-                            shift_steps: sweep.reduced_shift_steps,
+                            shift_steps: sweep.reduced_shift_steps.clone(),
+                            adapt_shift: sweep.reduced_adapt_shift,
                             ..Default::default()
                         };
                         let mut rom = ReducedSolver::new(&mesh, p.clone(), &opts)?;
@@ -289,10 +291,12 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                     "model": if reduced == 0 { "full".to_string() } else { format!("reduced({reduced} states per sequence)") },
                     "reduced_dimension": st.reduced_dimension,
                     "basis_s": st.basis_s,
-                    "basis_build": build.map(|b| serde_json::json!({
+                    "basis_build": build.as_ref().map(|b| serde_json::json!({
                         "factor_s": b.factor_s, "krylov_s": b.krylov_s,
                         "divergence_s": b.divergence_s, "orthonormal_s": b.orthonormal_s,
                         "project_s": b.project_s, "raw_vectors": b.raw_vectors,
+                        "shift_steps": b.shift_steps, "pilot_s": b.pilot_s,
+                        "pilot_ringing_hz": b.pilot_ringing_hz,
                     })),
                     "factor_entries": st.factor_entries,
                     "refinement_steps": st.refinement_steps,
@@ -357,9 +361,9 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                             reduced,
                             st.reduced_dimension,
                             st.basis_s,
-                            build.map_or(String::new(), |b| format!(
-                                ": {} Krylov vectors {:.2} s, extra factorisations {:.2} s, divergence projection {:.2} s, M-orthonormalisation {:.2} s, operator projection {:.2} s",
-                                b.raw_vectors, b.krylov_s, b.factor_s, b.divergence_s, b.orthonormal_s, b.project_s
+                            build.as_ref().map_or(String::new(), |b| format!(
+                                ": shift {:?} Δt (ringing read {:.1} Hz, discarded pilot {:.2} s), {} Krylov vectors {:.2} s, extra factorisations {:.2} s, divergence projection {:.2} s, M-orthonormalisation {:.2} s, operator projection {:.2} s",
+                                b.shift_steps, b.pilot_ringing_hz, b.pilot_s, b.raw_vectors, b.krylov_s, b.factor_s, b.divergence_s, b.orthonormal_s, b.project_s
                             ))
                         );
                     }

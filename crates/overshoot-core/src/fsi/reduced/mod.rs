@@ -112,15 +112,27 @@ pub struct ReducedOptions {
     /// 1.5 % against 1.8 / 1.4 / 1.4 %, dec / tilt / eq. 4) at half the
     /// vectors.
     pub coriolis_sequences: bool,
-    /// The Krylov shift `s₀ = 1/(θ·K·Δt)` as the multiple `K` of the
-    /// run's time step: `K = 1` reuses the run's own factorisation, larger
-    /// `K` costs one more factorisation and puts the shift nearer the
-    /// frequencies of the response. Moment matching about a real shift
-    /// converges for frequencies below the lowest pole at a rate that
-    /// degrades like `ω_p²/s₀²` when `s₀ ≫ ω_p`: on the porcine scene
-    /// (lens mode ≈ 60 Hz) `K = 1` (s₀ = 10⁴ s⁻¹) did not converge at all
-    /// (80–270 % history error), `K = 8–12` (s₀ ≈ 600–800 s⁻¹) did.
-    pub shift_steps: f64,
+    /// The Krylov shifts `s₀ = 1/(θ·K·Δt)` as multiples `K` of the run's
+    /// time step, one block of sequences per shift. `K = 1` reuses the
+    /// run's own factorisation; every other `K` costs a factorisation and
+    /// puts the shift nearer the frequencies of the response. Moment
+    /// matching about a real shift converges fast only near it: on the
+    /// porcine scene `K = 1` (s₀ = 10⁴ s⁻¹) did not converge at all (80–270 %
+    /// history error); with the lens mode at 60 Hz (zonules 950 kPa)
+    /// `K = 12` (s₀ ≈ 830 s⁻¹ ≈ 2.2 ω) was best (0.45 %; 48: 2.7 %), with
+    /// the softer zonules of the gap study (45 kPa, ≈ 13 Hz) `K = 48`
+    /// (0.85 %; 12: 7.7 %); both shifts at half the states each were worse
+    /// than the right one alone (950 kPa: 3.5 %). Hence
+    /// [`adapt_shift`](Self::adapt_shift).
+    pub shift_steps: Vec<f64>,
+    /// With a lens pose and a rotation: run the model once, read the lens
+    /// ringing frequency ω after the stop from the decentration's zero
+    /// crossings (an overdamped one: its decay rate 1/τ), and rebuild at
+    /// the single shift `s₀ = 2.3 ω` when the
+    /// first shift is off by more than a factor 2 (the ratio measured best
+    /// at 950 and 45 kPa, see above). The pilot run costs ≈ 0.1 s; the
+    /// rebuild, when it happens, a second basis.
+    pub adapt_shift: bool,
     /// Singular values of the union of sequences below this fraction of the
     /// largest are dropped.
     pub rel_tol: f64,
@@ -131,7 +143,8 @@ impl Default for ReducedOptions {
         Self {
             states_per_sequence: 24,
             coriolis_sequences: true,
-            shift_steps: 12.0,
+            shift_steps: vec![12.0],
+            adapt_shift: true,
             damping_levels_pa_s: Vec::new(),
             rel_tol: 1e-7,
         }
@@ -180,10 +193,65 @@ pub struct ReducedSolver {
     energy0_j: f64,
     energy_in_j: f64,
     build_times: BuildTimes,
+    /// The state of the build, for [`Self::reset`].
+    eta_level0: f64,
+    step_factor0: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    factorisations0: usize,
+    factor_s0: f64,
+}
+
+/// The shift per ringing frequency of [`ReducedOptions::adapt_shift`]
+/// (`s₀ = 2.3 ω`: measured best at 2.2 ω and 2.5 ω on the porcine scene
+/// with zonules of 950 and 45 kPa).
+const SHIFT_PER_RINGING: f64 = 2.3;
+
+/// The ringing angular frequency of the decentration after `t_stop`, from
+/// its crossings of the final level (mean of the last fifth); with fewer
+/// than 3 crossings (no ringing) the decay rate 1/τ from the largest
+/// deviation to 1/e of it; `None` when neither can be read.
+fn ringing_rad_s(pose: &[super::output::LensPose], t_stop: f64) -> Option<f64> {
+    let after: Vec<(f64, f64)> = pose
+        .iter()
+        .filter(|p| p.t_s > t_stop)
+        .map(|p| (p.t_s, p.dec_mm))
+        .collect();
+    if after.len() < 10 {
+        return None;
+    }
+    let tail = &after[after.len() * 4 / 5..];
+    let level = tail.iter().map(|p| p.1).sum::<f64>() / tail.len() as f64;
+    let mut crossings = Vec::new();
+    for w in after.windows(2) {
+        let (a, b) = (w[0].1 - level, w[1].1 - level);
+        if a != 0.0 && a.signum() != b.signum() {
+            crossings.push(w[0].0 + (w[1].0 - w[0].0) * a / (a - b));
+        }
+    }
+    if crossings.len() >= 3 {
+        let span = crossings[crossings.len() - 1] - crossings[0];
+        return (span > 0.0).then(|| std::f64::consts::PI * (crossings.len() - 1) as f64 / span);
+    }
+    // no ringing (overdamped): the rate 1/τ of the decay from the largest
+    // deviation after the stop to 1/e of it
+    let (k_max, d_max) = after
+        .iter()
+        .enumerate()
+        .map(|(k, p)| (k, (p.1 - level).abs()))
+        .fold((0, 0.0), |m, x| if x.1 > m.1 { x } else { m });
+    if !(d_max > 0.0) {
+        return None;
+    }
+    let t_max = after[k_max].0;
+    after[k_max..]
+        .iter()
+        .find(|p| (p.1 - level).abs() < d_max / std::f64::consts::E)
+        .map(|p| p.0 - t_max)
+        .filter(|&tau| tau > 0.0)
+        .map(|tau| 1.0 / tau)
 }
 
 /// Where the basis build spent its wall time (s).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct BuildTimes {
     /// The extra factorisations (shifted step matrix, damping levels).
     pub factor_s: f64,
@@ -197,6 +265,12 @@ pub struct BuildTimes {
     pub project_s: f64,
     /// Krylov vectors before deflation.
     pub raw_vectors: usize,
+    /// The shifts used (multiples of Δt).
+    pub shift_steps: Vec<f64>,
+    /// Build time of a pilot model discarded by the shift adaptation (s).
+    pub pilot_s: f64,
+    /// Lens ringing frequency the adaptation read (Hz; 0 if none).
+    pub pilot_ringing_hz: f64,
 }
 
 impl ReducedSolver {
@@ -205,13 +279,82 @@ impl ReducedSolver {
     /// the basis and projects; the full factorisation is dropped afterwards.
     pub fn new(mesh: &TriMesh, params: FsiParams, opts: &ReducedOptions) -> Result<Self, FsiError> {
         check_options(opts)?;
+        let first = Self::new_at_shifts(mesh, params.clone(), opts)?;
+        if !opts.adapt_shift || params.lens.is_none() {
+            return Ok(first);
+        }
+        let t_stop = params.rotation.end_s();
+        let mut pilot = first;
+        let pose = pilot.run(&super::output::NoControl, None)?.lens_pose;
+        let Some(omega) = ringing_rad_s(&pose, t_stop) else {
+            return Ok(pilot.reset());
+        };
+        let (dt, th) = (params.time.dt_s, params.time.theta);
+        let wanted = 1.0 / (th * SHIFT_PER_RINGING * omega * dt);
+        let k0 = opts.shift_steps[0];
+        if opts.shift_steps.len() == 1 && (wanted / k0 > 2.0 || k0 / wanted > 2.0) {
+            let pilot_s = pilot.output.stats.basis_s + pilot.output.stats.factor_s;
+            drop(pilot); // before the second basis (memory)
+            let adapted = ReducedOptions {
+                shift_steps: vec![wanted.round().max(1.0)],
+                adapt_shift: false,
+                ..opts.clone()
+            };
+            let mut again = Self::new_at_shifts(mesh, params, &adapted)?;
+            again.build_times.pilot_s = pilot_s;
+            again.build_times.pilot_ringing_hz = omega / std::f64::consts::TAU;
+            return Ok(again);
+        }
+        let mut kept = pilot.reset();
+        kept.build_times.pilot_ringing_hz = omega / std::f64::consts::TAU;
+        Ok(kept)
+    }
+
+    /// The build at the option's shifts, no adaptation.
+    fn new_at_shifts(
+        mesh: &TriMesh,
+        params: FsiParams,
+        opts: &ReducedOptions,
+    ) -> Result<Self, FsiError> {
         let mut shifted = params.clone();
-        shifted.time.dt_s = opts.shift_steps * params.time.dt_s;
+        shifted.time.dt_s = opts.shift_steps[0] * params.time.dt_s;
         // the full solver only assembles and factorises here: its own time
         // span must merely be valid at the shifted step
         shifted.time.output_interval_s = shifted.time.output_interval_s.max(shifted.time.dt_s);
         shifted.time.end_s = shifted.time.end_s.max(shifted.time.dt_s);
         Self::build(FsiSolver::new(mesh, shifted)?, params, opts, Vec::new())
+    }
+
+    /// Back to t = 0 with empty histories (the build's statistics kept).
+    fn reset(mut self) -> Self {
+        let r = self.state.b.len();
+        self.state = ReducedState {
+            t_s: 0.0,
+            step: 0,
+            b: DVector::zeros(r),
+            b_prev: DVector::zeros(r),
+            a: DVector::zeros(r),
+        };
+        self.eta_level = self.eta_level0;
+        self.step_factor = self.step_factor0.clone();
+        let stats = RunStats {
+            steps: 0,
+            step_s: 0.0,
+            total_s: 0.0,
+            factorisations: self.factorisations0,
+            factor_s: self.factor_s0,
+            ..self.output.stats.clone()
+        };
+        for p in &mut self.output.probes {
+            p.samples.clear();
+        }
+        self.output = FsiOutput {
+            probes: std::mem::take(&mut self.output.probes),
+            stats,
+            ..Default::default()
+        };
+        self.energy_in_j = 0.0;
+        self
     }
 
     /// Builds the reduced model from a freshly made full solver (at step
@@ -265,40 +408,46 @@ impl ReducedSolver {
         let mut vectors = Vec::new();
         let mut factorisations = 0;
         let mut factor_s = 0.0;
-        // the Krylov shift s₀ = 1/(θ Δt_shift): the run's own step matrix
-        // unless another shift is asked for
-        let shift_dt = opts.shift_steps * dt;
-        if shift_dt != full.params.time.dt_s {
-            let c = Instant::now();
-            full.lu = StepSolver::factor(
-                &full.ops,
-                full.params.linear_solver,
-                shift_dt,
-                th,
-                full.eta_level,
-            )?;
-            factor_s += c.elapsed().as_secs_f64();
-            factorisations += 1;
-        }
-        for &eta in &levels {
-            if eta != full.eta_level {
+        // one rational Krylov block per shift s₀ = 1/(θ Δt_shift); the
+        // full solver arrives factorised at its own step (the first shift
+        // when built by `new`)
+        let mut current_dt = full.params.time.dt_s;
+        for &steps in &opts.shift_steps {
+            let shift_dt = steps * dt;
+            if shift_dt != current_dt {
                 let c = Instant::now();
-                full.lu.refactor(&full.ops, shift_dt, th, eta)?;
+                // the previous factor is dropped first (memory)
+                full.lu = StepSolver::factor(
+                    &full.ops,
+                    full.params.linear_solver,
+                    shift_dt,
+                    th,
+                    full.eta_level,
+                )?;
                 factor_s += c.elapsed().as_secs_f64();
                 factorisations += 1;
-                full.eta_level = eta;
+                current_dt = shift_dt;
             }
-            for &omega in &omegas {
-                for f in &loads {
-                    vectors.extend(basis::krylov_velocities(
-                        &full.ops,
-                        &full.lu,
-                        shift_dt,
-                        th,
-                        f,
-                        opts.states_per_sequence,
-                        omega,
-                    )?);
+            for &eta in &levels {
+                if eta != full.eta_level {
+                    let c = Instant::now();
+                    full.lu.refactor(&full.ops, shift_dt, th, eta)?;
+                    factor_s += c.elapsed().as_secs_f64();
+                    factorisations += 1;
+                    full.eta_level = eta;
+                }
+                for &omega in &omegas {
+                    for f in &loads {
+                        vectors.extend(basis::krylov_velocities(
+                            &full.ops,
+                            &full.lu,
+                            shift_dt,
+                            th,
+                            f,
+                            opts.states_per_sequence,
+                            omega,
+                        )?);
+                    }
                 }
             }
         }
@@ -322,6 +471,9 @@ impl ReducedSolver {
             orthonormal_s,
             project_s,
             raw_vectors,
+            shift_steps: opts.shift_steps.clone(),
+            pilot_s: 0.0,
+            pilot_ringing_hz: 0.0,
         };
         let r = v.ncols();
         let lens = full.lens.take().map(|setup| {
@@ -380,14 +532,17 @@ impl ReducedSolver {
         }
         let (eta_level, fixed_level) = (eta_level0, fixed_level0);
         let step_factor = stepper::step_matrix(&ops, dt, th, eta_level)?;
+        let step_factor_copy = step_factor.clone();
+        let factorisations_total = full.output.stats.factorisations + factorisations;
+        let factor_s_total = full.output.stats.factor_s + factor_s;
         let stats = RunStats {
             n_unknowns: full.ops.n(),
             n_velocity_dofs: 2 * n_v,
             n_pressure_dofs: full.ops.n_p,
             factor_entries: full.output.stats.factor_entries,
-            factorisations: full.output.stats.factorisations + factorisations,
+            factorisations: factorisations_total,
             assemble_s: full.output.stats.assemble_s,
-            factor_s: full.output.stats.factor_s + factor_s,
+            factor_s: factor_s_total,
             reduced_dimension: r,
             basis_s: clock.elapsed().as_secs_f64() - factor_s,
             ..Default::default()
@@ -427,6 +582,10 @@ impl ReducedSolver {
             energy0_j: 0.0,
             energy_in_j: 0.0,
             build_times,
+            eta_level0: eta_level,
+            step_factor0: step_factor_copy,
+            factorisations0: factorisations_total,
+            factor_s0: factor_s_total,
         })
     }
 
@@ -443,7 +602,7 @@ impl ReducedSolver {
 
     /// Where the basis build spent its time.
     pub fn build_times(&self) -> BuildTimes {
-        self.build_times
+        self.build_times.clone()
     }
 
     /// Dimension of the reduced model.
@@ -462,10 +621,14 @@ impl ReducedSolver {
 fn check_options(opts: &ReducedOptions) -> Result<(), FsiError> {
     if opts.states_per_sequence == 0
         || !(opts.rel_tol > 0.0 && opts.rel_tol < 1.0)
-        || !(opts.shift_steps > 0.0 && opts.shift_steps.is_finite())
+        || opts.shift_steps.is_empty()
+        || opts
+            .shift_steps
+            .iter()
+            .any(|k| !(*k > 0.0 && k.is_finite()))
     {
         return Err(FsiError::Reduced(format!(
-            "states per sequence must be ≥ 1, the tolerance in (0, 1) and the shift multiple finite and > 0 (got {}, {}, {})",
+            "states per sequence must be ≥ 1, the tolerance in (0, 1) and the shift multiples finite and > 0, at least one (got {}, {}, {:?})",
             opts.states_per_sequence, opts.rel_tol, opts.shift_steps
         )));
     }

@@ -40,13 +40,12 @@ fn reduced_deviation(
     (dev, rom, out)
 }
 
-/// Measured (2026-12-15, defaults: 24 states per sequence, shift 12 Δt,
-/// sequences at ω̂ on 3 damping levels, lagged Coriolis coupling):
-/// dimension 113, history within 1.5 % (dec), 0.8 % (tilt), 2.1 % (eq. 4)
-/// as the camera sees it (with a fixed-point Coriolis solve, twice the
-/// solves: 1.0 / 0.7 / 1.2 %); with
-/// sequences at both ω = 0 and ω̂ (151 dimensions) 0.27 / 0.02 / 0.48 %;
-/// at ω = 0 only 5.0 % / 1.6 % / 10.6 %.
+/// Measured (2026-12-15, defaults: 24 states per sequence, sequences at ω̂
+/// on 3 damping levels, lagged Coriolis coupling, shift adapted from 12 Δt
+/// to the decay read by the pilot): dimension 91, history within 0.31 %
+/// (dec), 0.15 % (tilt), 0.71 % (eq. 4) as the camera sees it (at the fixed
+/// 12 Δt: 1.5 / 0.8 / 2.1 %); without the Coriolis coupling 5.9 / 1.0 /
+/// 11.5 %.
 #[test]
 fn reduced_run_follows_the_full_run_on_the_damped_toy_eye() {
     let (mesh, params) = damped_toy_eye();
@@ -145,7 +144,7 @@ fn reduced_model_refuses_what_it_does_not_represent() {
         Err(FsiError::Reduced(_))
     ));
     let bad = ReducedOptions {
-        shift_steps: f64::NAN,
+        shift_steps: vec![12.0, f64::NAN],
         ..Default::default()
     };
     assert!(matches!(
@@ -163,4 +162,87 @@ fn a_run_shorter_than_the_krylov_shift_builds_and_runs() {
     let mut rom = ReducedSolver::new(&mesh, params, &ReducedOptions::default()).unwrap();
     let out = rom.run(&NoControl, None).unwrap();
     assert_eq!(out.stats.steps, 4);
+}
+
+/// The ringing estimate of the shift adaptation reads a damped sine's
+/// frequency after the stop, an overdamped decay's rate, and nothing from a
+/// flat trace.
+#[test]
+fn ringing_is_read_from_the_crossings_after_the_stop() {
+    let pose = |f: fn(f64) -> f64| -> Vec<crate::fsi::output::LensPose> {
+        (0..800)
+            .map(|k| {
+                let t = k as f64 * 4e-4;
+                crate::fsi::output::LensPose {
+                    t_s: t,
+                    dec_mm: f(t),
+                    ..Default::default()
+                }
+            })
+            .collect()
+    };
+    let ringing = pose(|t| {
+        if t < 0.08 {
+            0.0
+        } else {
+            0.01 + (-(t - 0.08) / 0.05).exp() * (std::f64::consts::TAU * 23.0 * (t - 0.08)).cos()
+        }
+    });
+    let omega = super::ringing_rad_s(&ringing, 0.08).unwrap();
+    let f_hz = omega / std::f64::consts::TAU;
+    assert!((f_hz - 23.0).abs() < 0.5, "{f_hz}");
+    // no ringing: the decay rate instead (τ = 20 ms after the stop)
+    let creeping = pose(|t| {
+        if t < 0.08 {
+            1.0
+        } else {
+            (-(t - 0.08) / 0.02).exp()
+        }
+    });
+    let rate = super::ringing_rad_s(&creeping, 0.08).unwrap();
+    assert!((rate * 0.02 - 1.0).abs() < 0.05, "{rate}");
+    let flat = pose(|_| 0.5);
+    assert!(super::ringing_rad_s(&flat, 0.08).is_none());
+}
+
+/// Softer zonules ring lower; the shift adaptation rebuilds nearer that
+/// frequency and the reduced run still follows the full one.
+#[test]
+fn the_shift_follows_a_softer_suspension() {
+    let (mesh, mut params) = damped_toy_eye();
+    params.time.end_s = 0.3;
+    for r in &mut params.regions {
+        if r.region == "zonules" {
+            r.material = crate::fsi::params::Material::Solid {
+                young_pa: 30e3,
+                poisson: 0.49,
+                density_kg_m3: 1000.0,
+            };
+        }
+    }
+    let reference = full_pose(&mesh, &params);
+    let (adapted, rom, _) =
+        reduced_deviation(&mesh, &params, &reference, &ReducedOptions::default());
+    let times = rom.build_times();
+    let fixed = ReducedOptions {
+        adapt_shift: false,
+        ..Default::default()
+    };
+    let (plain, _, _) = reduced_deviation(&mesh, &params, &reference, &fixed);
+    println!(
+        "adapted {:?} ({:.1} Hz): {adapted:?}\nfixed 12: {plain:?}",
+        times.shift_steps, times.pilot_ringing_hz
+    );
+    // measured: adapted to 245 Δt (decay rate 2.8 Hz, no ringing) 1.3 / 0.6
+    // / 2.9 %, fixed at 12 Δt 8.3 / 5.0 / 10.6 % (96 Δt by hand: 0.6 %)
+    assert!(times.shift_steps[0] > 48.0, "{:?}", times.shift_steps);
+    assert!(times.pilot_s > 0.0);
+    assert!(
+        adapted.dec_camera < 0.5 * plain.dec_camera,
+        "{adapted:?} vs {plain:?}"
+    );
+    assert!(
+        adapted.dec_camera < 0.03 && adapted.eq4_camera < 0.05,
+        "{adapted:?}"
+    );
 }
