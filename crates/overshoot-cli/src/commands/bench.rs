@@ -21,7 +21,7 @@ pub enum BenchWhat {
     /// Eye mesh generation, both presets: median time, elements, quality.
     Mesh(super::bench_mesh::BenchMeshArgs),
     /// FSI solver: assembly, factorisation, refactorisation and step times at three mesh sizes.
-    Fsi(super::bench_fsi::BenchFsiArgs),
+    Fsi(Box<super::bench_fsi::BenchFsiArgs>),
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
@@ -30,7 +30,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         BenchWhat::Video(a) => super::bench_video::video(a),
         BenchWhat::VideoAccuracy(a) => super::bench_video::accuracy(a),
         BenchWhat::Mesh(a) => super::bench_mesh::run(a),
-        BenchWhat::Fsi(a) => super::bench_fsi::run(a),
+        BenchWhat::Fsi(a) => super::bench_fsi::run(*a),
     }
 }
 

@@ -80,6 +80,10 @@ pub struct BenchFsiArgs {
     /// from a pilot run (`ReducedOptions::adapt_shift`): `true|false`.
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub reduced_adapt_shift: bool,
+    /// Porcine mode, reduced model: worker threads of the basis build to
+    /// sweep (`ReducedOptions::threads`; 0 = automatic) [default: 0].
+    #[arg(long, value_delimiter = ',')]
+    pub reduced_threads: Vec<usize>,
 }
 
 /// `--linear-solver` values.
@@ -115,6 +119,7 @@ pub fn run(args: BenchFsiArgs) -> Result<()> {
             reduced_states: args.reduced_states,
             reduced_shift_steps: args.reduced_shift_steps,
             reduced_adapt_shift: args.reduced_adapt_shift,
+            reduced_threads: args.reduced_threads,
             json: args.json,
         });
     }

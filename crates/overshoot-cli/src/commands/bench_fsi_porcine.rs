@@ -50,6 +50,8 @@ pub struct PorcineSweep {
     pub reduced_states: Vec<usize>,
     pub reduced_shift_steps: Vec<f64>,
     pub reduced_adapt_shift: bool,
+    /// Worker threads of the reduced basis build to sweep (0 = automatic).
+    pub reduced_threads: Vec<usize>,
     pub json: bool,
 }
 
@@ -210,12 +212,22 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
     let mut rows = Vec::new();
     for &e_kpa in &e_list {
         for &dt_ms in &dt_list {
-            let combos: Vec<(bool, LinearSolverKind, usize)> = single_list
+            let thread_list: &[usize] = if sweep.reduced_threads.is_empty() {
+                &[0]
+            } else {
+                &sweep.reduced_threads
+            };
+            let combos: Vec<(bool, LinearSolverKind, usize, usize)> = single_list
                 .iter()
                 .flat_map(|&s| solver_list.iter().map(move |&k| (s, k)))
                 .flat_map(|(s, k)| model_list.iter().map(move |&m| (s, k, m)))
+                .flat_map(|(s, k, m)| {
+                    // the thread count matters to the reduced build only
+                    let threads = if m == 0 { &[0][..] } else { thread_list };
+                    threads.iter().map(move |&t| (s, k, m, t))
+                })
                 .collect();
-            for (single, kind, reduced) in combos {
+            for (single, kind, reduced, threads) in combos {
                 let mut p = base.clone();
                 p.linear_solver = kind;
                 set_zonule_modulus(&mut p, e_kpa * 1e3);
@@ -251,6 +263,7 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                             states_per_sequence: reduced,
                             shift_steps: sweep.reduced_shift_steps.clone(),
                             adapt_shift: sweep.reduced_adapt_shift,
+                            threads,
                             ..Default::default()
                         };
                         let mut rom = ReducedSolver::new(&mesh, p.clone(), &opts)?;
@@ -268,10 +281,10 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                         "{}_e{e_kpa}kpa_dt{dt_ms}ms_{}{}",
                         format!("{:?}", sweep.preset).to_lowercase(),
                         if single { "single" } else { "adaptive" },
-                        if reduced == 0 {
-                            String::new()
-                        } else {
-                            format!("_reduced{reduced}")
+                        match (reduced, threads) {
+                            (0, _) => String::new(),
+                            (r, 0) => format!("_reduced{r}"),
+                            (r, t) => format!("_reduced{r}_threads{t}"),
                         }
                     );
                     write_pose_csv(&dir.join(label), &out.lens_pose)?;
@@ -297,6 +310,7 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                         "project_s": b.project_s, "raw_vectors": b.raw_vectors,
                         "shift_steps": b.shift_steps, "pilot_s": b.pilot_s,
                         "pilot_ringing_hz": b.pilot_ringing_hz,
+                        "threads": b.threads, "setup_s": b.setup_s,
                     })),
                     "factor_entries": st.factor_entries,
                     "refinement_steps": st.refinement_steps,
@@ -362,8 +376,8 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                             st.reduced_dimension,
                             st.basis_s,
                             build.as_ref().map_or(String::new(), |b| format!(
-                                ": shift {:?} Δt (ringing read {:.1} Hz, discarded pilot {:.2} s), {} Krylov vectors {:.2} s, extra factorisations {:.2} s, divergence projection {:.2} s, M-orthonormalisation {:.2} s, operator projection {:.2} s",
-                                b.shift_steps, b.pilot_ringing_hz, b.pilot_s, b.raw_vectors, b.krylov_s, b.factor_s, b.divergence_s, b.orthonormal_s, b.project_s
+                                ": assembly + first factorisation {:.2} s, shift {:?} Δt (ringing read {:.1} Hz, discarded pilot {:.2} s), {} Krylov vectors on {} thread(s) {:.2} s, extra factorisations {:.2} s, divergence projection {:.2} s, M-orthonormalisation {:.2} s, operator projection {:.2} s",
+                                b.setup_s, b.shift_steps, b.pilot_ringing_hz, b.pilot_s, b.raw_vectors, b.threads, b.krylov_s, b.factor_s, b.divergence_s, b.orthonormal_s, b.project_s
                             ))
                         );
                     }

@@ -57,7 +57,9 @@ const PIVOT_DELTA: f64 = 1e-9;
 
 /// A symmetric LDLᵀ factorisation whose symbolic part is reused.
 pub struct SparseLdlt {
-    symbolic: SymbolicCholesky<usize>,
+    /// Shared by clones ([`SparseLdlt::clone_factor`]): the ordering and
+    /// supernodal structure do not change with the values.
+    symbolic: std::sync::Arc<SymbolicCholesky<usize>>,
     factor_values: Vec<f64>,
     signs: Vec<i8>,
     /// Symmetric diagonal scaling `S`: the factorised matrix is `S A S`.
@@ -241,7 +243,7 @@ impl SparseLdlt {
             factor_values: vec![0.0; symbolic.len_val()],
             sweeps,
             sweep_scratch: Default::default(),
-            symbolic,
+            symbolic: std::sync::Arc::new(symbolic),
             signs,
             scaling,
             lower,
@@ -284,6 +286,26 @@ impl SparseLdlt {
             )
             .map_err(|e| SolveError::Numeric(format!("{e:?}")))?;
         Ok(())
+    }
+
+    /// An independent copy of the factorisation (values, matrix and
+    /// scaling copied; the symbolic part shared), e.g. for another thread
+    /// to refactorise at other values without a second ordering. The copy
+    /// starts its own probation.
+    pub fn clone_factor(&self) -> Self {
+        Self {
+            symbolic: std::sync::Arc::clone(&self.symbolic),
+            factor_values: self.factor_values.clone(),
+            signs: self.signs.clone(),
+            scaling: self.scaling.clone(),
+            lower: self.lower.clone(),
+            matrix: self.matrix.clone(),
+            matrix_norm: self.matrix_norm,
+            refinements: std::cell::Cell::new(0),
+            solves_since_probation: std::cell::Cell::new(0),
+            sweeps: self.sweeps.clone(),
+            sweep_scratch: std::cell::RefCell::new((Vec::new(), Vec::new())),
+        }
     }
 
     /// Numeric refactorisation of a matrix with the same pattern.
@@ -413,6 +435,45 @@ impl SparseLdlt {
         Err(SolveError::Numeric(format!(
             "LDLᵀ iterative refinement stalled at a backward error of {last_error:e} (tolerance {REFINE_TOLERANCE:e})"
         )))
+    }
+
+    /// Two solves `A x = b` in place, as two calls of
+    /// [`Self::solve_in_place`] would make them (same checks and
+    /// refinement), but with one pass over the factor for both right-hand
+    /// sides whenever neither solve is due a check.
+    pub fn solve_pair_in_place(&self, b0: &mut [f64], b1: &mut [f64]) -> Result<(), SolveError> {
+        let n = self.matrix.nrows;
+        let k = self.solves_since_probation.get();
+        let unchecked = |k: usize| k >= VERIFIED_SOLVES && !k.is_multiple_of(CHECK_INTERVAL);
+        let Some(sweeps) = &self.sweeps else {
+            self.solve_in_place(b0)?;
+            return self.solve_in_place(b1);
+        };
+        if b0.len() != n || b1.len() != n || !unchecked(k) || !unchecked(k + 1) {
+            self.solve_in_place(b0)?;
+            return self.solve_in_place(b1);
+        }
+        self.solves_since_probation.set(k + 2);
+        for b in [&mut *b0, &mut *b1] {
+            for (bi, si) in b.iter_mut().zip(&self.scaling) {
+                *bi *= si;
+            }
+        }
+        {
+            let mut scratch = self.sweep_scratch.borrow_mut();
+            let (x, t) = &mut *scratch;
+            sweeps.solve_pair(&self.factor_values, b0, b1, x, t);
+        }
+        for b in [&mut *b0, &mut *b1] {
+            for (bi, si) in b.iter_mut().zip(&self.scaling) {
+                *bi *= si;
+            }
+        }
+        if b0.iter().chain(b1.iter()).all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(SolveError::NonFinite)
+        }
     }
 
     /// Number of unknowns.
@@ -573,6 +634,55 @@ mod tests {
             }
         }
         csr(k * k, &e)
+    }
+
+    #[test]
+    fn paired_solves_agree_with_single_solves() {
+        let a = grid_laplacian(200);
+        let n = a.nrows;
+        let ldlt = SparseLdlt::factor(&a, vec![1; n]).unwrap();
+        assert!(ldlt.sweeps.is_some(), "faer chose a supernodal factor");
+        let b0: Vec<f64> = (0..n)
+            .map(|i| ((i * 31 % 97) as f64 - 48.0) / 7.0)
+            .collect();
+        let b1: Vec<f64> = (0..n)
+            .map(|i| ((i * 17 % 53) as f64 - 20.0) / 3.0)
+            .collect();
+        // through probation (singles inside) and past it (one pass)
+        for round in 0..24 {
+            let (mut x0, mut x1) = (b0.clone(), b1.clone());
+            ldlt.solve_pair_in_place(&mut x0, &mut x1).unwrap();
+            let (mut y0, mut y1) = (b0.clone(), b1.clone());
+            ldlt.solve_scaled_reference(&mut y0);
+            ldlt.solve_scaled_reference(&mut y1);
+            for (x, y) in [(&x0, &y0), (&x1, &y1)] {
+                let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                let diff = x
+                    .iter()
+                    .zip(y)
+                    .fold(0.0_f64, |m, (p, q)| m.max((p - q).abs()));
+                assert!(
+                    diff <= 1e-12 * scale,
+                    "round {round}: {diff:e} of {scale:e}"
+                );
+            }
+        }
+        let mut short = vec![0.0; n - 1];
+        let mut fine = b0.clone();
+        assert!(ldlt.solve_pair_in_place(&mut fine, &mut short).is_err());
+    }
+
+    /// `A⁻¹ b` by faer's own solve through the scaling, no refinement.
+    impl SparseLdlt {
+        fn solve_scaled_reference(&self, b: &mut [f64]) {
+            for (bi, si) in b.iter_mut().zip(&self.scaling) {
+                *bi *= si;
+            }
+            self.solve_scaled_faer(b);
+            for (bi, si) in b.iter_mut().zip(&self.scaling) {
+                *bi *= si;
+            }
+        }
     }
 
     #[test]

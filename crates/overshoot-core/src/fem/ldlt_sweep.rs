@@ -1,5 +1,6 @@
 //! The triangular sweeps of a supernodal LDLᵀ factor for one right-hand
-//! side — the per-step cost of the FSI solver.
+//! side — the per-step cost of the FSI solver — and for a pair of them
+//! ([`SupernodalSweeps::solve_pair`], one pass over the factor).
 //!
 //! faer stores each supernode `s` (columns `c0..c1`, width `w`) as a dense
 //! column-major block of `w + m` rows: the unit lower triangle of the
@@ -21,6 +22,8 @@
 //! (so results agree to rounding; a test in `fem::ldlt` checks it).
 
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, SymbolicCholeskyRaw};
+
+use super::sparse::dot;
 
 /// The supernodal layout of a factor, copied out of faer's symbolic part.
 #[derive(Clone, Debug)]
@@ -116,6 +119,122 @@ impl SupernodalSweeps {
         }
         for (bi, &p) in b.iter_mut().zip(&self.perm_inv) {
             *bi = x[p];
+        }
+    }
+
+    /// `b0 ← A⁻¹ b0` and `b1 ← A⁻¹ b1` in one pass over the factor: the
+    /// two right-hand sides are interleaved (`x[2i]`, `x[2i + 1]`), so
+    /// every factor entry read serves both. The sweeps stream the factor
+    /// from memory, so two solves cost little more than one (measured in
+    /// `fsi::reduced`, which runs its Krylov sequences in pairs). The
+    /// operations per right-hand side are those of [`Self::solve`] with the
+    /// sums grouped differently (results agree to rounding; a test checks
+    /// it).
+    pub fn solve_pair(
+        &self,
+        values: &[f64],
+        b0: &mut [f64],
+        b1: &mut [f64],
+        x: &mut Vec<f64>,
+        t: &mut Vec<f64>,
+    ) {
+        let n = self.n();
+        x.resize(2 * n, 0.0);
+        t.resize(2 * self.max_pattern, 0.0);
+        for (i, &f) in self.perm_fwd.iter().enumerate() {
+            x[2 * i] = b0[f];
+            x[2 * i + 1] = b1[f];
+        }
+        let n_s = self.starts.len() - 1;
+        for s in 0..n_s {
+            self.forward_pair(s, values, x, t);
+        }
+        for s in 0..n_s {
+            let (c0, w, nr, v0) = self.block(s);
+            for j in 0..w {
+                let d = values[v0 + j + j * nr];
+                x[2 * (c0 + j)] /= d;
+                x[2 * (c0 + j) + 1] /= d;
+            }
+        }
+        for s in (0..n_s).rev() {
+            self.backward_pair(s, values, x, t);
+        }
+        for (i, &p) in self.perm_inv.iter().enumerate() {
+            b0[i] = x[2 * p];
+            b1[i] = x[2 * p + 1];
+        }
+    }
+
+    fn forward_pair(&self, s: usize, values: &[f64], x: &mut [f64], t: &mut [f64]) {
+        let (c0, w, nr, v0) = self.block(s);
+        let pattern = &self.pattern[self.pattern_ptr[s]..self.pattern_ptr[s + 1]];
+        let m = pattern.len();
+        let x_top = &mut x[2 * c0..2 * (c0 + w)];
+        for j in 0..w {
+            let (xj0, xj1) = (x_top[2 * j], x_top[2 * j + 1]);
+            let col = &values[v0 + j * nr + j + 1..v0 + j * nr + w];
+            for (xi, l) in x_top[2 * (j + 1)..].chunks_exact_mut(2).zip(col) {
+                xi[0] -= l * xj0;
+                xi[1] -= l * xj1;
+            }
+        }
+        if m == 0 {
+            return;
+        }
+        let t = &mut t[..2 * m];
+        t.fill(0.0);
+        let mut j = 0;
+        while j + 2 <= w {
+            let at = |k: usize| &values[v0 + (j + k) * nr + w..v0 + (j + k + 1) * nr];
+            let (l0, l1) = (at(0), at(1));
+            let i0 = 2 * (c0 + j);
+            let (a0, a1, b0, b1) = (x[i0], x[i0 + 1], x[i0 + 2], x[i0 + 3]);
+            for ((ti, a), b) in t.chunks_exact_mut(2).zip(l0).zip(l1) {
+                ti[0] += a * a0 + b * b0;
+                ti[1] += a * a1 + b * b1;
+            }
+            j += 2;
+        }
+        for j in j..w {
+            let (xj0, xj1) = (x[2 * (c0 + j)], x[2 * (c0 + j) + 1]);
+            let col = &values[v0 + j * nr + w..v0 + (j + 1) * nr];
+            for (ti, l) in t.chunks_exact_mut(2).zip(col) {
+                ti[0] += l * xj0;
+                ti[1] += l * xj1;
+            }
+        }
+        for (&r, ti) in pattern.iter().zip(t.chunks_exact(2)) {
+            let r = r as usize;
+            x[2 * r] -= ti[0];
+            x[2 * r + 1] -= ti[1];
+        }
+    }
+
+    fn backward_pair(&self, s: usize, values: &[f64], x: &mut [f64], t: &mut [f64]) {
+        let (c0, w, nr, v0) = self.block(s);
+        let pattern = &self.pattern[self.pattern_ptr[s]..self.pattern_ptr[s + 1]];
+        let m = pattern.len();
+        if m > 0 {
+            let t = &mut t[..2 * m];
+            for (ti, &r) in t.chunks_exact_mut(2).zip(pattern) {
+                let r = r as usize;
+                ti[0] = x[2 * r];
+                ti[1] = x[2 * r + 1];
+            }
+            for j in 0..w {
+                let col = &values[v0 + j * nr + w..v0 + (j + 1) * nr];
+                let d = dot_pair(col, t);
+                x[2 * (c0 + j)] -= d[0];
+                x[2 * (c0 + j) + 1] -= d[1];
+            }
+        }
+        let x_top = &mut x[2 * c0..2 * (c0 + w)];
+        for j in (0..w).rev() {
+            let col = &values[v0 + j * nr + j + 1..v0 + j * nr + w];
+            let d = dot_pair(col, &x_top[2 * (j + 1)..2 * w]);
+            x_top[2 * j] -= d[0];
+            x_top[2 * j + 1] -= d[1];
         }
     }
 
@@ -230,19 +349,26 @@ fn dot4(cols: [&[f64]; 4], t: &[f64]) -> [f64; 4] {
     out
 }
 
-/// Dot product with four partial sums (lets the compiler vectorise).
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for l in 0..4 {
-            acc[l] += x[l] * y[l];
+/// Two dot products of `col` with an interleaved pair `t = [a₀, b₀, a₁,
+/// b₁, …]`, two partial sums each.
+fn dot_pair(col: &[f64], t: &[f64]) -> [f64; 2] {
+    let mut acc = [[0.0; 2]; 2];
+    let pairs = t.chunks_exact(2);
+    let n = col.len().min(pairs.len());
+    let (col, t) = (&col[..n], &t[..2 * n]);
+    let mut k = 0;
+    while k + 2 <= n {
+        for h in 0..2 {
+            let l = col[k + h];
+            acc[h][0] += l * t[2 * (k + h)];
+            acc[h][1] += l * t[2 * (k + h) + 1];
         }
+        k += 2;
     }
-    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
+    let mut out = [acc[0][0] + acc[1][0], acc[0][1] + acc[1][1]];
+    if k < n {
+        out[0] += col[k] * t[2 * k];
+        out[1] += col[k] * t[2 * k + 1];
     }
-    s
+    out
 }

@@ -41,26 +41,41 @@ pub struct CsrMatrix {
 }
 
 impl CsrMatrix {
-    /// Builds from triplets, summing duplicates.
+    /// Builds from triplets, summing duplicates: entries bucketed by row
+    /// (a counting pass, order kept), then each row sorted by column and
+    /// merged — the assembly's cost was a global sort of all triplets
+    /// (≈ 8 % of a reduced porcine run) before.
     pub fn from_triplets(t: &Triplets) -> Self {
-        let mut e = t.entries.clone();
-        e.sort_unstable_by_key(|&(i, j, _)| (i, j));
-        let mut row_ptr = vec![0usize; t.nrows + 1];
-        let mut col = Vec::with_capacity(e.len());
-        let mut val: Vec<f64> = Vec::with_capacity(e.len());
-        let mut last: Option<(usize, usize)> = None;
-        for (i, j, v) in e {
-            if last == Some((i, j)) {
-                *val.last_mut().expect("nonempty") += v;
-            } else {
-                col.push(j);
-                val.push(v);
-                row_ptr[i + 1] += 1;
-                last = Some((i, j));
-            }
+        let n = t.nrows;
+        let mut start = vec![0usize; n + 1];
+        for &(i, _, _) in &t.entries {
+            start[i + 1] += 1;
         }
-        for i in 0..t.nrows {
-            row_ptr[i + 1] += row_ptr[i];
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut bucket: Vec<(usize, f64)> = vec![(0, 0.0); t.entries.len()];
+        let mut fill = start.clone();
+        for &(i, j, v) in &t.entries {
+            bucket[fill[i]] = (j, v);
+            fill[i] += 1;
+        }
+        let mut row_ptr = vec![0usize; n + 1];
+        let mut col = Vec::with_capacity(t.entries.len());
+        let mut val: Vec<f64> = Vec::with_capacity(t.entries.len());
+        for i in 0..n {
+            let row = &mut bucket[start[i]..start[i + 1]];
+            row.sort_unstable_by_key(|&(j, _)| j);
+            let first = col.len();
+            for &(j, v) in row.iter() {
+                if col.len() > first && col.last() == Some(&j) {
+                    *val.last_mut().expect("nonempty") += v;
+                } else {
+                    col.push(j);
+                    val.push(v);
+                }
+            }
+            row_ptr[i + 1] = col.len();
         }
         Self {
             nrows: t.nrows,
@@ -123,6 +138,23 @@ impl CsrMatrix {
         SparseColMat::try_new_from_triplets(self.nrows, self.ncols, &trip)
             .map_err(|e| SolveError::Build(format!("{e:?}")))
     }
+}
+
+/// Dot product with four partial sums (lets the compiler vectorise).
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for l in 0..4 {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
 }
 
 #[cfg(test)]

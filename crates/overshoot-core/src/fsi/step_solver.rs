@@ -44,6 +44,7 @@ pub(crate) enum StepSolver {
 
 /// The step matrix and lift as affine functions of the damping level η
 /// for one `(Δt, θ)`: values `base + η · slope` on fixed patterns.
+#[derive(Clone)]
 pub(crate) struct DampingPencil {
     dt_s: f64,
     theta: f64,
@@ -139,6 +140,26 @@ impl StepSolver {
         })
     }
 
+    /// An independent copy of an LDLᵀ step solver (symbolic part shared,
+    /// see [`SparseLdlt::clone_factor`]); `None` for LU, whose factors
+    /// faer does not let us copy.
+    pub(crate) fn clone_factor(&self) -> Option<Self> {
+        match self {
+            Self::Lu(_) => None,
+            Self::Ldlt {
+                ldlt,
+                lift,
+                lifted,
+                pencil,
+            } => Some(Self::Ldlt {
+                ldlt: Box::new(ldlt.clone_factor()),
+                lift: lift.clone(),
+                lifted: lifted.clone(),
+                pencil: pencil.clone(),
+            }),
+        }
+    }
+
     /// Numeric refactorisation for a new damping level (same pattern).
     pub(crate) fn refactor(
         &mut self,
@@ -195,6 +216,28 @@ impl StepSolver {
                     lift.mul_vec_add(-1.0, &g, x);
                 }
                 ldlt.solve_in_place(x)
+            }
+        }
+    }
+
+    /// Two solves as [`Self::solve_in_place`] makes them; LDLᵀ with
+    /// homogeneous prescribed values sweeps its factor once for both.
+    pub(crate) fn solve_pair_in_place(
+        &self,
+        x0: &mut [f64],
+        x1: &mut [f64],
+    ) -> Result<(), SolveError> {
+        match self {
+            Self::Ldlt { ldlt, lifted, .. }
+                if lifted
+                    .iter()
+                    .all(|&j| x0.get(j) == Some(&0.0) && x1.get(j) == Some(&0.0)) =>
+            {
+                ldlt.solve_pair_in_place(x0, x1)
+            }
+            _ => {
+                self.solve_in_place(x0)?;
+                self.solve_in_place(x1)
             }
         }
     }

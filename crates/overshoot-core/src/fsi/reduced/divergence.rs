@@ -102,12 +102,41 @@ impl DivergenceProjector {
         let mut y = vec![0.0; self.rows.len()];
         self.b_f.mul_vec(v, &mut y);
         schur.solve_in_place(&mut y)?;
+        self.subtract(v, &y);
+        Ok(())
+    }
+
+    /// [`Self::project`] on every vector, two at a time through the Schur
+    /// factor (one pass over it per pair).
+    pub(super) fn project_all(&self, vectors: &mut [Vec<f64>]) -> Result<(), FsiError> {
+        let Some(schur) = &self.schur else {
+            return Ok(());
+        };
+        for pair in vectors.chunks_mut(2) {
+            match pair {
+                [a, b] => {
+                    let mut ya = vec![0.0; self.rows.len()];
+                    let mut yb = vec![0.0; self.rows.len()];
+                    self.b_f.mul_vec(a, &mut ya);
+                    self.b_f.mul_vec(b, &mut yb);
+                    schur.solve_pair_in_place(&mut ya, &mut yb)?;
+                    self.subtract(a, &ya);
+                    self.subtract(b, &yb);
+                }
+                [a] => self.project(a)?,
+                _ => unreachable!("chunks of at most two"),
+            }
+        }
+        Ok(())
+    }
+
+    /// `v ← v − W⁻¹ B_fᵀ y`.
+    fn subtract(&self, v: &mut [f64], y: &[f64]) {
         for k in 0..self.rows.len() {
             for e in self.b_f.row_ptr[k]..self.b_f.row_ptr[k + 1] {
                 let j = self.b_f.col[e];
                 v[j] -= self.w_inv[j] * self.b_f.val[e] * y[k];
             }
         }
-        Ok(())
     }
 }

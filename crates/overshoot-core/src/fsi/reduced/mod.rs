@@ -77,6 +77,7 @@ mod basis;
 mod dense;
 mod divergence;
 mod project;
+mod sequences;
 mod stepper;
 #[cfg(test)]
 mod tests;
@@ -136,6 +137,13 @@ pub struct ReducedOptions {
     /// Singular values of the union of sequences below this fraction of the
     /// largest are dropped.
     pub rel_tol: f64,
+    /// Worker threads for the sequences of the damping levels (each extra
+    /// worker factorises the shifted step matrix once more and holds that
+    /// factor while it runs); 0: the machine's parallelism, but one thread
+    /// when the factor has more than 16 M entries (memory). The basis is
+    /// the same for any count. Set 1 when the caller already runs one
+    /// model per core.
+    pub threads: usize,
 }
 
 impl Default for ReducedOptions {
@@ -147,6 +155,7 @@ impl Default for ReducedOptions {
             adapt_shift: true,
             damping_levels_pa_s: Vec::new(),
             rel_tol: 1e-7,
+            threads: 0,
         }
     }
 }
@@ -253,6 +262,10 @@ fn ringing_rad_s(pose: &[super::output::LensPose], t_stop: f64) -> Option<f64> {
 /// Where the basis build spent its wall time (s).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct BuildTimes {
+    /// The full model's assembly and first factorisation (at the shifted
+    /// step), before the basis build proper; 0 when built
+    /// [`from_full`](ReducedSolver::from_full).
+    pub setup_s: f64,
     /// The extra factorisations (shifted step matrix, damping levels).
     pub factor_s: f64,
     /// Krylov solves and Arnoldi orthogonalisation.
@@ -271,6 +284,9 @@ pub struct BuildTimes {
     pub pilot_s: f64,
     /// Lens ringing frequency the adaptation read (Hz; 0 if none).
     pub pilot_ringing_hz: f64,
+    /// Worker threads the Krylov sequences ran on (with more than one,
+    /// `factor_s` is the slowest worker's factorisation time).
+    pub threads: usize,
 }
 
 impl ReducedSolver {
@@ -322,7 +338,12 @@ impl ReducedSolver {
         // span must merely be valid at the shifted step
         shifted.time.output_interval_s = shifted.time.output_interval_s.max(shifted.time.dt_s);
         shifted.time.end_s = shifted.time.end_s.max(shifted.time.dt_s);
-        Self::build(FsiSolver::new(mesh, shifted)?, params, opts, Vec::new())
+        let clock = Instant::now();
+        let full = FsiSolver::new(mesh, shifted)?;
+        let setup_s = clock.elapsed().as_secs_f64();
+        let mut built = Self::build(full, params, opts, Vec::new())?;
+        built.build_times.setup_s = setup_s;
+        Ok(built)
     }
 
     /// Back to t = 0 with empty histories (the build's statistics kept).
@@ -405,9 +426,11 @@ impl ReducedSolver {
             loads[1][i] = full.ops.gx[i];
             loads[1][n_v + i] = full.ops.gy[i];
         }
+        let loads: Vec<&[f64]> = loads.iter().map(|f| f.as_slice()).collect();
         let mut vectors = Vec::new();
         let mut factorisations = 0;
         let mut factor_s = 0.0;
+        let mut threads_used = 1;
         // one rational Krylov block per shift s₀ = 1/(θ Δt_shift); the
         // full solver arrives factorised at its own step (the first shift
         // when built by `new`)
@@ -428,40 +451,39 @@ impl ReducedSolver {
                 factorisations += 1;
                 current_dt = shift_dt;
             }
-            for &eta in &levels {
-                if eta != full.eta_level {
-                    let c = Instant::now();
-                    full.lu.refactor(&full.ops, shift_dt, th, eta)?;
-                    factor_s += c.elapsed().as_secs_f64();
-                    factorisations += 1;
-                    full.eta_level = eta;
-                }
-                for &omega in &omegas {
-                    for f in &loads {
-                        vectors.extend(basis::krylov_velocities(
-                            &full.ops,
-                            &full.lu,
-                            shift_dt,
-                            th,
-                            f,
-                            opts.states_per_sequence,
-                            omega,
-                        )?);
-                    }
-                }
-            }
+            let problem = sequences::ShiftedProblem {
+                ops: &full.ops,
+                kind: full.params.linear_solver,
+                shift_dt_s: shift_dt,
+                theta: th,
+                loads: &loads,
+                omegas: &omegas,
+                states_per_sequence: opts.states_per_sequence,
+            };
+            let workers =
+                sequences::worker_count(opts.threads, levels.len(), full.lu.factor_entries());
+            let done = sequences::at_levels(
+                &problem,
+                &mut full.lu,
+                &mut full.eta_level,
+                &levels,
+                workers,
+            )?;
+            vectors.extend(done.vectors);
+            factor_s += done.factor_s;
+            factorisations += done.factorisations;
+            threads_used = threads_used.max(done.workers);
         }
         vectors.extend(extra);
         let krylov_s = clock.elapsed().as_secs_f64() - factor_s;
         let projector = divergence::DivergenceProjector::new(&full.ops)?;
-        for v in &mut vectors {
-            projector.project(v)?;
-        }
+        projector.project_all(&mut vectors)?;
         let divergence_s = clock.elapsed().as_secs_f64() - factor_s - krylov_s;
         let raw_vectors = vectors.len();
-        let (v, mv) = basis::m_orthonormal(&full.ops, vectors, opts.rel_tol)?;
+        let threads = sequences::thread_count(opts.threads);
+        let (v, mv) = basis::m_orthonormal(&full.ops, vectors, opts.rel_tol, threads)?;
         let orthonormal_s = clock.elapsed().as_secs_f64() - factor_s - krylov_s - divergence_s;
-        let ops = ReducedOperators::project(&full.ops, &v, &mv)?;
+        let ops = ReducedOperators::project(&full.ops, &v, &mv, threads)?;
         let project_s =
             clock.elapsed().as_secs_f64() - factor_s - krylov_s - divergence_s - orthonormal_s;
         let build_times = BuildTimes {
@@ -474,6 +496,8 @@ impl ReducedSolver {
             shift_steps: opts.shift_steps.clone(),
             pilot_s: 0.0,
             pilot_ringing_hz: 0.0,
+            threads: threads_used,
+            setup_s: 0.0,
         };
         let r = v.ncols();
         let lens = full.lens.take().map(|setup| {

@@ -37,84 +37,146 @@ pub(super) struct ReducedOperators {
 
 /// `Vᵀ(X V)` for a sparse symmetric `X` over the velocity layout, over
 /// the rows where `X` has entries only (the damping lives on the zonules,
-/// the stiffness on the solids, the viscosity on the fluid).
-fn project_sparse(x: &CsrMatrix, v: &DMatrix<f64>) -> DMatrix<f64> {
-    let r = v.ncols();
+/// the stiffness on the solids, the viscosity on the fluid). `vt = Vᵀ`
+/// (the rows of `V` contiguous): each stored entry of `X` then adds one
+/// contiguous row of `V` of length r (vectorises; the column-by-column
+/// gather it replaces was 3 × slower).
+fn project_sparse(x: &CsrMatrix, vt: &DMatrix<f64>) -> DMatrix<f64> {
+    let r = vt.nrows();
     let rows: Vec<usize> = (0..x.nrows)
         .filter(|&i| x.row_ptr[i + 1] > x.row_ptr[i])
         .collect();
-    let mut xv = DMatrix::<f64>::zeros(rows.len(), r);
-    let mut vs = DMatrix::<f64>::zeros(rows.len(), r);
+    // (X V)ᵀ and Vᵀ on those rows, as r × rows
+    let mut xvt = DMatrix::<f64>::zeros(r, rows.len());
+    let mut vst = DMatrix::<f64>::zeros(r, rows.len());
+    for (k, &i) in rows.iter().enumerate() {
+        let mut acc = xvt.column_mut(k);
+        let acc = acc.as_mut_slice();
+        for e in x.row_ptr[i]..x.row_ptr[i + 1] {
+            let (val, src) = (x.val[e], vt.column(x.col[e]));
+            for (a, s) in acc.iter_mut().zip(src.as_slice()) {
+                *a += val * s;
+            }
+        }
+        vst.column_mut(k).copy_from(&vt.column(i));
+    }
+    let p = dense::mul_tr(&vst, &xvt);
+    0.5 * (&p + p.transpose())
+}
+
+/// The stiffness half of the projection: `Vᵀ(K + K_vol)V`, the solid
+/// pressure per basis vector and the fluid-divergence check.
+struct StiffnessPart {
+    k: DMatrix<f64>,
+    solid_pressure: DMatrix<f64>,
+    fluid_divergence_rel: f64,
+}
+
+fn project_stiffness(
+    ops: &Operators,
+    v: &DMatrix<f64>,
+    vt: &DMatrix<f64>,
+) -> Result<StiffnessPart, FsiError> {
+    let r = v.ncols();
+    let n_v = ops.n_v;
+    let mut k = project_sparse(&ops.stiff, vt);
+    // condensed mixed pressure: K_vol = B_sᵀ P_s⁻¹ B_s
+    let n_p = ops.n_p;
+    let mut bv = DMatrix::<f64>::zeros(n_p, r);
     for j in 0..r {
-        let col = v.column(j);
-        for (k, &i) in rows.iter().enumerate() {
-            xv[(k, j)] = (x.row_ptr[i]..x.row_ptr[i + 1])
-                .map(|e| x.val[e] * col[x.col[e]])
+        ops.div
+            .mul_vec(v.column(j).as_slice(), bv.column_mut(j).as_mut_slice());
+    }
+    // |B_f V| against Σ|B_f||V| on the fluid rows the solver imposes
+    let mut fluid_div = 0.0f64;
+    for q in 0..n_p {
+        if ops.p_solid[q] || ops.pinned == Some(2 * n_v + q) {
+            continue;
+        }
+        for j in 0..r {
+            let col = v.column(j);
+            let scale: f64 = (ops.div.row_ptr[q]..ops.div.row_ptr[q + 1])
+                .map(|e| (ops.div.val[e] * col[ops.div.col[e]]).abs())
                 .sum();
-            vs[(k, j)] = col[i];
+            if scale > 0.0 {
+                fluid_div = fluid_div.max(bv[(q, j)].abs() / scale);
+            }
         }
     }
-    let p = dense::tr_mul(&vs, &xv);
-    0.5 * (&p + p.transpose())
+    let mut ys = DMatrix::<f64>::zeros(n_p, r);
+    let mut zs = DMatrix::<f64>::zeros(n_p, r);
+    for j in 0..r {
+        let y: Vec<f64> = (0..n_p)
+            .map(|q| if ops.p_solid[q] { bv[(q, j)] } else { 0.0 })
+            .collect();
+        let z = solve_pressure_mass(&ops.pmass, &ops.p_solid, &y)?;
+        ys.column_mut(j).copy_from_slice(&y);
+        zs.column_mut(j).copy_from_slice(&z);
+    }
+    let kvol = dense::tr_mul(&ys, &zs);
+    k += 0.5 * (&kvol + kvol.transpose());
+    Ok(StiffnessPart {
+        k,
+        solid_pressure: -zs,
+        fluid_divergence_rel: fluid_div,
+    })
+}
+
+/// The other half: viscosity, damping and Coriolis operators.
+fn project_fluid_and_damping(
+    ops: &Operators,
+    v: &DMatrix<f64>,
+    vt: &DMatrix<f64>,
+    mv: &DMatrix<f64>,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let (n2, r) = v.shape();
+    let n_v = ops.n_v;
+    let a = project_sparse(&ops.visc, vt);
+    let d = project_sparse(&ops.damp, vt);
+    // Coriolis from M V
+    let mut gv = DMatrix::<f64>::zeros(n2, r);
+    for j in 0..r {
+        for i in 0..n_v {
+            gv[(i, j)] = 2.0 * mv[(n_v + i, j)];
+            gv[(n_v + i, j)] = -2.0 * mv[(i, j)];
+        }
+    }
+    let g = dense::tr_mul(v, &gv);
+    (a, d, g)
 }
 
 impl ReducedOperators {
     /// Projects the operators of `ops` onto the M-orthonormal `v` (with
-    /// `mv = M V`).
+    /// `mv = M V`); with `threads > 1` the stiffness half (with its
+    /// pressure-mass solves) runs beside the rest.
     pub(super) fn project(
         ops: &Operators,
         v: &DMatrix<f64>,
         mv: &DMatrix<f64>,
+        threads: usize,
     ) -> Result<Self, FsiError> {
         let (n2, r) = v.shape();
         let n_v = ops.n_v;
-        let a = project_sparse(&ops.visc, v);
-        let d = project_sparse(&ops.damp, v);
-        let mut k = project_sparse(&ops.stiff, v);
-        // condensed mixed pressure: K_vol = B_sᵀ P_s⁻¹ B_s
-        let n_p = ops.n_p;
-        let mut bv = DMatrix::<f64>::zeros(n_p, r);
-        for j in 0..r {
-            ops.div
-                .mul_vec(v.column(j).as_slice(), bv.column_mut(j).as_mut_slice());
-        }
-        // |B_f V| against Σ|B_f||V| on the fluid rows the solver imposes
-        let mut fluid_div = 0.0f64;
-        for q in 0..n_p {
-            if ops.p_solid[q] || ops.pinned == Some(2 * n_v + q) {
-                continue;
-            }
-            for j in 0..r {
-                let col = v.column(j);
-                let scale: f64 = (ops.div.row_ptr[q]..ops.div.row_ptr[q + 1])
-                    .map(|e| (ops.div.val[e] * col[ops.div.col[e]]).abs())
-                    .sum();
-                if scale > 0.0 {
-                    fluid_div = fluid_div.max(bv[(q, j)].abs() / scale);
-                }
-            }
-        }
-        let mut ys = DMatrix::<f64>::zeros(n_p, r);
-        let mut zs = DMatrix::<f64>::zeros(n_p, r);
-        for j in 0..r {
-            let y: Vec<f64> = (0..n_p)
-                .map(|q| if ops.p_solid[q] { bv[(q, j)] } else { 0.0 })
-                .collect();
-            let z = solve_pressure_mass(&ops.pmass, &ops.p_solid, &y)?;
-            ys.column_mut(j).copy_from_slice(&y);
-            zs.column_mut(j).copy_from_slice(&z);
-        }
-        let kvol = dense::tr_mul(&ys, &zs);
-        k += 0.5 * (&kvol + kvol.transpose());
-        // Coriolis from M V
-        let mut gv = DMatrix::<f64>::zeros(n2, r);
-        for j in 0..r {
-            for i in 0..n_v {
-                gv[(i, j)] = 2.0 * mv[(n_v + i, j)];
-                gv[(n_v + i, j)] = -2.0 * mv[(i, j)];
-            }
-        }
-        let g = dense::tr_mul(v, &gv);
+        let vt = v.transpose();
+        let vt = &vt;
+        let (stiffness, (a, d, g)) = if threads > 1 {
+            std::thread::scope(|scope| {
+                let stiffness = scope.spawn(|| project_stiffness(ops, v, vt));
+                let rest = project_fluid_and_damping(ops, v, vt, mv);
+                let stiffness = stiffness.join().unwrap_or_else(|_| {
+                    Err(FsiError::Reduced(
+                        "the stiffness projection thread panicked".into(),
+                    ))
+                });
+                (stiffness, rest)
+            })
+        } else {
+            (
+                project_stiffness(ops, v, vt),
+                project_fluid_and_damping(ops, v, vt, mv),
+            )
+        };
+        let stiffness = stiffness?;
         let mut fa = vec![0.0; n2];
         let mut fc = vec![0.0; n2];
         for i in 0..n_v {
@@ -127,12 +189,12 @@ impl ReducedOperators {
         Ok(Self {
             a,
             d,
-            k,
+            k: stiffness.k,
             g,
             f_alpha: reduce(&fa),
             f_centrifugal: reduce(&fc),
-            fluid_divergence_rel: fluid_div,
-            solid_pressure: -zs,
+            fluid_divergence_rel: stiffness.fluid_divergence_rel,
+            solid_pressure: stiffness.solid_pressure,
         })
     }
 }
