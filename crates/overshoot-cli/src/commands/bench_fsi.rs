@@ -84,6 +84,11 @@ pub struct BenchFsiArgs {
     /// sweep (`ReducedOptions::threads`; 0 = automatic) [default: 0].
     #[arg(long, value_delimiter = ',')]
     pub reduced_threads: Vec<usize>,
+    /// Porcine mode, reduced model: the damping levels (Pa·s) of the
+    /// Krylov sequences (`ReducedOptions::damping_levels_pa_s`); default
+    /// C_min … C_max, one level per factor 10.
+    #[arg(long, value_delimiter = ',')]
+    pub reduced_damping_levels: Vec<f64>,
 }
 
 /// `--linear-solver` values.
@@ -120,6 +125,7 @@ pub fn run(args: BenchFsiArgs) -> Result<()> {
             reduced_shift_steps: args.reduced_shift_steps,
             reduced_adapt_shift: args.reduced_adapt_shift,
             reduced_threads: args.reduced_threads,
+            reduced_damping_levels: args.reduced_damping_levels,
             json: args.json,
         });
     }

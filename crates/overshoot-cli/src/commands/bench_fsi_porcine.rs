@@ -52,6 +52,8 @@ pub struct PorcineSweep {
     pub reduced_adapt_shift: bool,
     /// Worker threads of the reduced basis build to sweep (0 = automatic).
     pub reduced_threads: Vec<usize>,
+    /// Damping levels of the reduced basis (empty = automatic).
+    pub reduced_damping_levels: Vec<f64>,
     pub json: bool,
 }
 
@@ -264,6 +266,7 @@ pub fn run(sweep: PorcineSweep) -> Result<()> {
                             shift_steps: sweep.reduced_shift_steps.clone(),
                             adapt_shift: sweep.reduced_adapt_shift,
                             threads,
+                            damping_levels_pa_s: sweep.reduced_damping_levels.clone(),
                             ..Default::default()
                         };
                         let mut rom = ReducedSolver::new(&mesh, p.clone(), &opts)?;

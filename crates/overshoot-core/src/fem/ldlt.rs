@@ -402,16 +402,27 @@ impl SparseLdlt {
             };
         }
         let rhs = b.to_vec();
-        let b_norm = max_abs(&rhs);
         self.solve_factor(b);
+        self.refine(b, &rhs)
+    }
+
+    /// Checks `x` (already `≈ A⁻¹ rhs`) against the exact matrix and
+    /// refines it until the backward error is below [`REFINE_TOLERANCE`].
+    fn refine(&self, b: &mut [f64], rhs: &[f64]) -> Result<(), SolveError> {
+        let n = self.matrix.nrows;
+        let b_norm = max_abs(rhs);
         if b_norm == 0.0 {
-            return Ok(());
+            return if b.iter().all(|v| v.is_finite()) {
+                Ok(())
+            } else {
+                Err(SolveError::NonFinite)
+            };
         }
         let mut r = vec![0.0; n];
         let mut last_error = f64::INFINITY;
         for _ in 0..=MAX_REFINEMENTS {
             self.matrix.mul_vec(b, &mut r);
-            for (ri, bi) in r.iter_mut().zip(&rhs) {
+            for (ri, bi) in r.iter_mut().zip(rhs) {
                 *ri = bi - *ri;
             }
             let backward_error = max_abs(&r) / (self.matrix_norm * max_abs(b) + b_norm);
@@ -439,21 +450,29 @@ impl SparseLdlt {
 
     /// Two solves `A x = b` in place, as two calls of
     /// [`Self::solve_in_place`] would make them (same checks and
-    /// refinement), but with one pass over the factor for both right-hand
-    /// sides whenever neither solve is due a check.
+    /// refinement), with one pass over the factor for both right-hand
+    /// sides.
     pub fn solve_pair_in_place(&self, b0: &mut [f64], b1: &mut [f64]) -> Result<(), SolveError> {
         let n = self.matrix.nrows;
-        let k = self.solves_since_probation.get();
-        let unchecked = |k: usize| k >= VERIFIED_SOLVES && !k.is_multiple_of(CHECK_INTERVAL);
         let Some(sweeps) = &self.sweeps else {
             self.solve_in_place(b0)?;
             return self.solve_in_place(b1);
         };
-        if b0.len() != n || b1.len() != n || !unchecked(k) || !unchecked(k + 1) {
-            self.solve_in_place(b0)?;
-            return self.solve_in_place(b1);
+        for b in [&*b0, &*b1] {
+            if b.len() != n {
+                return Err(SolveError::RhsLength {
+                    got: b.len(),
+                    expected: n,
+                });
+            }
         }
+        let k = self.solves_since_probation.get();
         self.solves_since_probation.set(k + 2);
+        let checked = |k: usize| k < VERIFIED_SOLVES || k.is_multiple_of(CHECK_INTERVAL);
+        let rhs = [
+            checked(k).then(|| b0.to_vec()),
+            checked(k + 1).then(|| b1.to_vec()),
+        ];
         for b in [&mut *b0, &mut *b1] {
             for (bi, si) in b.iter_mut().zip(&self.scaling) {
                 *bi *= si;
@@ -469,11 +488,14 @@ impl SparseLdlt {
                 *bi *= si;
             }
         }
-        if b0.iter().chain(b1.iter()).all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(SolveError::NonFinite)
+        for (b, rhs) in [(b0, &rhs[0]), (b1, &rhs[1])] {
+            match rhs {
+                Some(rhs) => self.refine(b, rhs)?,
+                None if b.iter().all(|v| v.is_finite()) => {}
+                None => return Err(SolveError::NonFinite),
+            }
         }
+        Ok(())
     }
 
     /// Number of unknowns.

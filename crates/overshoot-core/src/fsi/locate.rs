@@ -81,29 +81,155 @@ impl RigidFit {
     /// Best rigid motion for vertex displacements `u` (layout `[x (n_v), y (n_v)]`):
     /// returns `(φ rad, displacement of pivot)`.
     pub fn fit(&self, u: &[f64], n_v: usize, pivot: [f64; 2]) -> (f64, [f64; 2]) {
+        self.rest().motion(&self.moments(u, n_v), pivot)
+    }
+
+    /// What the fit needs of the reference configuration.
+    pub fn rest(&self) -> FitRest {
         let wsum: f64 = self.weights.iter().sum();
-        if wsum <= 0.0 {
-            return (0.0, [0.0, 0.0]);
-        }
-        let mut xr = [0.0; 2];
-        let mut xd = [0.0; 2];
-        for ((&i, &w), x) in self.nodes.iter().zip(&self.weights).zip(&self.reference) {
-            for c in 0..2 {
-                xr[c] += w * x[c] / wsum;
-                xd[c] += w * (x[c] + u[c * n_v + i]) / wsum;
+        let mut centroid = [0.0; 2];
+        if wsum > 0.0 {
+            for (&w, x) in self.weights.iter().zip(&self.reference) {
+                for c in 0..2 {
+                    centroid[c] += w * x[c] / wsum;
+                }
             }
         }
-        let (mut s, mut cdot) = (0.0, 0.0);
-        for ((&i, &w), x) in self.nodes.iter().zip(&self.weights).zip(&self.reference) {
-            let a = [x[0] - xr[0], x[1] - xr[1]];
-            let b = [x[0] + u[i] - xd[0], x[1] + u[n_v + i] - xd[1]];
-            s += w * (a[0] * b[1] - a[1] * b[0]);
-            cdot += w * (a[0] * b[0] + a[1] * b[1]);
+        let spread = self
+            .weights
+            .iter()
+            .zip(&self.reference)
+            .map(|(&w, x)| w * ((x[0] - centroid[0]).powi(2) + (x[1] - centroid[1]).powi(2)))
+            .sum();
+        FitRest {
+            weight: wsum,
+            centroid,
+            spread,
         }
-        let phi = s.atan2(cdot);
+    }
+
+    /// The four weighted sums of the displacement the fit reads — linear
+    /// in `u`, so a reduced model can apply them to its basis once (see
+    /// [`FitMoments`]).
+    pub fn moments(&self, u: &[f64], n_v: usize) -> FitMoments {
+        let rest = self.rest();
+        let mut m = FitMoments::default();
+        for ((&i, &w), x) in self.nodes.iter().zip(&self.weights).zip(&self.reference) {
+            let a = [x[0] - rest.centroid[0], x[1] - rest.centroid[1]];
+            let d = [u[i], u[n_v + i]];
+            m.sum_w_u[0] += w * d[0];
+            m.sum_w_u[1] += w * d[1];
+            m.cross += w * (a[0] * d[1] - a[1] * d[0]);
+            m.dot += w * (a[0] * d[0] + a[1] * d[1]);
+        }
+        m
+    }
+}
+
+/// The reference configuration of a [`RigidFit`]: total weight `Σ w`,
+/// centroid `X̄` (m) and spread `Σ w |X − X̄|²` (m²·weight).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitRest {
+    pub weight: f64,
+    pub centroid: [f64; 2],
+    pub spread: f64,
+}
+
+impl FitRest {
+    /// The rigid fit `(φ rad, displacement of the pivot)` from the
+    /// moments of a displacement: with `a_i = X_i − X̄`, `Σ w a_i = 0`, so
+    /// `Σ w a_i × (x_i − x̄) = Σ w a_i × u_i` and
+    /// `Σ w a_i·(x_i − x̄) = Σ w |a_i|² + Σ w a_i·u_i` exactly.
+    pub fn motion(&self, m: &FitMoments, pivot: [f64; 2]) -> (f64, [f64; 2]) {
+        if self.weight <= 0.0 {
+            return (0.0, [0.0, 0.0]);
+        }
+        let xr = self.centroid;
+        let xd = [
+            xr[0] + m.sum_w_u[0] / self.weight,
+            xr[1] + m.sum_w_u[1] / self.weight,
+        ];
+        let phi = m.cross.atan2(self.spread + m.dot);
         let (sn, cs) = phi.sin_cos();
         let r = [pivot[0] - xr[0], pivot[1] - xr[1]];
         let moved = [cs * r[0] - sn * r[1] + xd[0], sn * r[0] + cs * r[1] + xd[1]];
         (phi, [moved[0] - pivot[0], moved[1] - pivot[1]])
+    }
+}
+
+/// The weighted sums of a displacement field a [`RigidFit`] reads:
+/// `Σ w u` and, with `a = X − X̄`, `Σ w a × u` and `Σ w a·u`. Linear in
+/// `u`: the moments of a sum are the sums of the moments.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitMoments {
+    pub sum_w_u: [f64; 2],
+    pub cross: f64,
+    pub dot: f64,
+}
+
+impl FitMoments {
+    /// The moments as `[Σ w u_x, Σ w u_y, cross, dot]`.
+    pub fn to_array(self) -> [f64; 4] {
+        [self.sum_w_u[0], self.sum_w_u[1], self.cross, self.dot]
+    }
+
+    /// From `[Σ w u_x, Σ w u_y, cross, dot]`.
+    pub fn from_array(a: [f64; 4]) -> Self {
+        Self {
+            sum_w_u: [a[0], a[1]],
+            cross: a[2],
+            dot: a[3],
+        }
+    }
+}
+
+#[cfg(test)]
+mod fit_tests {
+    use super::*;
+
+    fn square_fit() -> RigidFit {
+        RigidFit {
+            nodes: vec![0, 1, 2, 3, 4],
+            weights: vec![1.0, 2.0, 1.0, 0.5, 1.5],
+            reference: vec![[0.0, 0.0], [1.0, 0.1], [1.2, 1.0], [0.1, 0.9], [0.6, 0.4]],
+        }
+    }
+
+    #[test]
+    fn a_rigid_motion_is_recovered_exactly() {
+        let fit = square_fit();
+        let (phi, t) = (0.3_f64, [0.05, -0.02]);
+        let (sn, cs) = phi.sin_cos();
+        let n = fit.nodes.len();
+        let mut u = vec![0.0; 2 * n];
+        for (k, x) in fit.reference.iter().enumerate() {
+            u[k] = cs * x[0] - sn * x[1] + t[0] - x[0];
+            u[n + k] = sn * x[0] + cs * x[1] + t[1] - x[1];
+        }
+        let pivot = [0.5, 0.5];
+        let (got, d) = fit.fit(&u, n, pivot);
+        assert!((got - phi).abs() < 1e-14, "{got}");
+        let want = [
+            cs * pivot[0] - sn * pivot[1] + t[0] - pivot[0],
+            sn * pivot[0] + cs * pivot[1] + t[1] - pivot[1],
+        ];
+        assert!((d[0] - want[0]).abs() < 1e-14 && (d[1] - want[1]).abs() < 1e-14);
+    }
+
+    #[test]
+    fn moments_are_linear_in_the_displacement() {
+        let fit = square_fit();
+        let n = fit.nodes.len();
+        let u1: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.37).sin() * 1e-3).collect();
+        let u2: Vec<f64> = (0..2 * n).map(|i| (i as f64 * 0.91).cos() * 1e-3).collect();
+        let sum: Vec<f64> = u1.iter().zip(&u2).map(|(a, b)| 2.0 * a - 3.0 * b).collect();
+        let (m1, m2, ms) = (
+            fit.moments(&u1, n).to_array(),
+            fit.moments(&u2, n).to_array(),
+            fit.moments(&sum, n).to_array(),
+        );
+        for k in 0..4 {
+            assert!((ms[k] - (2.0 * m1[k] - 3.0 * m2[k])).abs() < 1e-15, "{k}");
+        }
     }
 }

@@ -55,6 +55,12 @@ impl LensSetup {
     /// through `fit` (this setup's fit, or one renumbered to a compact `u`).
     pub(super) fn pose(&self, fit: &RigidFit, u: &[f64], n: usize, t_s: f64) -> LensPose {
         let (phi, d) = fit.fit(u, n, self.pivot);
+        self.pose_of_motion(phi, d, t_s)
+    }
+
+    /// The lens pose for a fitted rigid motion: rotation `phi` (rad) and
+    /// displacement `d` (m) of the pivot.
+    pub(super) fn pose_of_motion(&self, phi: f64, d: [f64; 2], t_s: f64) -> LensPose {
         let perp = [-self.axis[1], self.axis[0]];
         LensPose {
             t_s,

@@ -20,7 +20,9 @@
 //! one pattern, so at its first refactorisation the LDLᵀ back end keeps `S₀` and `S₁` (values only,
 //! [`DampingPencil`]) and refactorises from `S₀ + η S₁` without assembling:
 //! no triplets, no sort, no pattern check — measured at 40k unknowns the
-//! assembly was ¾ of a refactorisation.
+//! assembly was ¾ of a refactorisation. `S₁ = θ D` is read off the damping
+//! operator onto the factorised pattern and `S₀ = S(η₀) − η₀ S₁` off the
+//! factorised matrix, so even the pencil costs no assembly.
 
 use crate::fem::{CsrMatrix, LinearSolverKind, SolveError, SparseLdlt, SparseLu};
 
@@ -39,6 +41,8 @@ pub(crate) enum StepSolver {
         /// assemblies did not share a pattern (then every refactorisation
         /// assembles afresh).
         pencil: Option<Option<DampingPencil>>,
+        /// `(Δt, θ, η)` of the current factorisation.
+        factored: (f64, f64, f64),
     },
 }
 
@@ -88,13 +92,63 @@ impl DampingPencil {
         })
     }
 
+    /// From the factorised system itself: the slope is `θ D` (the only
+    /// η-dependent term) placed on the system's pattern — free rows and
+    /// columns into the matrix, free rows and prescribed columns into the
+    /// lift — and the base is the factorised values minus `η₀` times it.
+    /// No assembly (the damping lives on the zonule rows only); `None` if
+    /// a damping entry is missing from the pattern.
+    fn from_factored(
+        ops: &Operators,
+        (dt_s, theta, eta0): (f64, f64, f64),
+        matrix: &CsrMatrix,
+        lift: &CsrMatrix,
+    ) -> Option<Self> {
+        let mut matrix_slope = vec![0.0; matrix.val.len()];
+        let mut lift_slope = vec![0.0; lift.val.len()];
+        let d = &ops.damp;
+        for i in 0..d.nrows {
+            if ops.is_fixed_unknown(i) {
+                continue;
+            }
+            for q in d.row_ptr[i]..d.row_ptr[i + 1] {
+                let j = d.col[q];
+                let (target, slope) = if ops.is_fixed_unknown(j) {
+                    (lift, &mut lift_slope)
+                } else {
+                    (matrix, &mut matrix_slope)
+                };
+                let (a, b) = (*target.row_ptr.get(i)?, *target.row_ptr.get(i + 1)?);
+                let k = target.col[a..b].binary_search(&j).ok()?;
+                slope[a + k] += theta * d.val[q];
+            }
+        }
+        let base = |val: &[f64], slope: &[f64]| -> Vec<f64> {
+            val.iter().zip(slope).map(|(v, s)| v - eta0 * s).collect()
+        };
+        Some(Self {
+            dt_s,
+            theta,
+            matrix_base: base(&matrix.val, &matrix_slope),
+            matrix_slope,
+            lift_base: base(&lift.val, &lift_slope),
+            lift_slope,
+        })
+    }
+
     /// From η = 0 (the base exactly) and a level so large that the damping
     /// dominates its entries (the slope then carries only the damping's own
     /// rounding).
+    /// The two assemblies are independent and run on two threads.
     fn assemble(ops: &Operators, dt_s: f64, theta: f64) -> Option<Self> {
         let eta_big = 1e6;
-        let zero = ops.symmetric_system(dt_s, theta, 0.0);
-        let big = ops.symmetric_system(dt_s, theta, eta_big);
+        let (zero, big) = std::thread::scope(|scope| {
+            let zero = scope.spawn(|| ops.symmetric_system(dt_s, theta, 0.0));
+            let big = ops.symmetric_system(dt_s, theta, eta_big);
+            (zero.join(), big)
+        });
+        // a panic in the assembly is a bug: let it surface as one
+        let zero = zero.unwrap_or_else(|e| std::panic::resume_unwind(e));
         Self::from_two_levels(
             dt_s,
             theta,
@@ -135,6 +189,7 @@ impl StepSolver {
                     lifted: lift_columns(&sys.lift),
                     lift: sys.lift,
                     pencil: None,
+                    factored: (dt_s, theta, eta_pa_s),
                 }
             }
         })
@@ -151,11 +206,13 @@ impl StepSolver {
                 lift,
                 lifted,
                 pencil,
+                factored,
             } => Some(Self::Ldlt {
                 ldlt: Box::new(ldlt.clone_factor()),
                 lift: lift.clone(),
                 lifted: lifted.clone(),
                 pencil: pencil.clone(),
+                factored: *factored,
             }),
         }
     }
@@ -175,8 +232,14 @@ impl StepSolver {
                 lift,
                 lifted,
                 pencil,
+                factored,
             } => {
-                let p = pencil.get_or_insert_with(|| DampingPencil::assemble(ops, dt_s, theta));
+                let was = *factored;
+                *factored = (dt_s, theta, eta_pa_s);
+                let p = pencil.get_or_insert_with(|| {
+                    DampingPencil::from_factored(ops, was, ldlt.matrix(), lift)
+                        .or_else(|| DampingPencil::assemble(ops, dt_s, theta))
+                });
                 match p.as_ref().filter(|p| p.dt_s == dt_s && p.theta == theta) {
                     Some(p) => {
                         lift.val = DampingPencil::values(&p.lift_base, &p.lift_slope, eta_pa_s);

@@ -89,7 +89,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::mesh::TriMesh;
 
 use super::error::FsiError;
-use super::locate::{RigidFit, interpolate};
+use super::locate::{FitRest, interpolate};
 use super::output::{FsiOutput, ProbeHistory, RunStats};
 use super::params::FsiParams;
 use super::solver::FsiSolver;
@@ -160,13 +160,14 @@ impl Default for ReducedOptions {
     }
 }
 
-/// Lens pose read from the reduced coordinates.
+/// Lens pose read from the reduced coordinates: the rigid fit reads four
+/// linear moments of the lens displacements ([`FitMoments`]), so they are
+/// applied to the basis once and each output costs 4 r products.
 struct ReducedLens {
     setup: super::solver::LensSetup,
-    /// The lens vertices renumbered 0..m.
-    fit: RigidFit,
-    /// Rows of `V` at the lens vertices: `[x (m), y (m)]` × r.
-    rows: DMatrix<f64>,
+    rest: FitRest,
+    /// The fit's moments of each basis vector (4 × r).
+    moments: DMatrix<f64>,
 }
 
 /// State of the reduced system.
@@ -501,20 +502,18 @@ impl ReducedSolver {
         };
         let r = v.ncols();
         let lens = full.lens.take().map(|setup| {
-            let m = setup.fit.nodes.len();
-            let mut rows = DMatrix::<f64>::zeros(2 * m, r);
-            for (k, &i) in setup.fit.nodes.iter().enumerate() {
-                for j in 0..r {
-                    rows[(k, j)] = v[(i, j)];
-                    rows[(m + k, j)] = v[(n_v + i, j)];
+            let mut moments = DMatrix::<f64>::zeros(4, r);
+            for j in 0..r {
+                let m = setup.fit.moments(v.column(j).as_slice(), n_v).to_array();
+                for (k, mk) in m.into_iter().enumerate() {
+                    moments[(k, j)] = mk;
                 }
             }
-            let fit = RigidFit {
-                nodes: (0..m).collect(),
-                weights: setup.fit.weights.clone(),
-                reference: setup.fit.reference.clone(),
-            };
-            ReducedLens { setup, fit, rows }
+            ReducedLens {
+                rest: setup.fit.rest(),
+                setup,
+                moments,
+            }
         });
         let probes = full
             .probes

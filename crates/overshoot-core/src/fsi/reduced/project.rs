@@ -88,18 +88,23 @@ fn project_stiffness(
             .mul_vec(v.column(j).as_slice(), bv.column_mut(j).as_mut_slice());
     }
     // |B_f V| against Σ|B_f||V| on the fluid rows the solver imposes
+    // (row by row over contiguous rows of V, as `project_sparse`)
     let mut fluid_div = 0.0f64;
+    let mut scale = vec![0.0; r];
     for q in 0..n_p {
         if ops.p_solid[q] || ops.pinned == Some(2 * n_v + q) {
             continue;
         }
-        for j in 0..r {
-            let col = v.column(j);
-            let scale: f64 = (ops.div.row_ptr[q]..ops.div.row_ptr[q + 1])
-                .map(|e| (ops.div.val[e] * col[ops.div.col[e]]).abs())
-                .sum();
-            if scale > 0.0 {
-                fluid_div = fluid_div.max(bv[(q, j)].abs() / scale);
+        scale.fill(0.0);
+        for e in ops.div.row_ptr[q]..ops.div.row_ptr[q + 1] {
+            let (val, src) = (ops.div.val[e], vt.column(ops.div.col[e]));
+            for (a, s) in scale.iter_mut().zip(src.as_slice()) {
+                *a += (val * s).abs();
+            }
+        }
+        for (j, &sc) in scale.iter().enumerate() {
+            if sc > 0.0 {
+                fluid_div = fluid_div.max(bv[(q, j)].abs() / sc);
             }
         }
     }

@@ -6,6 +6,7 @@ use std::time::Instant;
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 
 use super::super::error::FsiError;
+use super::super::locate::FitMoments;
 use super::super::output::{EnergyStep, FieldFrame, FsiOutput, LensPose, ProbeSample, RunControl};
 use super::ReducedSolver;
 use super::project::ReducedOperators;
@@ -144,9 +145,10 @@ impl ReducedSolver {
             });
         }
         if let Some(l) = &self.lens {
-            let u = &l.rows * &self.state.a;
-            let m = l.fit.nodes.len();
-            let pose: LensPose = l.setup.pose(&l.fit, u.as_slice(), m, t);
+            let m = &l.moments * &self.state.a;
+            let moments = FitMoments::from_array([m[0], m[1], m[2], m[3]]);
+            let (phi, d) = l.rest.motion(&moments, l.setup.pivot);
+            let pose: LensPose = l.setup.pose_of_motion(phi, d, t);
             self.output.lens_pose.push(pose);
         }
     }
