@@ -71,6 +71,16 @@ impl LensSetup {
     }
 }
 
+/// The damping level a run starts at and whether it stays there: the
+/// scene's fixed level, or `C(0)` raised by half the tolerance band.
+pub(super) fn initial_damping_level(params: &FsiParams) -> (f64, bool) {
+    let fixed = params.damping.as_ref().and_then(|d| d.fixed_level_pa_s);
+    let eta = params.damping.as_ref().map_or(0.0, |d| {
+        fixed.unwrap_or_else(|| d.c_pa_s(0.0) * (1.0 + 0.5 * d.level_tolerance))
+    });
+    (eta, fixed.is_some())
+}
+
 /// Picard corrections per step of the St. Venant–Kirchhoff remainder.
 const NL_PICARD_ITERATIONS: usize = 2;
 
@@ -122,14 +132,32 @@ impl FsiSolver {
         params: FsiParams,
         vspace: P2Space,
     ) -> Result<Self, FsiError> {
+        Self::with_space_at_level(mesh, params, vspace, None)
+    }
+
+    /// As [`new`](Self::new), factorised at the damping level `eta_pa_s`
+    /// instead of the run's starting level (for a caller that refactorises
+    /// at levels of its own before stepping, e.g. the reduced model).
+    pub(super) fn new_at_level(
+        mesh: &TriMesh,
+        params: FsiParams,
+        eta_pa_s: f64,
+    ) -> Result<Self, FsiError> {
+        Self::with_space_at_level(mesh, params, P2Space::new(mesh), Some(eta_pa_s))
+    }
+
+    fn with_space_at_level(
+        mesh: &TriMesh,
+        params: FsiParams,
+        vspace: P2Space,
+        eta_override: Option<f64>,
+    ) -> Result<Self, FsiError> {
         params.validate_for_mesh(mesh)?;
         let clock = Instant::now();
         let ops = Operators::assemble(mesh, &params, vspace)?;
         let assemble_s = clock.elapsed().as_secs_f64();
-        let fixed_level = params.damping.as_ref().and_then(|d| d.fixed_level_pa_s);
-        let eta_level = params.damping.as_ref().map_or(0.0, |d| {
-            fixed_level.unwrap_or_else(|| d.c_pa_s(0.0) * (1.0 + 0.5 * d.level_tolerance))
-        });
+        let (eta_level, fixed_level) = initial_damping_level(&params);
+        let eta_level = eta_override.unwrap_or(eta_level);
         let clock = Instant::now();
         let lu = StepSolver::factor(
             &ops,
@@ -239,7 +267,7 @@ impl FsiSolver {
             n_vertices: mesh.nodes.len(),
             last_r: Vec::new(),
             extra_load: None,
-            fixed_level: fixed_level.is_some(),
+            fixed_level,
             energy_cache: None,
             products: None,
             solve_s: 0.0,

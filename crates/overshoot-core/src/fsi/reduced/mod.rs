@@ -339,8 +339,14 @@ impl ReducedSolver {
         // span must merely be valid at the shifted step
         shifted.time.output_interval_s = shifted.time.output_interval_s.max(shifted.time.dt_s);
         shifted.time.end_s = shifted.time.end_s.max(shifted.time.dt_s);
+        // factorised at the first level of the sequences straight away
+        // (the run's own starting level is set from `params` in `build`)
+        let levels = damping_levels(&params, opts)?;
         let clock = Instant::now();
-        let full = FsiSolver::new(mesh, shifted)?;
+        let full = match levels.first() {
+            Some(&first) => FsiSolver::new_at_level(mesh, shifted, first)?,
+            None => FsiSolver::new(mesh, shifted)?,
+        };
         let setup_s = clock.elapsed().as_secs_f64();
         let mut built = Self::build(full, params, opts, Vec::new())?;
         built.build_times.setup_s = setup_s;
@@ -418,7 +424,7 @@ impl ReducedSolver {
         } else {
             vec![0.0]
         };
-        let (eta_level0, fixed_level0) = (full.eta_level, full.fixed_level);
+        let (eta_level0, fixed_level0) = super::solver::initial_damping_level(&params);
         let n_v = full.ops.n_v;
         let mut loads = [vec![0.0; 2 * n_v], vec![0.0; 2 * n_v]];
         for i in 0..n_v {
