@@ -137,12 +137,13 @@ pub struct ReducedOptions {
     /// Singular values of the union of sequences below this fraction of the
     /// largest are dropped.
     pub rel_tol: f64,
-    /// Worker threads for the sequences of the damping levels (each extra
-    /// worker factorises the shifted step matrix once more and holds that
-    /// factor while it runs); 0: the machine's parallelism, but one thread
-    /// when the factor has more than 16 M entries (memory). The basis is
-    /// the same for any count. Set 1 when the caller already runs one
-    /// model per core.
+    /// Worker threads of the build: the sequences of the damping levels
+    /// (each extra worker holds a copy of the shifted step matrix's factor
+    /// while it runs), the dense products and the two halves of the
+    /// projection. 0: the machine's parallelism, but the sequences on one
+    /// thread when the factor has more than 40 M entries (memory). The
+    /// basis is the same for any count. Set 1 when the caller already runs
+    /// one model per core.
     pub threads: usize,
 }
 
@@ -482,15 +483,28 @@ impl ReducedSolver {
             threads_used = threads_used.max(done.workers);
         }
         vectors.extend(extra);
+        // the full model's factorisations are done with: dropped before
+        // the dense basis work (memory: 0.26 GB of factor values on the
+        // paper preset)
+        let FsiSolver {
+            ops: full_ops,
+            lens: full_lens,
+            probes: full_probes,
+            n_vertices: full_n_vertices,
+            output: full_output,
+            lu,
+            ..
+        } = full;
+        drop(lu);
         let krylov_s = clock.elapsed().as_secs_f64() - factor_s;
-        let projector = divergence::DivergenceProjector::new(&full.ops)?;
+        let projector = divergence::DivergenceProjector::new(&full_ops)?;
         projector.project_all(&mut vectors)?;
         let divergence_s = clock.elapsed().as_secs_f64() - factor_s - krylov_s;
         let raw_vectors = vectors.len();
         let threads = sequences::thread_count(opts.threads);
-        let (v, mv) = basis::m_orthonormal(&full.ops, vectors, opts.rel_tol, threads)?;
+        let (v, mv) = basis::m_orthonormal(&full_ops, vectors, opts.rel_tol, threads)?;
         let orthonormal_s = clock.elapsed().as_secs_f64() - factor_s - krylov_s - divergence_s;
-        let ops = ReducedOperators::project(&full.ops, &v, &mv, threads)?;
+        let ops = ReducedOperators::project(&full_ops, &v, &mv, threads)?;
         let project_s =
             clock.elapsed().as_secs_f64() - factor_s - krylov_s - divergence_s - orthonormal_s;
         let build_times = BuildTimes {
@@ -507,7 +521,7 @@ impl ReducedSolver {
             setup_s: 0.0,
         };
         let r = v.ncols();
-        let lens = full.lens.take().map(|setup| {
+        let lens = full_lens.map(|setup| {
             let mut moments = DMatrix::<f64>::zeros(4, r);
             for j in 0..r {
                 let m = setup.fit.moments(v.column(j).as_slice(), n_v).to_array();
@@ -521,20 +535,19 @@ impl ReducedSolver {
                 moments,
             }
         });
-        let probes = full
-            .probes
+        let probes = full_probes
             .iter()
             .map(|&(k, tri, rr)| {
                 let mut rows = DMatrix::<f64>::zeros(2, r);
                 for j in 0..r {
-                    let val = interpolate(&full.ops.vspace, v.column(j).as_slice(), tri, rr);
+                    let val = interpolate(&full_ops.vspace, v.column(j).as_slice(), tri, rr);
                     rows[(0, j)] = val[0];
                     rows[(1, j)] = val[1];
                 }
                 (k, rows)
             })
             .collect();
-        let nv = full.n_vertices;
+        let nv = full_n_vertices;
         let mut vertex_rows = DMatrix::<f64>::zeros(2 * nv, r);
         for i in 0..nv {
             for j in 0..r {
@@ -544,7 +557,7 @@ impl ReducedSolver {
         }
         let mut vertex_pressure = DMatrix::<f64>::zeros(nv, r);
         let mut owner = vec![None; nv];
-        for (k, &(vtx, g)) in full.ops.pspace.dof_owner.iter().enumerate() {
+        for (k, &(vtx, g)) in full_ops.pspace.dof_owner.iter().enumerate() {
             // as the full solver's frames: a fluid dof wins the vertex
             if g == 0 || owner[vtx].is_none() {
                 owner[vtx] = Some((k, g));
@@ -562,23 +575,22 @@ impl ReducedSolver {
         let (eta_level, fixed_level) = (eta_level0, fixed_level0);
         let step_factor = stepper::step_matrix(&ops, dt, th, eta_level)?;
         let step_factor_copy = step_factor.clone();
-        let factorisations_total = full.output.stats.factorisations + factorisations;
-        let factor_s_total = full.output.stats.factor_s + factor_s;
+        let factorisations_total = full_output.stats.factorisations + factorisations;
+        let factor_s_total = full_output.stats.factor_s + factor_s;
         let stats = RunStats {
-            n_unknowns: full.ops.n(),
+            n_unknowns: full_ops.n(),
             n_velocity_dofs: 2 * n_v,
-            n_pressure_dofs: full.ops.n_p,
-            factor_entries: full.output.stats.factor_entries,
+            n_pressure_dofs: full_ops.n_p,
+            factor_entries: full_output.stats.factor_entries,
             factorisations: factorisations_total,
-            assemble_s: full.output.stats.assemble_s,
+            assemble_s: full_output.stats.assemble_s,
             factor_s: factor_s_total,
             reduced_dimension: r,
             basis_s: clock.elapsed().as_secs_f64() - factor_s,
             ..Default::default()
         };
         let output = FsiOutput {
-            probes: full
-                .output
+            probes: full_output
                 .probes
                 .iter()
                 .map(|p| ProbeHistory {
