@@ -42,6 +42,18 @@
 //! projection, and the solid pressure is condensed exactly
 //! ([`project`]).
 //!
+//! ## Cost of the build
+//!
+//! The sequences of the two loads at one level advance in lockstep, so
+//! each step of both is one paired sweep over the factor
+//! ([`crate::fem::ldlt_sweep::SupernodalSweeps::solve_pair`]); the levels
+//! are shared among worker threads, each on its own copy of the factor
+//! ([`sequences`]; [`ReducedOptions::threads`]); the dense products and
+//! the two halves of the projection use the same threads. The full
+//! model's factorisation is dropped before the dense work. Measured
+//! figures (porcine coarse: 1.8 s for the whole reduced run on two
+//! cores, against 27 s for the full one) are in BENCHMARKS.md.
+//!
 //! ## Reduced system and time scheme
 //!
 //! `v = V b`, `u = V a`:

@@ -24,7 +24,7 @@ use crate::fem::LinearSolverKind;
 /// Factor entries above which the levels stay on one thread when the
 /// caller leaves the choice to [`worker_count`]: 40 M entries = 320 MB of
 /// factor values per extra worker. The porcine coarse preset has 3.6 M,
-/// the paper preset 32 M — measured on paper with two workers: 13.0 s and
+/// the paper preset 24 M — measured on paper with two workers: 13.0 s and
 /// 1.54 GiB peak against 16.9 s and 1.45 GiB on one.
 pub(super) const PARALLEL_FACTOR_ENTRIES_MAX: usize = 40_000_000;
 
