@@ -141,6 +141,7 @@ impl CsrMatrix {
 }
 
 /// Dot product with four partial sums (lets the compiler vectorise).
+#[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 4];
     let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
