@@ -214,7 +214,7 @@ impl TimelinePanel {
         ui.label("s");
         ui.checkbox(&mut self.reduced_preview, "reduced preview")
             .on_hover_text(format!(
-                "run a reduced-order model ({REDUCED_PREVIEW_STATES} Krylov states per sequence) of the same scene instead of the full solver: on the porcine coarse mesh ≈ 5 s instead of ≈ 27 s, lens pose within ≈ 0.5–1 % of the full run (BENCHMARKS.md); linear scenes only (convection and geometric nonlinearity off), fluid pressure not reconstructed"
+                "run a reduced-order model ({REDUCED_PREVIEW_STATES} Krylov states per sequence) of the same scene instead of the full solver: on the porcine coarse mesh ≈ 2 s instead of ≈ 24 s (two cores), lens pose within ≈ 0.5–1 % of the full run (BENCHMARKS.md); linear scenes only (convection and geometric nonlinearity off), fluid pressure not reconstructed"
             ));
         if let Some(error) = error {
             ui.label(

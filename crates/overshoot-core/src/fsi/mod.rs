@@ -130,10 +130,11 @@
 //! doc there). Measured against the full run at the same Δt (camera
 //! view, default 24 states per sequence): toy eye 1.5 / 0.8 / 2.1 %
 //! (dec / tilt / eq. 4, 113 dimensions); porcine coarse 0.45 / 0.20 /
-//! 0.75 % (116 dimensions) in 4.8 s against 27.3 s for the full run;
-//! paper 1.0 / 0.3 / 1.7 % in 32 s and 1.5 GiB against 184 s. The basis
-//! (Krylov solves and dense projections), not the 0.05 ms reduced steps,
-//! is the cost (BENCHMARKS.md, "Reduced-order model").
+//! 0.75 % (116 dimensions) in 1.9 s on two cores against 23–25 s for the
+//! full run; paper 1.0 / 0.3 / 1.7 % in 13–14 s and 1.5 GiB against
+//! 186 s. The basis (Krylov solves and dense projections), not the
+//! 0.05 ms reduced steps, is the cost (BENCHMARKS.md, "Reduced-order
+//! model").
 //!
 //! ## Verification figures (measured on the shared 2-core box, branch `fsi`)
 //!
