@@ -246,3 +246,31 @@ fn the_shift_follows_a_softer_suspension() {
         "{adapted:?}"
     );
 }
+
+/// The build shares the damping levels among worker threads, each on its
+/// own copy of the factor, and merges the vectors in level order: the
+/// model must not depend on the thread count (up to the rounding of the
+/// parallel dense products).
+#[test]
+fn the_reduced_model_does_not_depend_on_the_thread_count() {
+    let (mesh, params) = damped_toy_eye();
+    let run = |threads: usize| {
+        let opts = ReducedOptions {
+            threads,
+            ..Default::default()
+        };
+        let mut rom = ReducedSolver::new(&mesh, params.clone(), &opts).unwrap();
+        let out = rom.run(&NoControl, None).unwrap();
+        (rom.dimension(), rom.build_times().threads, out.lens_pose)
+    };
+    let (r1, t1, one) = run(1);
+    let (r3, t3, three) = run(3);
+    assert_eq!((t1, t3), (1, 3), "three levels on three workers");
+    assert_eq!(r1, r3);
+    let peak = one.iter().fold(0.0_f64, |m, p| m.max(p.dec_mm.abs()));
+    let worst = one
+        .iter()
+        .zip(&three)
+        .fold(0.0_f64, |m, (a, b)| m.max((a.dec_mm - b.dec_mm).abs()));
+    assert!(peak > 0.0 && worst <= 1e-9 * peak, "{worst:e} of {peak:e}");
+}
