@@ -411,6 +411,35 @@ mod tests {
     }
 
     #[test]
+    fn the_pencil_read_off_the_factorised_system_equals_the_assembled_one() {
+        let (mesh, params) = damped_toy_eye();
+        let solver = FsiSolver::new(&mesh, params).unwrap();
+        let ops = &solver.ops;
+        let (dt, th, eta0) = (2e-4, 0.5, 120.0);
+        let sys = ops.symmetric_system(dt, th, eta0);
+        let read = DampingPencil::from_factored(ops, (dt, th, eta0), &sys.matrix, &sys.lift)
+            .expect("every damping entry is on the pattern");
+        let assembled = DampingPencil::assemble(ops, dt, th).expect("one pattern");
+        let slope_scale = read
+            .matrix_slope
+            .iter()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(slope_scale > 0.0, "the toy eye is damped");
+        // the assembled slope carries the rounding of a difference at
+        // η = 10⁶; the read one is θD exactly
+        assert!(max_rel_diff(&read.matrix_slope, &assembled.matrix_slope) < 1e-9);
+        assert!(max_rel_diff(&read.matrix_base, &assembled.matrix_base) < 1e-12);
+        assert!(
+            read.lift_slope.is_empty()
+                || max_rel_diff(&read.lift_slope, &assembled.lift_slope) < 1e-9
+        );
+        assert!(
+            read.lift_base.is_empty()
+                || max_rel_diff(&read.lift_base, &assembled.lift_base) < 1e-12
+        );
+    }
+
+    #[test]
     fn refactorisation_from_the_damping_pencil_equals_a_fresh_assembly() {
         let (mesh, params) = damped_toy_eye();
         let solver = FsiSolver::new(&mesh, params).unwrap();
