@@ -35,6 +35,12 @@ fn wait_for_run(harness: &mut Harness<'_, OvershootApp>) {
 
 /// The app with its mesh, "end at" set to `end_s`, Run clicked.
 fn start_run(end_s: &str) -> Harness<'static, OvershootApp> {
+    start_run_with(end_s, false)
+}
+
+/// As [`start_run`], with the "reduced preview" box ticked first when
+/// `reduced_preview`.
+fn start_run_with(end_s: &str, reduced_preview: bool) -> Harness<'static, OvershootApp> {
     let mut harness = app_harness(AppOptions {
         hide_timings: true,
         ..AppOptions::default()
@@ -46,6 +52,11 @@ fn start_run(end_s: &str) -> Harness<'static, OvershootApp> {
         .panel
         .set_end_text(end_s);
     harness.run_steps(1);
+    if reduced_preview {
+        harness.get_by_label("reduced preview").click();
+        harness.run_steps(1);
+        assert!(harness.state().simulation().panel.reduced_preview);
+    }
     harness.get_by_label("Run simulation").click();
     harness.run_steps(2);
     let sim = harness.state().simulation();
@@ -265,22 +276,7 @@ fn the_reduced_preview_runs_and_says_what_it_is() {
         .lens_pose
         .clone();
 
-    let mut harness = app_harness(AppOptions {
-        hide_timings: true,
-        ..AppOptions::default()
-    });
-    wait_for_mesh(&mut harness, 0);
-    harness
-        .state_mut()
-        .simulation_mut()
-        .panel
-        .set_end_text("0.02");
-    harness.run_steps(1);
-    harness.get_by_label("reduced preview").click();
-    harness.run_steps(1);
-    assert!(harness.state().simulation().panel.reduced_preview);
-    harness.get_by_label("Run simulation").click();
-    harness.run_steps(2);
+    let mut harness = start_run_with("0.02", true);
     wait_for_run(&mut harness);
     let run = harness.state().simulation().run().expect("a reduced run");
     assert_eq!(run.end, RunEnd::Complete, "{:?}", run.end);

@@ -67,17 +67,9 @@ fn globe_slopes() -> GlobeSlopes {
 /// Features of the blind lens-only trace: Δx − s_Δ·g with g from P1's track
 /// (the globe at rest over the last 50 ms), as `analyze-video` computes them.
 fn blind_lens_features(dets: &[FrameDetection], cal: &Calibration, stop: f64) -> Features {
-    let mm = cal.mm_per_px();
-    let t: Vec<f64> = dets.iter().map(|d| cal.frame_time_s(d.index)).collect();
-    let column = |f: &dyn Fn(&FrameDetection) -> Option<f64>| -> Vec<f64> {
-        dets.iter()
-            .map(|d| f(d).map_or(f64::NAN, |v| v * mm))
-            .collect()
-    };
-    let dx = Trace::new(t.clone(), column(&|d| d.dx_px)).unwrap();
-    let p1 = Trace::new(t.clone(), column(&|d| d.p1.as_ref().map(|r| r.center_x_px))).unwrap();
+    let (dx, p1) = common::dx_and_p1_traces(dets, cal);
     let g = separate_globe(&p1, &dx, globe_slopes(), 0.05, Some(stop)).unwrap();
-    let lens = Trace::new(t, g.dx_lens_mm).unwrap();
+    let lens = Trace::new(dx.t_s.clone(), g.dx_lens_mm).unwrap();
     compute_features(&lens, Some(stop), &FeatureParams::default()).unwrap()
 }
 

@@ -81,6 +81,14 @@ pub(super) fn initial_damping_level(params: &FsiParams) -> (f64, bool) {
     (eta, fixed.is_some())
 }
 
+/// The divergence test of every step: the mechanical energy `total_j`
+/// (kinetic + elastic, J/m) must stay finite and below `limit` × the
+/// energy put in so far (`input_j`); otherwise what went wrong.
+pub(super) fn energy_growth(total_j: f64, input_j: f64, limit: f64) -> Option<String> {
+    (!total_j.is_finite() || total_j > limit * input_j + 1e-30)
+        .then(|| format!("energy {total_j:.3e} J/m exceeds {limit}× the input"))
+}
+
 /// Picard corrections per step of the St. Venant–Kirchhoff remainder.
 const NL_PICARD_ITERATIONS: usize = 2;
 
@@ -599,16 +607,9 @@ impl FsiSolver {
         self.last_r = r;
         self.energy_in_j += rec.body_work_j.abs() + rec.wall_work_j.abs();
         let total = kinetic_j + elastic_j;
-        if !total.is_finite()
-            || total > self.params.energy_growth_limit * (self.energy0_j + self.energy_in_j) + 1e-30
-        {
-            return Err(self.diverged(
-                t1,
-                format!(
-                    "energy {total:.3e} J/m exceeds {}× the input",
-                    self.params.energy_growth_limit
-                ),
-            ));
+        let input = self.energy0_j + self.energy_in_j;
+        if let Some(why) = energy_growth(total, input, self.params.energy_growth_limit) {
+            return Err(self.diverged(t1, why));
         }
         self.output.energy.push(rec);
         for (fh, s) in self.output.forces.iter_mut().zip(fsamples) {

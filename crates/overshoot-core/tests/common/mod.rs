@@ -7,15 +7,7 @@ use overshoot_core::signal::{FeatureParams, Features, Trace, compute_features};
 /// What `analyze-video` computes blind: the Δx trace on the camera clock,
 /// the stop from P1's own track, and the features with the default settings.
 pub fn blind_features(dets: &[FrameDetection], cal: &Calibration) -> (f64, Features) {
-    let mm = cal.mm_per_px();
-    let t: Vec<f64> = dets.iter().map(|d| cal.frame_time_s(d.index)).collect();
-    let column = |f: &dyn Fn(&FrameDetection) -> Option<f64>| -> Vec<f64> {
-        dets.iter()
-            .map(|d| f(d).map_or(f64::NAN, |v| v * mm))
-            .collect()
-    };
-    let dx = Trace::new(t.clone(), column(&|d| d.dx_px)).unwrap();
-    let p1 = Trace::new(t, column(&|d| d.p1.as_ref().map(|r| r.center_x_px))).unwrap();
+    let (dx, p1) = dx_and_p1_traces(dets, cal);
     let stop = stop_from_p1(&p1, &P1StopParams::default())
         .unwrap()
         .t_stop_s;
@@ -53,4 +45,19 @@ pub fn dx_errors_um(
     let rms = (errors_um.iter().map(|e| e * e).sum::<f64>() / n.max(1) as f64).sqrt();
     let worst = errors_um.iter().fold(0.0f64, |a, e| a.max(e.abs()));
     (rms, worst, n)
+}
+
+/// The Δx and P1-centre traces (mm, camera clock) of detections, rejected
+/// frames as NaN — what `analyze-video` builds first.
+pub fn dx_and_p1_traces(dets: &[FrameDetection], cal: &Calibration) -> (Trace, Trace) {
+    let mm = cal.mm_per_px();
+    let t: Vec<f64> = dets.iter().map(|d| cal.frame_time_s(d.index)).collect();
+    let column = |f: &dyn Fn(&FrameDetection) -> Option<f64>| -> Vec<f64> {
+        dets.iter()
+            .map(|d| f(d).map_or(f64::NAN, |v| v * mm))
+            .collect()
+    };
+    let dx = Trace::new(t.clone(), column(&|d| d.dx_px)).unwrap();
+    let p1 = Trace::new(t, column(&|d| d.p1.as_ref().map(|r| r.center_x_px))).unwrap();
+    (dx, p1)
 }

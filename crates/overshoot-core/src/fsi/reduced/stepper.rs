@@ -106,16 +106,11 @@ impl ReducedSolver {
         self.state.step = next_step;
         self.energy_in_j += body_work_j.abs();
         let total = kinetic_j + elastic_j;
-        if !total.is_finite()
-            || total > self.params.energy_growth_limit * (self.energy0_j + self.energy_in_j) + 1e-30
+        let input = self.energy0_j + self.energy_in_j;
+        if let Some(why) =
+            super::super::solver::energy_growth(total, input, self.params.energy_growth_limit)
         {
-            return Err(self.diverged(
-                t1,
-                format!(
-                    "energy {total:.3e} J/m exceeds {}× the input",
-                    self.params.energy_growth_limit
-                ),
-            ));
+            return Err(self.diverged(t1, why));
         }
         self.output.energy.push(rec);
         self.output.stats.steps += 1;
