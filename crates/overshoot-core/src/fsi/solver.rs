@@ -776,8 +776,7 @@ impl FsiSolver {
                 });
             }
         }
-        self.output.stats.total_s +=
-            clock.elapsed().as_secs_f64() + self.output.stats.assemble_s * 0.0;
+        self.output.stats.total_s += clock.elapsed().as_secs_f64();
         Ok(self.output.clone())
     }
 

@@ -57,12 +57,11 @@ pub(super) struct ShiftedProblem<'a> {
 /// machine's parallelism, one worker for a factor of more than
 /// [`PARALLEL_FACTOR_ENTRIES_MAX`] entries; never more than the levels.
 pub(super) fn worker_count(requested: usize, levels: usize, factor_entries: usize) -> usize {
-    let auto = if factor_entries > PARALLEL_FACTOR_ENTRIES_MAX {
+    let wanted = if requested == 0 && factor_entries > PARALLEL_FACTOR_ENTRIES_MAX {
         1
     } else {
-        thread_count(0)
+        thread_count(requested)
     };
-    let wanted = if requested > 0 { requested } else { auto };
     wanted.min(levels).max(1)
 }
 
@@ -208,33 +207,22 @@ fn run_worker(
     for (k, eta, load_ids) in tasks {
         let (k, eta) = (*k, *eta);
         let clock = Instant::now();
-        let lu: &StepSolver = match &mut held {
-            Held::Caller(lu, level) => {
-                if **level != eta {
-                    lu.refactor(p.ops, p.shift_dt_s, p.theta, eta)?;
-                    **level = eta;
-                    factorisations += 1;
-                }
-                lu
-            }
-            Held::Own(lu, level) => {
-                if *level != eta {
-                    lu.refactor(p.ops, p.shift_dt_s, p.theta, eta)?;
-                    *level = eta;
-                    factorisations += 1;
-                }
-                lu
-            }
-            Held::Nothing => {
-                let lu = StepSolver::factor(p.ops, p.kind, p.shift_dt_s, p.theta, eta)?;
-                factorisations += 1;
-                held = Held::Own(Box::new(lu), eta);
-                let Held::Own(lu, _) = &held else {
-                    unreachable!("just set")
-                };
-                lu
-            }
+        if let Held::Nothing = held {
+            let lu = StepSolver::factor(p.ops, p.kind, p.shift_dt_s, p.theta, eta)?;
+            factorisations += 1;
+            held = Held::Own(Box::new(lu), eta);
+        }
+        let (lu, level): (&mut StepSolver, &mut f64) = match &mut held {
+            Held::Caller(lu, level) => (lu, level),
+            Held::Own(lu, level) => (lu, level),
+            Held::Nothing => unreachable!("factorised above"),
         };
+        if *level != eta {
+            lu.refactor(p.ops, p.shift_dt_s, p.theta, eta)?;
+            *level = eta;
+            factorisations += 1;
+        }
+        let lu: &StepSolver = lu;
         factor_s += clock.elapsed().as_secs_f64();
         let loads: Vec<&[f64]> = load_ids.iter().map(|&q| p.loads[q]).collect();
         for (o, &omega) in p.omegas.iter().enumerate() {
