@@ -19,6 +19,8 @@
 //!   and reused when only the values change.
 //! * [`svk`]: the St. Venant–Kirchhoff stress remainder `P − σ_lin` on top
 //!   of mixed linear elasticity (geometric nonlinearity of the FSI solver).
+//! * [`svk_tangent`]: its consistent tangent on one element (geometric
+//!   plus material stiffness, pressure coupling) for Newton iterations.
 //! * [`test_meshes`]: structured meshes for tests and benchmarks (unit
 //!   square, disc, annulus, channel).
 //!
@@ -43,6 +45,7 @@ pub mod solve;
 pub mod space;
 pub mod sparse;
 pub mod svk;
+pub mod svk_tangent;
 pub mod test_meshes;
 
 pub use element::{ElementGeometry, QuadPoint};
