@@ -190,7 +190,10 @@ mod tests {
             .iter()
             .flatten()
             .fold(0.0f64, |m, x| m.max(x.abs()));
-        assert!(max_c > 1e-3 && worst_c < 1e-6 * max_c, "C: {worst_c:e} of {max_c:e}");
+        assert!(
+            max_c > 1e-3 && worst_c < 1e-6 * max_c,
+            "C: {worst_c:e} of {max_c:e}"
+        );
         // pressure derivative of the momentum remainder is −Cᵀ
         let hp = 1.0;
         for m in 0..3 {

@@ -186,6 +186,7 @@ pub mod steady_fsi;
 mod step_solver;
 pub mod stress;
 pub mod suspension;
+mod svk_newton;
 pub mod vtk;
 
 #[cfg(test)]

@@ -23,6 +23,7 @@
 use super::error::FsiError;
 use super::operators::{ElemMaterial, Operators};
 use crate::fem::svk::svk_remainder_p2;
+use crate::fem::svk_tangent::{SvkElementTangent, svk_tangent_p2};
 
 /// The assembled St. Venant–Kirchhoff remainders of one state.
 #[derive(Clone, Debug)]
@@ -64,6 +65,91 @@ pub fn svk_remainder_forces(
     Ok(SvkRemainder { force, constraint })
 }
 
+/// The consistent tangent of both remainders at one state, over every
+/// solid triangle, as the term `T` it adds to the step matrix
+/// ([`crate::fem::svk_tangent`]): with the θ-point displacement
+/// `u_θ = … + θ²Δt v¹`, the momentum rows get `θ²Δt K_N` on the velocity
+/// columns and `−Cᵀ` on the solid pressure columns, the solid pressure rows
+/// (scaled by `1/(θ²Δt)` like the linear constraint) `−C` on the velocity
+/// columns — symmetric, like the linear saddle point. Rows and columns of
+/// prescribed unknowns are left out: the step keeps the linear lift, and
+/// Newton increments vanish there.
+#[derive(Clone, Debug)]
+pub struct SvkTangent {
+    elems: Vec<(usize, SvkElementTangent)>,
+    /// `θ²Δt` (s): θ-point displacement per new velocity.
+    u_per_v_s: f64,
+}
+
+impl SvkTangent {
+    /// The tangent at displacement `u` and pressure unknowns `p` (solid
+    /// dofs used) for a step of `dt_s` with parameter `theta`.
+    pub fn at(
+        ops: &Operators,
+        u: &[f64],
+        p: &[f64],
+        dt_s: f64,
+        theta: f64,
+    ) -> Result<Self, FsiError> {
+        let mut elems = Vec::new();
+        for t in 0..ops.elem.len() {
+            let ElemMaterial::Solid { shear_pa, .. } = ops.elem[t] else {
+                continue;
+            };
+            let Some(pd) = ops.pspace.elem_dofs[t] else {
+                continue;
+            };
+            let qps = ops.qps(t)?;
+            let ul: [f64; 12] = std::array::from_fn(|l| u[ops.vidx(t, l)]);
+            let pl = pd.map(|k| p[k]);
+            elems.push((t, svk_tangent_p2(&qps, shear_pa, &ul, &pl)));
+        }
+        Ok(Self {
+            elems,
+            u_per_v_s: theta * theta * dt_s,
+        })
+    }
+
+    /// Every entry `(row, column, value)` of `T` between free unknowns
+    /// (duplicates to be summed by the caller).
+    pub fn for_each_entry(&self, ops: &Operators, mut put: impl FnMut(usize, usize, f64)) {
+        let n_v2 = 2 * ops.n_v;
+        for (t, e) in &self.elems {
+            let idx: [usize; 12] = std::array::from_fn(|l| ops.vidx(*t, l));
+            let pd = ops.pspace.elem_dofs[*t].expect("solid element has pressure dofs");
+            for i in 0..12 {
+                if ops.is_fixed_unknown(idx[i]) {
+                    continue;
+                }
+                for j in 0..12 {
+                    if !ops.is_fixed_unknown(idx[j]) {
+                        put(idx[i], idx[j], self.u_per_v_s * e.stiffness[i][j]);
+                    }
+                }
+            }
+            for m in 0..3 {
+                let r = n_v2 + pd[m];
+                if ops.is_fixed_unknown(r) {
+                    continue;
+                }
+                for j in 0..12 {
+                    if !ops.is_fixed_unknown(idx[j]) {
+                        put(r, idx[j], -e.coupling[m][j]);
+                        put(idx[j], r, -e.coupling[m][j]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// `T x` (length of `x`, the step system's unknowns).
+    pub fn apply(&self, ops: &Operators, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; x.len()];
+        self.for_each_entry(ops, |i, j, v| y[i] += v * x[j]);
+        y
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -71,6 +157,123 @@ mod tests {
     use crate::fsi::params::{FsiParams, Material, RegionParams, TimeParams};
     use crate::fsi::{FsiSolver, RotationProfile};
     use crate::mesh::RegionKind;
+
+    fn clamped_block(dt_s: f64, theta: f64) -> FsiSolver {
+        let mesh = test_meshes::rectangle(
+            4,
+            3,
+            2e-3,
+            1e-3,
+            vec![test_meshes::region("block", RegionKind::Solid)],
+            |_| 0,
+        );
+        let params = FsiParams {
+            regions: vec![RegionParams {
+                region: "block".into(),
+                material: Material::Solid {
+                    young_pa: 1.5e6,
+                    poisson: 0.45,
+                    density_kg_m3: 1000.0,
+                },
+            }],
+            rotation: RotationProfile::None,
+            time: TimeParams {
+                dt_s,
+                end_s: dt_s,
+                output_interval_s: dt_s,
+                theta,
+            },
+            geometric_nonlinearity: true,
+            boundary_conditions: vec![crate::fsi::params::BoundaryCondition::NoSlip {
+                boundary: "left".into(),
+            }],
+            ..Default::default()
+        };
+        FsiSolver::new(&mesh, params).unwrap()
+    }
+
+    /// The step system's nonlinear part `g(x) = (−N, ½|∇u|²/(θ²Δt))` at the
+    /// θ-point of `x = (v¹, p)` (u = 0, v = 0 before the step).
+    fn g_of(ops: &Operators, x: &[f64], dt: f64, th: f64) -> Vec<f64> {
+        let n_v2 = 2 * ops.n_v;
+        let u_th: Vec<f64> = x[..n_v2].iter().map(|v| th * th * dt * v).collect();
+        let r = svk_remainder_forces(ops, &u_th, &x[n_v2..]).unwrap();
+        let mut g: Vec<f64> = r.force.iter().map(|f| -f).collect();
+        g.extend(r.constraint.iter().map(|c| c / (th * th * dt)));
+        g
+    }
+
+    /// The assembled tangent is `−∂g/∂x` on the free rows and columns, by
+    /// central differences at a large state (20 % strains, a rotation,
+    /// pressures of order G), and it is symmetric.
+    #[test]
+    fn assembled_tangent_is_minus_the_derivative_of_the_step_remainders() {
+        let (dt, th) = (1e-3, 0.6);
+        let solver = clamped_block(dt, th);
+        let ops = &solver.ops;
+        let (n_v, n) = (ops.n_v, ops.n());
+        let scale_v = 0.3 / (th * th * dt); // ∇u ~ 0.3 over the 2 mm block
+        let mut x = vec![0.0; n];
+        for (d, c) in ops.vspace.dof_coords.iter().enumerate() {
+            let (xm, ym) = (c[0] / 2e-3, c[1] / 1e-3);
+            x[d] = scale_v * 1e-3 * (0.4 * xm * ym - 0.2 * ym * ym);
+            x[n_v + d] = scale_v * 1e-3 * (0.5 * xm * xm + 0.1 * xm * ym);
+        }
+        for k in 0..ops.n_p {
+            x[2 * n_v + k] = 2e5 * ((k % 5) as f64 - 2.0);
+        }
+        for i in 0..n {
+            if ops.is_fixed_unknown(i) {
+                x[i] = 0.0;
+            }
+        }
+        let u_th: Vec<f64> = x[..2 * n_v].iter().map(|v| th * th * dt * v).collect();
+        let t = SvkTangent::at(ops, &u_th, &x[2 * n_v..], dt, th).unwrap();
+        // a direction on the free unknowns
+        let dir: Vec<f64> = (0..n)
+            .map(|i| {
+                if ops.is_fixed_unknown(i) {
+                    0.0
+                } else if i < 2 * n_v {
+                    scale_v * 1e-4 * (((i * 13) % 7) as f64 - 3.0) / 3.0
+                } else {
+                    1e5 * (((i * 5) % 3) as f64 - 1.0)
+                }
+            })
+            .collect();
+        let td = t.apply(ops, &dir);
+        let h = 1e-4;
+        let xp: Vec<f64> = x.iter().zip(&dir).map(|(a, d)| a + h * d).collect();
+        let xm: Vec<f64> = x.iter().zip(&dir).map(|(a, d)| a - h * d).collect();
+        let (gp, gm) = (g_of(ops, &xp, dt, th), g_of(ops, &xm, dt, th));
+        let mut worst = [0.0f64; 2];
+        let mut size = [0.0f64; 2];
+        for i in 0..n {
+            if ops.is_fixed_unknown(i) {
+                continue;
+            }
+            let fd = -(gp[i] - gm[i]) / (2.0 * h);
+            let b = usize::from(i >= 2 * n_v);
+            worst[b] = worst[b].max((fd - td[i]).abs());
+            size[b] = size[b].max(td[i].abs());
+        }
+        for b in 0..2 {
+            assert!(
+                size[b] > 0.0 && worst[b] < 1e-6 * size[b],
+                "block {b}: {worst:?} of {size:?}"
+            );
+        }
+        // symmetric: a · T b = b · T a
+        let other: Vec<f64> = dir
+            .iter()
+            .enumerate()
+            .map(|(i, d)| d * (1.0 + (i % 4) as f64))
+            .collect();
+        let to = t.apply(ops, &other);
+        let ab: f64 = other.iter().zip(&td).map(|(a, b)| a * b).sum();
+        let ba: f64 = dir.iter().zip(&to).map(|(a, b)| a * b).sum();
+        assert!((ab - ba).abs() < 1e-10 * ab.abs(), "{ab:e} vs {ba:e}");
+    }
 
     /// Assembled on a free solid square: for a 25° rigid rotation
     /// `u = (R − I)x` (E = 0, so the mixed pressure `p = −λ tr E` is 0), the

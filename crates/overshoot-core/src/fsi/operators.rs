@@ -111,6 +111,11 @@ pub struct Operators {
     /// Region index of each triangle (copy of the mesh's).
     pub tri_region: Vec<usize>,
     pub quad: TriQuadrature,
+    /// Keep every velocity–velocity and velocity–pressure pair of each
+    /// solid element in the step matrix's pattern, also where the linear
+    /// operators are exactly zero (set for geometric nonlinearity, whose
+    /// tangent fills them; see [`super::nonlinear::SvkTangent`]).
+    pub solid_pattern: bool,
 }
 
 impl Operators {
@@ -237,6 +242,7 @@ impl Operators {
             pinned: None,
             tri_region: mesh.triangle_region.clone(),
             quad,
+            solid_pattern: params.geometric_nonlinearity,
         };
         ops.assemble_matrices(params.rotation_centre_m)?;
         ops.build_dirichlet(mesh, params);
@@ -549,6 +555,34 @@ impl Operators {
                     2 * n_v + pm.col[q],
                     -pm.val[q] / (theta * theta * dt),
                 );
+            }
+        }
+        if self.solid_pattern {
+            self.for_each_solid_pair(|i, j| put(i, j, 0.0));
+        }
+    }
+
+    /// Every pair `(i, j)` coupled inside a solid element: its 12 × 12
+    /// velocity unknowns, and its 3 pressure unknowns with them (both
+    /// orders). Duplicates across elements are not removed.
+    fn for_each_solid_pair(&self, mut put: impl FnMut(usize, usize)) {
+        let n_v2 = 2 * self.n_v;
+        for t in 0..self.elem.len() {
+            if !matches!(self.elem[t], ElemMaterial::Solid { .. }) {
+                continue;
+            }
+            let Some(pd) = self.pspace.elem_dofs[t] else {
+                continue;
+            };
+            let idx: [usize; 12] = std::array::from_fn(|l| self.vidx(t, l));
+            for &i in &idx {
+                for &j in &idx {
+                    put(i, j);
+                }
+                for &k in &pd {
+                    put(i, n_v2 + k);
+                    put(n_v2 + k, i);
+                }
             }
         }
     }

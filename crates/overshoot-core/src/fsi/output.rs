@@ -153,6 +153,14 @@ pub struct RunStats {
     /// full run.
     #[serde(default)]
     pub basis_s: f64,
+    /// Newton corrections of the St. Venant–Kirchhoff remainder (all
+    /// steps); 0 with the switch off.
+    #[serde(default)]
+    pub newton_corrections: usize,
+    /// Factorisations that (re)built the SVK tangent (counted in
+    /// `factorisations` too).
+    #[serde(default)]
+    pub tangent_factorisations: usize,
 }
 
 /// Everything a run produces except field frames (streamed to a sink).

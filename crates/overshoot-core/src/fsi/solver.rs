@@ -11,7 +11,7 @@ use crate::mesh::TriMesh;
 
 use super::error::FsiError;
 use super::locate::{RigidFit, interpolate, locate};
-use super::nonlinear::svk_remainder_forces;
+use super::nonlinear::{SvkTangent, svk_remainder_forces};
 use super::operators::{ElemMaterial, Operators};
 use super::output::{
     EnergyStep, FieldFrame, ForceHistory, ForceSample, FsiOutput, LensPose, ProbeHistory,
@@ -20,6 +20,9 @@ use super::output::{
 use super::params::FsiParams;
 use super::products::StateProducts;
 use super::step_solver::StepSolver;
+use super::svk_newton::{
+    self, Iterate, MAX_REBUILDS_PER_STEP, REFRESH_AFTER_CORRECTIONS, SvkNewton,
+};
 
 /// State of the discrete system at one time level.
 #[derive(Clone, Debug)]
@@ -89,9 +92,6 @@ pub(super) fn energy_growth(total_j: f64, input_j: f64, limit: f64) -> Option<St
         .then(|| format!("energy {total_j:.3e} J/m exceeds {limit}× the input"))
 }
 
-/// Picard corrections per step of the St. Venant–Kirchhoff remainder.
-const NL_PICARD_ITERATIONS: usize = 2;
-
 /// One simulation: operators, factorisation, state and outputs.
 pub struct FsiSolver {
     pub params: FsiParams,
@@ -121,6 +121,8 @@ pub struct FsiSolver {
     solve_s: f64,
     /// `Bᵀ` restricted to the fixed velocity rows (for the wall work).
     div_t_fixed: Vec<Vec<(usize, f64)>>,
+    /// Tangent and refresh state of the SVK Newton iterations.
+    svk: SvkNewton,
 }
 
 /// Extra body force per unit volume `f(t_s, x_m, region) → [N/m³]`
@@ -280,6 +282,7 @@ impl FsiSolver {
             products: None,
             solve_s: 0.0,
             div_t_fixed: Vec::new(),
+            svk: SvkNewton::default(),
             params,
             ops,
         };
@@ -348,19 +351,44 @@ impl FsiSolver {
             Some(p) if p.step == st.step => p,
             _ => StateProducts::of_state(&self.ops, &self.state),
         };
+        // SVK: the predicted θ-point x⁰ = (v⁰, p), u_θ(v⁰) = u + θΔt v*
+        let svk_on = self.params.geometric_nonlinearity;
+        let u_star: Vec<f64> = if svk_on {
+            st.u.iter()
+                .zip(&v_star)
+                .map(|(u, v)| u + th * dt * v)
+                .collect()
+        } else {
+            Vec::new()
+        };
         // damping level: refactor when C(t) leaves the tolerance band
         let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
+        let mut refactor = svk_on && self.svk.refresh_due;
         if let Some(d) = self.params.damping.as_ref().filter(|_| !self.fixed_level) {
             // keep η_k ≥ C(t): the explicit remainder (C − η_k) D v^n is then
             // non-positive, which keeps the IMEX split stable for stiff modes
             // (a positive explicit part makes Crank–Nicolson unstable).
             if eta > self.eta_level || eta < self.eta_level / (1.0 + d.level_tolerance) {
                 self.eta_level = eta * (1.0 + 0.5 * d.level_tolerance);
-                let c = Instant::now();
-                self.lu.refactor(&self.ops, dt, th, self.eta_level)?;
-                self.output.stats.factor_s += c.elapsed().as_secs_f64();
-                self.output.stats.factorisations += 1;
+                refactor = true;
             }
+        }
+        if refactor {
+            let c = Instant::now();
+            if svk_on {
+                self.svk.tangent = Some(SvkTangent::at(&self.ops, &u_star, &st.p, dt, th)?);
+                self.svk.refresh_due = false;
+                self.output.stats.tangent_factorisations += 1;
+            }
+            self.lu.refactor_with_tangent(
+                &self.ops,
+                dt,
+                th,
+                self.eta_level,
+                self.svk.tangent.as_ref(),
+            )?;
+            self.output.stats.factor_s += c.elapsed().as_secs_f64();
+            self.output.stats.factorisations += 1;
         }
         let ops = &self.ops;
         let st = &self.state;
@@ -396,12 +424,7 @@ impl FsiSolver {
         }
         // St. Venant–Kirchhoff remainder, first at the extrapolated θ-point
         // with the last θ-point pressure (see `nonlinear`)
-        let mut nl_old = if self.params.geometric_nonlinearity {
-            let u_star: Vec<f64> =
-                st.u.iter()
-                    .zip(&v_star)
-                    .map(|(u, v)| u + th * dt * v)
-                    .collect();
+        let mut nl_old = if svk_on {
             let nl = svk_remainder_forces(ops, &u_star, &st.p)?;
             for (f, n) in forces.iter_mut().zip(&nl.force) {
                 *f -= n;
@@ -454,6 +477,17 @@ impl FsiSolver {
         if let Some(k) = ops.pinned {
             rhs[k] = 0.0;
         }
+        // Newton form of the first solve: J x¹ = b + g(x⁰) + T x⁰
+        let x_pred: Option<Vec<f64>> = self.svk.tangent.as_ref().filter(|_| svk_on).map(|t| {
+            let mut x0: Vec<f64> = (0..2 * n_v)
+                .map(|i| (v_star[i] - (1.0 - th) * st.v[i]) / th)
+                .collect();
+            x0.extend_from_slice(&st.p);
+            for (r, tx) in rhs.iter_mut().zip(t.apply(ops, &x0)) {
+                *r += tx;
+            }
+            x0
+        });
         let mut x = rhs;
         let solve_clock = Instant::now();
         let solved = self.lu.solve_in_place(&mut x);
@@ -471,41 +505,68 @@ impl FsiSolver {
         for (i, g) in ops.dirichlet_values(t1) {
             x[i] = g;
         }
-        // SVK: Picard corrections with N at the new θ-point (same matrix);
-        // the explicit lag alone is unstable in the thin zonule elements
-        if let Some(nl_prev) = nl_old.as_mut() {
-            let st = &self.state;
-            for _ in 0..NL_PICARD_ITERATIONS {
-                let u_th: Vec<f64> = (0..2 * n_v)
-                    .map(|i| st.u[i] + th * dt * (th * x[i] + (1.0 - th) * st.v[i]))
-                    .collect();
-                let nl = svk_remainder_forces(ops, &u_th, &x[2 * n_v..])?;
-                let mut dx = vec![0.0; n];
-                for i in 0..2 * n_v {
-                    let d = nl.force[i] - nl_prev.force[i];
-                    forces[i] -= d;
-                    body[i] -= d;
-                    if !ops.dirichlet.is_fixed[i] {
-                        dx[i] = -d;
-                    }
+        // SVK: Newton corrections at the new θ-point (see `svk_newton`)
+        if let Some(remainder) = nl_old.as_mut() {
+            let mut t_dx = match (&self.svk.tangent, &x_pred) {
+                (Some(t), Some(x0)) => {
+                    let d: Vec<f64> = x.iter().zip(x0).map(|(a, b)| a - b).collect();
+                    t.apply(ops, &d)
                 }
-                for k in 0..n_p {
-                    if ops.p_solid[k] {
-                        dx[2 * n_v + k] =
-                            (nl.constraint[k] - nl_prev.constraint[k]) / (th * th * dt);
-                    }
+                _ => vec![0.0; n],
+            };
+            let mut corrections = 0;
+            let mut rebuilds = 0;
+            loop {
+                let round = svk_newton::correct(
+                    &self.ops,
+                    &self.lu,
+                    self.svk.tangent.as_ref(),
+                    &self.state,
+                    (dt, th),
+                    Iterate {
+                        x: &mut x,
+                        remainder,
+                        t_dx: &mut t_dx,
+                        forces: &mut forces,
+                        body: &mut body,
+                    },
+                )?;
+                self.solve_s += round.solve_s;
+                corrections += round.corrections;
+                if round.non_finite {
+                    return Err(
+                        self.diverged(t1, "NaN in the St. Venant–Kirchhoff correction".into())
+                    );
                 }
-                let solve_clock = Instant::now();
-                let solved = self.lu.solve_in_place(&mut dx);
-                self.solve_s += solve_clock.elapsed().as_secs_f64();
-                if solved.is_err() || dx.iter().any(|v| !v.is_finite()) {
-                    return Err(self.diverged(t1, "NaN in the SVK correction".into()));
+                if round.converged {
+                    break;
                 }
-                for (xi, d) in x.iter_mut().zip(&dx) {
-                    *xi += d;
+                if rebuilds == MAX_REBUILDS_PER_STEP {
+                    return Err(self.diverged(
+                        t1,
+                        format!(
+                            "St. Venant–Kirchhoff Newton iterations did not converge in \
+                             {corrections} corrections (last velocity increment {:.2e} of \
+                             the velocity)",
+                            round.last_ratio
+                        ),
+                    ));
                 }
-                *nl_prev = nl;
+                // rebuild the tangent at the current iterate
+                let c = Instant::now();
+                let u_th = svk_newton::theta_point_displacement(&self.state, &x[..2 * n_v], dt, th);
+                let tangent = SvkTangent::at(&self.ops, &u_th, &x[2 * n_v..], dt, th)?;
+                self.lu
+                    .refactor_with_tangent(&self.ops, dt, th, self.eta_level, Some(&tangent))?;
+                self.svk.tangent = Some(tangent);
+                self.output.stats.factor_s += c.elapsed().as_secs_f64();
+                self.output.stats.factorisations += 1;
+                self.output.stats.tangent_factorisations += 1;
+                rebuilds += 1;
             }
+            self.output.stats.newton_corrections += corrections;
+            self.svk.refresh_due = corrections > REFRESH_AFTER_CORRECTIONS;
+            let ops = &self.ops;
             for (i, g) in ops.dirichlet_values(t1) {
                 x[i] = g;
             }

@@ -26,7 +26,30 @@
 
 use crate::fem::{CsrMatrix, LinearSolverKind, SolveError, SparseLdlt, SparseLu};
 
+use super::nonlinear::SvkTangent;
 use super::operators::Operators;
+
+/// Adds the tangent's entries onto `val`, the values of a matrix with the
+/// pattern of `pattern`; every entry must be in the pattern.
+fn add_tangent(
+    ops: &Operators,
+    tangent: &SvkTangent,
+    pattern: &CsrMatrix,
+    val: &mut [f64],
+) -> Result<(), SolveError> {
+    let mut missing = false;
+    tangent.for_each_entry(ops, |i, j, v| {
+        let (a, b) = (pattern.row_ptr[i], pattern.row_ptr[i + 1]);
+        match pattern.col[a..b].binary_search(&j) {
+            Ok(k) => val[a + k] += v,
+            Err(_) => missing = true,
+        }
+    });
+    if missing {
+        return Err(SolveError::PatternChanged);
+    }
+    Ok(())
+}
 
 /// A factorised step matrix.
 pub(crate) enum StepSolver {
@@ -43,6 +66,8 @@ pub(crate) enum StepSolver {
         pencil: Option<Option<DampingPencil>>,
         /// `(Δt, θ, η)` of the current factorisation.
         factored: (f64, f64, f64),
+        /// Whether the factorised matrix holds an SVK tangent term.
+        tangent_in_factor: bool,
     },
 }
 
@@ -190,6 +215,7 @@ impl StepSolver {
                     lift: sys.lift,
                     pencil: None,
                     factored: (dt_s, theta, eta_pa_s),
+                    tangent_in_factor: false,
                 }
             }
         })
@@ -207,12 +233,14 @@ impl StepSolver {
                 lifted,
                 pencil,
                 factored,
+                tangent_in_factor,
             } => Some(Self::Ldlt {
                 ldlt: Box::new(ldlt.clone_factor()),
                 lift: lift.clone(),
                 lifted: lifted.clone(),
                 pencil: pencil.clone(),
                 factored: *factored,
+                tangent_in_factor: *tangent_in_factor,
             }),
         }
     }
@@ -225,34 +253,70 @@ impl StepSolver {
         theta: f64,
         eta_pa_s: f64,
     ) -> Result<(), SolveError> {
+        self.refactor_with_tangent(ops, dt_s, theta, eta_pa_s, None)
+    }
+
+    /// As [`refactor`](Self::refactor), with the St. Venant–Kirchhoff
+    /// tangent term `T` added to the free rows and columns (Newton steps;
+    /// the lift stays the linear one, see [`SvkTangent`]). `T` lives on the
+    /// stiffness and divergence pattern, so the pattern does not change.
+    pub(crate) fn refactor_with_tangent(
+        &mut self,
+        ops: &Operators,
+        dt_s: f64,
+        theta: f64,
+        eta_pa_s: f64,
+        tangent: Option<&SvkTangent>,
+    ) -> Result<(), SolveError> {
         match self {
-            Self::Lu(lu) => lu.refactor(&ops.system_matrix(dt_s, theta, eta_pa_s)),
+            Self::Lu(lu) => {
+                let mut matrix = ops.system_matrix(dt_s, theta, eta_pa_s);
+                if let Some(t) = tangent {
+                    let mut val = std::mem::take(&mut matrix.val);
+                    add_tangent(ops, t, &matrix, &mut val)?;
+                    matrix.val = val;
+                }
+                lu.refactor(&matrix)
+            }
             Self::Ldlt {
                 ldlt,
                 lift,
                 lifted,
                 pencil,
                 factored,
+                tangent_in_factor,
             } => {
                 let was = *factored;
                 *factored = (dt_s, theta, eta_pa_s);
+                // the pencil is read off a factorised matrix only while
+                // that matrix is the linear one
+                let linear_factor = !*tangent_in_factor;
+                *tangent_in_factor = tangent.is_some();
                 let p = pencil.get_or_insert_with(|| {
-                    DampingPencil::from_factored(ops, was, ldlt.matrix(), lift)
+                    linear_factor
+                        .then(|| DampingPencil::from_factored(ops, was, ldlt.matrix(), lift))
+                        .flatten()
                         .or_else(|| DampingPencil::assemble(ops, dt_s, theta))
                 });
                 match p.as_ref().filter(|p| p.dt_s == dt_s && p.theta == theta) {
                     Some(p) => {
                         lift.val = DampingPencil::values(&p.lift_base, &p.lift_slope, eta_pa_s);
-                        ldlt.refactor_values(&DampingPencil::values(
-                            &p.matrix_base,
-                            &p.matrix_slope,
-                            eta_pa_s,
-                        ))
+                        let mut val =
+                            DampingPencil::values(&p.matrix_base, &p.matrix_slope, eta_pa_s);
+                        if let Some(t) = tangent {
+                            add_tangent(ops, t, ldlt.matrix(), &mut val)?;
+                        }
+                        ldlt.refactor_values(&val)
                     }
                     None => {
-                        let sys = ops.symmetric_system(dt_s, theta, eta_pa_s);
+                        let mut sys = ops.symmetric_system(dt_s, theta, eta_pa_s);
                         *lifted = lift_columns(&sys.lift);
                         *lift = sys.lift;
+                        if let Some(t) = tangent {
+                            let mut val = std::mem::take(&mut sys.matrix.val);
+                            add_tangent(ops, t, &sys.matrix, &mut val)?;
+                            sys.matrix.val = val;
+                        }
                         ldlt.refactor(&sys.matrix)
                     }
                 }

@@ -8,6 +8,8 @@
 //! * [`mms_coupled`]: a coupled fluid–solid manufactured solution (exact
 //!   interface traction balance, body forces from [`jet`]).
 //! * [`turek_hron`]: channel with cylinder and flag (CFD1, CFD2, FSI1).
+//! * [`turek_hron_csm`]: the flag alone under gravity (CSM1, St.
+//!   Venant–Kirchhoff at large deflection).
 //! * [`eye_checks`]: rigid-body sanity checks (no rotation, glued lens).
 
 pub mod bessel;
@@ -18,3 +20,4 @@ pub mod mms;
 pub mod mms_coupled;
 pub mod spin_up;
 pub mod turek_hron;
+pub mod turek_hron_csm;
