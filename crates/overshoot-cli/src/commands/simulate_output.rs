@@ -211,6 +211,16 @@ pub fn summarise(
     summary.insert("pressure_dofs".into(), st.n_pressure_dofs.into());
     summary.insert("steps".into(), st.steps.into());
     summary.insert("factorisations".into(), st.factorisations.into());
+    if st.newton_corrections > 0 {
+        summary.insert(
+            "geometric_nonlinearity".into(),
+            json!({
+                "newton_corrections": st.newton_corrections,
+                "tangent_factorisations": st.tangent_factorisations,
+                "corrections_per_step": st.newton_corrections as f64 / st.steps.max(1) as f64,
+            }),
+        );
+    }
     summary.insert(
         "timings_s".into(),
         json!({ "assemble": st.assemble_s, "factor": st.factor_s, "steps": st.step_s, "solver_total": st.total_s }),

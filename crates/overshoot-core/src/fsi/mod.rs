@@ -84,13 +84,22 @@
 //!
 //! ## Geometric nonlinearity (switch `geometric_nonlinearity`)
 //!
-//! St. Venant–Kirchhoff solids, `P = (I + ∇u) S(E)`, enter as explicit
+//! St. Venant–Kirchhoff solids, `P = (I + ∇u) S(E)`, enter as
 //! remainders (momentum `N = P − σ_lin`, constraint `½|∇u|²` with the mixed
 //! pressure `−λ tr E`) on the right-hand side at the extrapolated θ-point,
-//! corrected by Picard iterations; the matrix stays the linear one
-//! ([`nonlinear`], [`crate::fem::svk`]). **Limitation:** on the porcine
-//! scene the run diverges at ≈ 5–6 ms, where the untensioned zonule bands
-//! have deflected to |∇u| ≈ 0.2 (docs/porcine-gap.md, section 4).
+//! then modified Newton corrections at the new θ-point: the factorised
+//! matrix carries the consistent tangent of the remainders at a recent
+//! state and is refactorised (values only, same pattern) when the
+//! corrections slow down (`svk_newton`, [`nonlinear`],
+//! [`crate::fem::svk`], [`crate::fem::svk_tangent`]). Verified on
+//! Turek–Hron CSM1. The porcine default scene, where the earlier lagged
+//! (Picard) scheme diverged at ≈ 6 ms, now runs through; its effect is
+//! measured in docs/porcine-gap.md, section 4. The LDLᵀ back end needs a
+//! positive velocity block, which the mass term gives at the eye's steps;
+//! quasi-static steps (CSM1) use the LU back end. **Limitation:** the
+//! Kelvin–Voigt damping acts on `sym ∇v`, which is not objective (a rigid
+//! rotation rate about a rotated state is damped), see
+//! [`benchmarks::turek_hron_csm`].
 //!
 //! ## Pre-stressed regions (switch `prestress`, scene `[zonules] pretension`)
 //!
@@ -155,6 +164,7 @@
 //! | porcine scene, coarse (8816 triangles, 40 285 unknowns), Stokes (convection off), full run 0–0.331 s, default Δt 0.2 ms, damping level in the band (35 factorisations) | peak dec +0.0181 mm, tilt −0.905°; eq. 4 Y_peak −0.0059 mm, t½ 7.5 ms (study −0.2477 mm, 18 ms: ≈ 42× too small); energy closure 3·10⁻¹⁰; history within 2.7 % (dec) / 4.3 % (eq. 4) of Δt 0.05 ms as the 640 fps camera sees it, second-order convergence; 29.8 s wall (paper preset 183.8 s, 886 MiB; coarse vs paper 2.3–2.5 %). The old default (Δt 0.4 ms, one factorisation at C_max) is 30 % / 48 % off | `overshoot-cli bench fsi --porcine coarse --dt-ms 0.1,0.2,0.4 --single-factorisation true,false --reference-pose REF.csv` (BENCHMARKS.md, "Time-step convergence of the whole history"; plot `screenshots/fsi_porcine_coarse_lens_pose.png`) |
 //! | lens suspension, coarse | static k′_x 2.8·10⁴ N/m² (0.23 × the straight-band estimate), lens mode 59.9 Hz (matrix pencil of a step load), m_eff 3.1 × lens | `… porcine_gap -- --ignored --nocapture` |
 //! | St. Venant–Kirchhoff remainder | σ_lin + N = SVK Piola for a general large ∇u; rigid 25–30° rotations stress-free (assembled: 10⁻⁹ of the spurious linear force) | `… svk`, `… nonlinear` |
+//! | St. Venant–Kirchhoff tangent and Newton | element and assembled tangent = central differences of the remainders (10⁻⁶); Turek–Hron CSM1 tip u_x −7.161 / u_y −65.97 mm on 40×4 (published −7.187 / −66.10), −7.181 / −66.07 on 80×8; linear: u_x 0, u_y −67.87 | `… svk_tangent`, `… nonlinear`, `--release … turek_hron_csm1` |
 //!
 //! ## Units
 //!

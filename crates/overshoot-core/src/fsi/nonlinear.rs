@@ -1,16 +1,24 @@
-//! Geometric nonlinearity (St. Venant–Kirchhoff, `F = I + ∇u`) as an
-//! explicit remainder on the linear matrix, in the mixed form of
+//! Geometric nonlinearity (St. Venant–Kirchhoff, `F = I + ∇u`) as a
+//! remainder on the linear matrix, in the mixed form of
 //! [`crate::fem::svk`]: the solid pressure unknown becomes `p = −λ tr E`
 //! (Green strain), so the momentum remainder `N = P − σ_lin` has no λ term
 //! and the constraint rows get `∫ ψ ½|∇u|²`. Each step adds
 //! `−∫ N(u*, p*) : ∇w` to the momentum right-hand side and
 //! `∫ ψ ½|∇u*|² / (θ²Δt)` to the solid pressure rows, at `u* = uⁿ + θΔt v*`
 //! (the extrapolated θ-point) and `p*` the last θ-point pressure, then
-//! corrects both by Picard iterations at the new θ-point with the same
-//! factorisation. The energy budget counts the momentum remainder's work
-//! with the body work (the listed elastic energy stays the linear one), so
-//! with the switch on it closes to the size of the neglected nonlinear
-//! elastic energy only.
+//! corrects both at the new θ-point by modified Newton iterations
+//! (`svk_newton`) whose matrix carries the consistent tangent
+//! [`SvkTangent`] (geometric stiffness of the current stress, material
+//! stiffness of the rotated strain, pressure coupling — from
+//! [`crate::fem::svk_tangent`]). The energy budget counts the momentum
+//! remainder's work with the body work (the listed elastic energy stays
+//! the linear one), so with the switch on it closes to the size of the
+//! neglected nonlinear elastic energy only.
+//!
+//! Verified on Turek–Hron CSM1 (a flag bent by gravity to a tip rotation
+//! of ≈ 0.3 rad): tip `u_x`, `u_y` within 0.36 / 0.20 % of the published
+//! values on 40 × 4 cells, 0.08 / 0.05 % on 80 × 8
+//! ([`super::benchmarks::turek_hron_csm`]).
 //!
 //! IOP pre-stress: the solver computes perturbations from the IOP
 //! equilibrium. The immersed lens and zonules carry a hydrostatic −IOP·I
