@@ -203,6 +203,8 @@ pub mod vtk;
 mod porcine_gap_tests;
 #[cfg(test)]
 mod prestress_tests;
+#[cfg(test)]
+mod svk_porcine_tests;
 
 pub use error::FsiError;
 pub use output::{FieldFrame, FsiOutput, NoControl, RunControl};

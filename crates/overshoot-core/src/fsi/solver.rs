@@ -380,13 +380,16 @@ impl FsiSolver {
                 self.svk.refresh_due = false;
                 self.output.stats.tangent_factorisations += 1;
             }
-            self.lu.refactor_with_tangent(
+            let refactored = self.lu.refactor_with_tangent(
                 &self.ops,
                 dt,
                 th,
                 self.eta_level,
                 self.svk.tangent.as_ref(),
-            )?;
+            );
+            if let Err(e) = refactored {
+                return Err(self.tangent_factor_error(t1, e));
+            }
             self.output.stats.factor_s += c.elapsed().as_secs_f64();
             self.output.stats.factorisations += 1;
         }
@@ -497,6 +500,15 @@ impl FsiSolver {
                 SolveError::NonFinite => {
                     self.diverged(t1, "NaN or infinity in the solution".into())
                 }
+                other if svk_on => {
+                    let hint = self.svk_solver_hint();
+                    self.diverged(
+                        t1,
+                        format!(
+                            "linear solve with the St. Venant–Kirchhoff tangent: {other}{hint}"
+                        ),
+                    )
+                }
                 other => other.into(),
             });
         }
@@ -533,9 +545,10 @@ impl FsiSolver {
                 )?;
                 self.solve_s += round.solve_s;
                 corrections += round.corrections;
-                if round.non_finite {
+                if let Some(why) = round.failure {
+                    let hint = self.svk_solver_hint();
                     return Err(
-                        self.diverged(t1, "NaN in the St. Venant–Kirchhoff correction".into())
+                        self.diverged(t1, format!("St. Venant–Kirchhoff correction: {why}{hint}"))
                     );
                 }
                 if round.converged {
@@ -557,7 +570,8 @@ impl FsiSolver {
                 let u_th = svk_newton::theta_point_displacement(&self.state, &x[..2 * n_v], dt, th);
                 let tangent = SvkTangent::at(&self.ops, &u_th, &x[2 * n_v..], dt, th)?;
                 self.lu
-                    .refactor_with_tangent(&self.ops, dt, th, self.eta_level, Some(&tangent))?;
+                    .refactor_with_tangent(&self.ops, dt, th, self.eta_level, Some(&tangent))
+                    .map_err(|e| self.tangent_factor_error(t1, e))?;
                 self.svk.tangent = Some(tangent);
                 self.output.stats.factor_s += c.elapsed().as_secs_f64();
                 self.output.stats.factorisations += 1;
@@ -753,6 +767,34 @@ impl FsiSolver {
             step: self.state.step + 1,
             region: self.region_name(region),
             reason,
+        }
+    }
+
+    /// A failed factorisation: with an SVK tangent in the matrix, reported
+    /// as a divergence with [`svk_solver_hint`](Self::svk_solver_hint).
+    fn tangent_factor_error(&self, t1: f64, e: SolveError) -> FsiError {
+        if self.params.geometric_nonlinearity {
+            let hint = self.svk_solver_hint();
+            self.diverged(
+                t1,
+                format!("factorising the St. Venant–Kirchhoff tangent: {e}{hint}"),
+            )
+        } else {
+            e.into()
+        }
+    }
+
+    /// Advice for a failed solve with geometric nonlinearity on: the LDLᵀ
+    /// back end forces positive pivots on the velocity block, which the
+    /// tangent's geometric stiffness can make indefinite once `M/Δt` no
+    /// longer dominates.
+    fn svk_solver_hint(&self) -> &'static str {
+        if matches!(self.lu, StepSolver::Ldlt { .. }) {
+            " (the LDLᵀ back end needs the velocity block positive, which the mass term \
+             M/Δt gives at small steps; for large or quasi-static steps use \
+             linear_solver = \"lu\")"
+        } else {
+            ""
         }
     }
 

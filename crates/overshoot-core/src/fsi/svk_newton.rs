@@ -64,8 +64,9 @@ pub(super) struct Round {
     /// `max |Δv| / max |v|` of the last correction.
     pub last_ratio: f64,
     pub solve_s: f64,
-    /// A correction came out NaN or infinite (the round stopped there).
-    pub non_finite: bool,
+    /// Why a correction failed (the round stopped there): the linear
+    /// solver's error, or a NaN/infinite increment.
+    pub failure: Option<String>,
 }
 
 /// The θ-point displacement `u + θΔt (θ v¹ + (1 − θ) v)` of a new velocity.
@@ -115,7 +116,7 @@ pub(super) fn correct(
         converged: false,
         last_ratio: f64::INFINITY,
         solve_s: 0.0,
-        non_finite: false,
+        failure: None,
     };
     while round.corrections < MAX_CORRECTIONS {
         let u_th = theta_point_displacement(st, &it.x[..n_v2], dt, th);
@@ -139,8 +140,12 @@ pub(super) fn correct(
         let clock = Instant::now();
         let solved = lu.solve_in_place(&mut dx);
         round.solve_s += clock.elapsed().as_secs_f64();
-        if solved.is_err() || dx.iter().any(|v| !v.is_finite()) {
-            round.non_finite = true;
+        if let Err(e) = solved {
+            round.failure = Some(format!("the linear solve failed: {e}"));
+            return Ok(round);
+        }
+        if dx.iter().any(|v| !v.is_finite()) {
+            round.failure = Some("NaN or infinity in the increment".into());
             return Ok(round);
         }
         for (xi, d) in it.x.iter_mut().zip(&dx) {

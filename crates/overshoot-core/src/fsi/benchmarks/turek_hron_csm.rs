@@ -108,8 +108,12 @@ pub fn csm1(
     end_s: f64,
     geometric_nonlinearity: bool,
 ) -> Result<Csm1Result, FsiError> {
+    csm1_with(nx, ny, csm1_params(dt_s, end_s, geometric_nonlinearity))
+}
+
+/// As [`csm1`] with the parameters given (e.g. another linear solver).
+pub fn csm1_with(nx: usize, ny: usize, params: FsiParams) -> Result<Csm1Result, FsiError> {
     let mesh = csm_flag_mesh(nx, ny);
-    let params = csm1_params(dt_s, end_s, geometric_nonlinearity);
     let mut solver = FsiSolver::new(&mesh, params)?;
     let (rho, g) = (1000.0, 2.0);
     solver.set_extra_load(Box::new(move |t, _, _| {
@@ -141,7 +145,6 @@ mod tests {
     /// 1 % on 40 × 4 cells, closer on 80 × 8); the linear model does not
     /// (no axial tip displacement, `u_y` 2.7 % too large).
     #[test]
-    #[cfg_attr(debug_assertions, ignore = "slow in debug; run with --release")]
     fn turek_hron_csm1() {
         let rel = |a: f64, b: f64| ((a - b) / b).abs();
         let mut errors = Vec::new();
@@ -162,5 +165,17 @@ mod tests {
         assert!(lin.tip_ux_m.abs() < 1e-3 * CSM1_TIP_UX_M.abs(), "{lin:?}");
         assert!(rel(lin.tip_uy_m, CSM1_TIP_UY_M) > 0.02, "{lin:?}");
         assert_eq!(lin.newton_corrections, 0);
+    }
+
+    /// With the LDLᵀ back end the quasi-static steps fail (the tangent makes
+    /// the velocity block indefinite); the error says where and what to use.
+    #[test]
+    fn quasi_static_svk_on_ldlt_fails_with_advice() {
+        let mut params = csm1_params(0.25, 2.0, true);
+        params.linear_solver = LinearSolverKind::Ldlt;
+        let err = csm1_with(20, 2, params).unwrap_err().to_string();
+        eprintln!("{err}");
+        assert!(err.contains("diverged at t ="), "{err}");
+        assert!(err.contains("linear_solver = \"lu\""), "{err}");
     }
 }
