@@ -200,6 +200,8 @@ mod svk_newton;
 pub mod vtk;
 
 #[cfg(test)]
+mod gravity_tests;
+#[cfg(test)]
 mod porcine_gap_tests;
 #[cfg(test)]
 mod prestress_tests;

@@ -237,6 +237,33 @@ pub struct FsiParams {
     /// Divergence guard: stop if the total energy exceeds this many times
     /// the work put in so far (plus a floor). Default 10, allowed > 1.
     pub energy_growth_limit: f64,
+    /// Uniform gravity in the lab frame (none by default).
+    #[serde(default)]
+    pub gravity: Option<Gravity>,
+}
+
+/// A uniform gravitational acceleration, fixed in the lab (inertial) frame:
+/// the body force `ρ g_frame(t) · ramp(t)` with `g_frame` the lab vector
+/// turned by `−θ(t)` into the rotating frame, and `ramp` the solver's
+/// `(1 − cos(π t / ramp_s))/2` (1 after `ramp_s`, and from the start for
+/// `ramp_s = 0`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Gravity {
+    /// The acceleration in the lab frame (m/s²), e.g. `[0, −9.81]`.
+    pub accel_m_s2: [f64; 2],
+    /// Time over which it is switched on (s), ≥ 0.
+    pub ramp_s: f64,
+}
+
+impl Gravity {
+    /// The ramped acceleration at `t_s` in a frame turned by `angle_rad`
+    /// (counter-clockwise) against the lab: `ramp(t) R(−θ) g` (m/s²).
+    pub fn in_frame(&self, angle_rad: f64, t_s: f64) -> [f64; 2] {
+        let (s, c) = angle_rad.sin_cos();
+        let r = super::operators::ramp(t_s, self.ramp_s);
+        let [gx, gy] = self.accel_m_s2;
+        [r * (c * gx + s * gy), r * (-s * gx + c * gy)]
+    }
 }
 
 impl Default for FsiParams {
@@ -257,6 +284,7 @@ impl Default for FsiParams {
             force_boundaries: Vec::new(),
             lens: None,
             energy_growth_limit: 10.0,
+            gravity: None,
         }
     }
 }
@@ -380,6 +408,17 @@ impl FsiParams {
         )?;
         for (i, c) in self.rotation_centre_m.iter().enumerate() {
             range(format!("rotation_centre_m[{i}]"), *c, true, "finite")?;
+        }
+        if let Some(g) = &self.gravity {
+            for (i, a) in g.accel_m_s2.iter().enumerate() {
+                range(
+                    format!("gravity.accel_m_s2[{i}]"),
+                    *a,
+                    a.is_finite(),
+                    "finite m/s²",
+                )?;
+            }
+            range("gravity.ramp_s", g.ramp_s, g.ramp_s >= 0.0, "[0, ∞) s")?;
         }
         match &self.rotation {
             RotationProfile::Trapezoidal {

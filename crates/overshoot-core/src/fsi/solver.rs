@@ -123,6 +123,9 @@ pub struct FsiSolver {
     div_t_fixed: Vec<Vec<(usize, f64)>>,
     /// Tangent and refresh state of the SVK Newton iterations.
     svk: SvkNewton,
+    /// `∫ ρ φ_i` per velocity dof (N·s²/m⁴ · m² = kg/m), for gravity;
+    /// empty without it.
+    rho_phi: Vec<f64>,
 }
 
 /// Extra body force per unit volume `f(t_s, x_m, region) → [N/m³]`
@@ -283,11 +286,19 @@ impl FsiSolver {
             solve_s: 0.0,
             div_t_fixed: Vec::new(),
             svk: SvkNewton::default(),
+            rho_phi: Vec::new(),
             params,
             ops,
         };
         solver.energy0_j = solver.kinetic_j(&solver.state.v);
         solver.div_t_fixed = fixed_rows_of_transpose(&solver.ops);
+        if solver.params.gravity.is_some() {
+            // ∫ ρ φ_i = Σ_j M_ij (the P2 basis sums to one)
+            let m = &solver.ops.mass;
+            solver.rho_phi = (0..n_v)
+                .map(|i| m.val[m.row_ptr[i]..m.row_ptr[i + 1]].iter().sum())
+                .collect();
+        }
         Ok(solver)
     }
 
@@ -410,6 +421,14 @@ impl FsiSolver {
                 let mvs = |j: usize| prod.mv[j] + extrapolate * (prod.mv[j] - prod.mv_prev[j]);
                 forces[i] += 2.0 * omega * mvs(n_v + i);
                 forces[n_v + i] -= 2.0 * omega * mvs(i);
+            }
+        }
+        if let Some(g) = &self.params.gravity {
+            // the lab vector in the rotating frame, R(−θ) g, ramped
+            let [gx, gy] = g.in_frame(self.params.rotation.angle_rad(tth), tth);
+            for (i, m) in self.rho_phi.iter().enumerate() {
+                forces[i] += gx * m;
+                forces[n_v + i] += gy * m;
             }
         }
         if let Some(load) = &self.extra_load {

@@ -8,15 +8,15 @@ use std::path::{Path, PathBuf};
 
 use super::error::CaseError;
 use super::format::{
-    BoundarySpec, CaseFile, CsvColumnSpec, MeshSpec, PointSpec, ProfileSpec, RegionSpec,
-    RotationSpec, TimeSpec,
+    BoundarySpec, CaseFile, CsvColumnSpec, MeshSpec, PhysicsSpec, PointSpec, ProfileSpec,
+    RegionSpec, RotationSpec, TimeSpec,
 };
 use crate::fem::P2Space;
 use crate::fem::test_meshes;
 use crate::fsi::benchmarks::{channel_mesh, eye_checks};
 use crate::fsi::params::{
-    BoundaryCondition, DampingParams, FsiParams, LensPoseParams, Material, ParamError, Probe,
-    RegionParams, RegionPrestress, TimeParams, VelocityProfile,
+    BoundaryCondition, DampingParams, FsiParams, Gravity, LensPoseParams, Material, ParamError,
+    Probe, RegionParams, RegionPrestress, TimeParams, VelocityProfile,
 };
 use crate::fsi::rotation::{CsvQuantity, RotationProfile};
 use crate::fsi::steady_fsi::SteadyFsiControls;
@@ -190,6 +190,18 @@ fn build_mesh(ctx: &Ctx, spec: &MeshSpec) -> Result<TriMesh, CaseError> {
                 height.si(),
                 vec![test_meshes::region("domain", RegionKind::Fluid)],
                 |_| 0,
+            ))
+        }
+        MeshSpec::TurekHronFlag { cells_x, cells_y } => {
+            let ok = (1..=2000).contains(cells_x) && (1..=200).contains(cells_y);
+            if !ok {
+                return Err(bad(
+                    "cells_x",
+                    "1 … 2000 cells along the flag, 1 … 200 across".into(),
+                ));
+            }
+            Ok(crate::fsi::benchmarks::turek_hron_csm::csm_flag_mesh(
+                *cells_x, *cells_y,
             ))
         }
         MeshSpec::ToyEye { rings, .. } => {
@@ -388,6 +400,9 @@ fn param_error_field(e: &ParamError) -> String {
         ("time.theta", "time.theta"),
         ("iop_pa", "physics.iop"),
         ("energy_growth_limit", "physics.energy_growth_limit"),
+        ("gravity.accel_m_s2[0]", "physics.gravity"),
+        ("gravity.accel_m_s2[1]", "physics.gravity"),
+        ("gravity.ramp_s", "physics.gravity_ramp"),
         ("damping.level_tolerance", "damping.level_tolerance"),
     ];
     if let Some((_, to)) = map.iter().find(|(from, _)| *from == raw) {
@@ -691,6 +706,7 @@ pub(super) fn build(ctx: &Ctx, file: CaseFile) -> Result<Case, CaseError> {
         force_boundaries,
         lens,
         energy_growth_limit: file.physics.energy_growth_limit,
+        gravity: gravity(&file.physics),
     };
     params.validate_for_mesh(&mesh).map_err(|e| {
         let field = param_error_field(&e);
@@ -718,5 +734,13 @@ pub(super) fn build(ctx: &Ctx, file: CaseFile) -> Result<Case, CaseError> {
         mode,
         force_groups,
         references,
+    })
+}
+
+/// `[physics] gravity` (and its ramp) as solver parameters.
+fn gravity(physics: &PhysicsSpec) -> Option<Gravity> {
+    physics.gravity.as_ref().map(|g| Gravity {
+        accel_m_s2: [g[0].si(), g[1].si()],
+        ramp_s: physics.gravity_ramp.si(),
     })
 }

@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
-use super::units::{Area, Velocity};
+use super::units::{Acceleration, Area, Velocity};
 use crate::scene::quantity::{
     Angle, AngularAcceleration, AngularVelocity, Density, Length, Pressure, Quantity, Time,
     Viscosity,
@@ -79,6 +79,11 @@ pub enum MeshSpec {
         #[serde(default)]
         curved: Vec<CircleSpec>,
     },
+    /// The Turek–Hron flag alone (CSM tests,
+    /// `fsi::benchmarks::turek_hron_csm`): `cells_x × cells_y` cells,
+    /// region `flag`, boundaries `bottom`, `right`, `top`, `left` (the
+    /// cylinder arc, to be clamped); tip point A = (0.6, 0.2) m.
+    TurekHronFlag { cells_x: usize, cells_y: usize },
     /// Structured rectangle `[0, width] × [0, height]`, region `domain`,
     /// boundaries `bottom`, `right`, `top`, `left`.
     Rectangle {
@@ -109,6 +114,7 @@ impl MeshSpec {
     /// The circles of curved boundaries.
     pub fn curved(&self) -> &[CircleSpec] {
         match self {
+            Self::TurekHronFlag { .. } => &[],
             Self::TurekHronChannel { curved, .. }
             | Self::Disc { curved, .. }
             | Self::Rectangle { curved, .. }
@@ -288,6 +294,12 @@ pub struct PhysicsSpec {
     /// St. Venant–Kirchhoff solids (`F = I + ∇u`) instead of linear ones.
     #[serde(default)]
     pub geometric_nonlinearity: bool,
+    /// Uniform gravity in the lab frame, `[gx, gy]` (none by default).
+    #[serde(default)]
+    pub gravity: Option<[Quantity<Acceleration>; 2]>,
+    /// Time over which gravity is switched on (cosine ramp; 0 = at once).
+    #[serde(default = "zero_s")]
+    pub gravity_ramp: Quantity<Time>,
 }
 
 impl Default for PhysicsSpec {
@@ -299,10 +311,15 @@ impl Default for PhysicsSpec {
             energy_growth_limit: ten(),
             linear_solver: crate::fem::LinearSolverKind::default(),
             geometric_nonlinearity: false,
+            gravity: None,
+            gravity_ramp: zero_s(),
         }
     }
 }
 
+fn zero_s() -> Quantity<Time> {
+    Quantity::from_si(0.0)
+}
 fn zero_pa() -> Quantity<Pressure> {
     Quantity::from_si(0.0)
 }

@@ -355,3 +355,20 @@ fn pretension_and_geometric_nonlinearity_reach_the_params() {
         .to_string();
     assert!(e.contains("regions.zonules.pretension"), "{e}");
 }
+
+/// Turek–Hron CSM1 from its case file (gravity ramped on, St. Venant–
+/// Kirchhoff, LU): both tip references within their 1 % (measured 0.36 %
+/// and 0.20 %, see `fsi::benchmarks::turek_hron_csm`).
+#[test]
+fn csm1_file_meets_its_references() {
+    let case = load("turek_hron_csm1.toml");
+    assert!(case.params.geometric_nonlinearity);
+    let g = case.params.gravity.as_ref().expect("gravity");
+    assert_eq!((g.accel_m_s2, g.ramp_s), ([0.0, -2.0], 2.0));
+    let run = run_case(&case, &crate::fsi::NoControl, &mut |_| {}).unwrap();
+    for c in &run.references {
+        eprintln!("{c}");
+    }
+    assert_eq!(run.references.len(), 2);
+    assert!(run.references.iter().all(|c| c.within_tolerance));
+}

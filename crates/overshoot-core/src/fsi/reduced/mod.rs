@@ -704,6 +704,9 @@ fn check_scope(full: &FsiSolver) -> Result<(), FsiError> {
     if full.extra_load.is_some() {
         return refuse("extra body loads are not projected");
     }
+    if p.gravity.is_some() {
+        return refuse("gravity is not projected");
+    }
     if !p.force_boundaries.is_empty() {
         return refuse("boundary forces need the fluid pressure, which is not reconstructed");
     }
