@@ -89,6 +89,30 @@ pub fn svk_remainder_p2(
     (r, c)
 }
 
+/// `∫ G (E:E − ε:ε)` on one element (J/m): the stored energy of SVK
+/// beyond the linear model's `∫ G ε:ε` (the volumetric part is the mixed
+/// pressure's `p²/(2λ)` in both). Its rate is the power of the momentum
+/// remainder plus the pressure's share of the constraint remainder, so the
+/// energy budget closes with it.
+pub fn svk_energy_remainder_p2(qps: &[QuadPoint], shear: f64, u: &[f64; 12]) -> f64 {
+    let mut w = 0.0;
+    for q in qps {
+        let (_, h) = eval_vector(q, u);
+        let mut ee = 0.0;
+        let mut eps2 = 0.0;
+        for i in 0..2 {
+            for j in 0..2 {
+                let eps = 0.5 * (h[i][j] + h[j][i]);
+                let e = eps + 0.5 * (h[0][i] * h[0][j] + h[1][i] * h[1][j]);
+                ee += e * e;
+                eps2 += eps * eps;
+            }
+        }
+        w += q.jxw * shear * (ee - eps2);
+    }
+    w
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

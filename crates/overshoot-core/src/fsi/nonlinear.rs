@@ -30,7 +30,7 @@
 
 use super::error::FsiError;
 use super::operators::{ElemMaterial, Operators};
-use crate::fem::svk::svk_remainder_p2;
+use crate::fem::svk::{svk_energy_remainder_p2, svk_remainder_p2};
 use crate::fem::svk_tangent::{SvkElementTangent, svk_tangent_p2};
 
 /// The assembled St. Venant–Kirchhoff remainders of one state.
@@ -71,6 +71,21 @@ pub fn svk_remainder_forces(
         }
     }
     Ok(SvkRemainder { force, constraint })
+}
+
+/// `∫ G (E:E − ε:ε)` over every solid triangle (J/m): the SVK stored
+/// energy beyond the linear one, for the energy budget.
+pub fn svk_energy_remainder(ops: &Operators, u: &[f64]) -> Result<f64, FsiError> {
+    let mut w = 0.0;
+    for t in 0..ops.elem.len() {
+        let ElemMaterial::Solid { shear_pa, .. } = ops.elem[t] else {
+            continue;
+        };
+        let qps = ops.qps(t)?;
+        let ul: [f64; 12] = std::array::from_fn(|l| u[ops.vidx(t, l)]);
+        w += svk_energy_remainder_p2(&qps, shear_pa, &ul);
+    }
+    Ok(w)
 }
 
 /// The consistent tangent of both remainders at one state, over every

@@ -11,7 +11,7 @@ use crate::mesh::TriMesh;
 
 use super::error::FsiError;
 use super::locate::{RigidFit, interpolate, locate};
-use super::nonlinear::{SvkTangent, svk_remainder_forces};
+use super::nonlinear::{SvkTangent, svk_energy_remainder, svk_remainder_forces};
 use super::operators::{ElemMaterial, Operators};
 use super::output::{
     EnergyStep, FieldFrame, ForceHistory, ForceSample, FsiOutput, LensPose, ProbeHistory,
@@ -314,10 +314,17 @@ impl FsiSolver {
     }
 
     /// Elastic energy `½ u·K u + ½ p·P p` with `ku = K u` given.
-    fn elastic_j(&self, ku: &[f64], u: &[f64], p_level: &[f64]) -> f64 {
+    /// `½ uᵀK u + ½ pᵀ P_s p`, plus the St. Venant–Kirchhoff energy beyond
+    /// the linear one when that is on ([`svk_energy_remainder`]).
+    fn elastic_j(&self, ku: &[f64], u: &[f64], p_level: &[f64]) -> Result<f64, FsiError> {
         let mut pp = vec![0.0; p_level.len()];
         self.ops.pmass.mul_vec(p_level, &mut pp);
-        0.5 * dot(u, ku) + 0.5 * dot(p_level, &pp)
+        let nonlinear = if self.params.geometric_nonlinearity {
+            svk_energy_remainder(&self.ops, u)?
+        } else {
+            0.0
+        };
+        Ok(0.5 * dot(u, ku) + 0.5 * dot(p_level, &pp) + nonlinear)
     }
 
     /// `∫ ρ (v·∇)v · φ` over fluid triangles.
@@ -444,6 +451,9 @@ impl FsiSolver {
                 }
             }
         }
+        // the body work counts the loads only: the SVK remainder's work is
+        // in the elastic energy (`elastic_j`)
+        let body = forces.clone();
         // St. Venant–Kirchhoff remainder, first at the extrapolated θ-point
         // with the last θ-point pressure (see `nonlinear`)
         let mut nl_old = if svk_on {
@@ -455,7 +465,6 @@ impl FsiSolver {
         } else {
             None
         };
-        let mut body = forces.clone();
         let conv = if self.params.convection {
             Some(self.convection(&v_star)?)
         } else {
@@ -559,7 +568,6 @@ impl FsiSolver {
                         remainder,
                         t_dx: &mut t_dx,
                         forces: &mut forces,
-                        body: &mut body,
                     },
                 )?;
                 self.solve_s += round.solve_s;
@@ -656,11 +664,11 @@ impl FsiSolver {
             Some((step, k, e)) if step == st.step => (k, e),
             _ => (
                 0.5 * dot(&st.v, &prod.mv),
-                self.elastic_j(&prod.ku, &st.u, &st.p_level),
+                self.elastic_j(&prod.ku, &st.u, &st.p_level)?,
             ),
         };
         let kinetic_j = 0.5 * dot(v1, &next.mv);
-        let elastic_j = self.elastic_j(&next.ku, &u1, &pl1);
+        let elastic_j = self.elastic_j(&next.ku, &u1, &pl1)?;
         let residual_j = (kinetic_j - kinetic0) + (elastic_j - elastic0) + viscous_j + damping_j
             - body_work_j
             + convection_j

@@ -92,10 +92,8 @@ pub(super) struct Iterate<'a> {
     pub remainder: &'a mut SvkRemainder,
     /// `T (xᵏ⁺¹ − xᵏ)` of the last solve (with its factor's `T`).
     pub t_dx: &'a mut Vec<f64>,
-    /// The momentum forces (`− N` inside) and the body work's share of
-    /// them, both kept at the latest remainder.
+    /// The momentum forces (`− N` inside), kept at the latest remainder.
     pub forces: &'a mut [f64],
-    pub body: &'a mut [f64],
 }
 
 /// Up to [`MAX_CORRECTIONS`] corrections `x += J⁻¹ R(x)` with the factor in
@@ -125,7 +123,6 @@ pub(super) fn correct(
         for i in 0..n_v2 {
             let d = nl.force[i] - it.remainder.force[i];
             it.forces[i] -= d;
-            it.body[i] -= d;
             if !ops.dirichlet.is_fixed[i] {
                 dx[i] = -d + it.t_dx[i];
             }

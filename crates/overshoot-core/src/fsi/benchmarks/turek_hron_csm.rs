@@ -178,4 +178,31 @@ mod tests {
         assert!(err.contains("diverged at t ="), "{err}");
         assert!(err.contains("linear_solver = \"lu\""), "{err}");
     }
+
+    /// The energy budget closes with St. Venant–Kirchhoff on (the elastic
+    /// energy includes `∫ G (E:E − ε:ε)`, the remainder's work is not body
+    /// work): the flag swinging under a quickly ramped gravity with
+    /// Crank–Nicolson (θ = ½, no numerical dissipation), 0.6 s, tip
+    /// deflection 0.11 m. Measured closure 3.7·10⁻⁶ at the Newton tolerance
+    /// 10⁻⁷; it is that tolerance's (2·10⁻⁹ at 10⁻¹¹).
+    #[test]
+    fn svk_energy_budget_closes_on_the_swinging_flag() {
+        let mut params = csm1_params(2e-3, 0.6, true);
+        params.time.theta = 0.5;
+        params.gravity = Some(crate::fsi::params::Gravity {
+            accel_m_s2: [0.0, -2.0],
+            ramp_s: 0.1,
+        });
+        let mesh = csm_flag_mesh(20, 2);
+        let mut solver = FsiSolver::new(&mesh, params).unwrap();
+        let out = solver.run(&NoControl, &mut |_| {}).unwrap();
+        let tip = out.probes[0].samples.last().unwrap().u_m;
+        let closure = out.energy_closure();
+        eprintln!(
+            "tip {tip:?}, closure {closure:e}, {:?}",
+            out.stats.newton_corrections
+        );
+        assert!(tip[1] < -0.03, "large deflection expected: {tip:?}");
+        assert!(closure < 2e-5, "energy closure {closure:e}");
+    }
 }
