@@ -10,10 +10,11 @@
 //! (`svk_newton`) whose matrix carries the consistent tangent
 //! [`SvkTangent`] (geometric stiffness of the current stress, material
 //! stiffness of the rotated strain, pressure coupling — from
-//! [`crate::fem::svk_tangent`]). The energy budget counts the momentum
-//! remainder's work with the body work (the listed elastic energy stays
-//! the linear one), so with the switch on it closes to the size of the
-//! neglected nonlinear elastic energy only.
+//! [`crate::fem::svk_tangent`]). The energy budget's elastic energy adds
+//! the SVK energy beyond the linear one, `∫ G (E:E − ε:ε)`
+//! ([`svk_energy_remainder`]), whose rate is the remainders' power, so the
+//! budget closes with the switch on to the Newton tolerance (3.7·10⁻⁶ on
+//! the swinging CSM flag).
 //!
 //! Verified on Turek–Hron CSM1 (a flag bent by gravity to a tip rotation
 //! of ≈ 0.3 rad): tip `u_x`, `u_y` within 0.36 / 0.20 % of the published
@@ -181,7 +182,14 @@ mod tests {
     use crate::fsi::{FsiSolver, RotationProfile};
     use crate::mesh::RegionKind;
 
-    fn clamped_block(dt_s: f64, theta: f64) -> FsiSolver {
+    /// A 2 × 1 mm solid block of 4 × 3 cells, SVK on, with the given
+    /// boundary conditions (none: free).
+    fn block(
+        poisson: f64,
+        dt_s: f64,
+        theta: f64,
+        boundary_conditions: Vec<crate::fsi::params::BoundaryCondition>,
+    ) -> FsiSolver {
         let mesh = test_meshes::rectangle(
             4,
             3,
@@ -195,7 +203,7 @@ mod tests {
                 region: "block".into(),
                 material: Material::Solid {
                     young_pa: 1.5e6,
-                    poisson: 0.45,
+                    poisson,
                     density_kg_m3: 1000.0,
                 },
             }],
@@ -207,12 +215,17 @@ mod tests {
                 theta,
             },
             geometric_nonlinearity: true,
-            boundary_conditions: vec![crate::fsi::params::BoundaryCondition::NoSlip {
-                boundary: "left".into(),
-            }],
+            boundary_conditions,
             ..Default::default()
         };
         FsiSolver::new(&mesh, params).unwrap()
+    }
+
+    fn clamped_block(dt_s: f64, theta: f64) -> FsiSolver {
+        let clamp = crate::fsi::params::BoundaryCondition::NoSlip {
+            boundary: "left".into(),
+        };
+        block(0.45, dt_s, theta, vec![clamp])
     }
 
     /// The step system's nonlinear part `g(x) = (−N, ½|∇u|²/(θ²Δt))` at the
@@ -305,34 +318,7 @@ mod tests {
     /// cancels the spurious divergence `B u`.
     #[test]
     fn assembled_remainder_cancels_linear_force_under_rigid_rotation() {
-        let mesh = test_meshes::rectangle(
-            4,
-            3,
-            2e-3,
-            1e-3,
-            vec![test_meshes::region("block", RegionKind::Solid)],
-            |_| 0,
-        );
-        let params = FsiParams {
-            regions: vec![RegionParams {
-                region: "block".into(),
-                material: Material::Solid {
-                    young_pa: 1.5e6,
-                    poisson: 0.49,
-                    density_kg_m3: 1000.0,
-                },
-            }],
-            rotation: RotationProfile::None,
-            time: TimeParams {
-                dt_s: 1e-4,
-                end_s: 1e-4,
-                output_interval_s: 1e-4,
-                theta: 0.5,
-            },
-            geometric_nonlinearity: true,
-            ..Default::default()
-        };
-        let solver = FsiSolver::new(&mesh, params).unwrap();
+        let solver = block(0.49, 1e-4, 0.5, Vec::new());
         let ops = &solver.ops;
         let n_v = ops.n_v;
         let (s, c) = 25f64.to_radians().sin_cos();
