@@ -166,10 +166,31 @@ impl SvkTangent {
         }
     }
 
-    /// `T x` (length of `x`, the step system's unknowns).
+    /// `T x` (length of `x`, the step system's unknowns): the same entries
+    /// as [`for_each_entry`](Self::for_each_entry), as dense element
+    /// products (a Newton correction needs one per iteration).
     pub fn apply(&self, ops: &Operators, x: &[f64]) -> Vec<f64> {
+        let n_v2 = 2 * ops.n_v;
+        let free = |i: usize| (!ops.is_fixed_unknown(i)).then_some(i);
         let mut y = vec![0.0; x.len()];
-        self.for_each_entry(ops, |i, j, v| y[i] += v * x[j]);
+        for (t, e) in &self.elems {
+            let idx: [Option<usize>; 12] = std::array::from_fn(|l| free(ops.vidx(*t, l)));
+            let pd = ops.pspace.elem_dofs[*t].expect("solid element has pressure dofs");
+            let pidx: [Option<usize>; 3] = std::array::from_fn(|m| free(n_v2 + pd[m]));
+            let xv = idx.map(|i| i.map_or(0.0, |i| x[i]));
+            let xp = pidx.map(|i| i.map_or(0.0, |i| x[i]));
+            for (a, ia) in idx.iter().enumerate() {
+                let Some(ia) = *ia else { continue };
+                let k: f64 = (0..12).map(|b| e.stiffness[a][b] * xv[b]).sum();
+                let c: f64 = (0..3).map(|m| e.coupling[m][a] * xp[m]).sum();
+                y[ia] += self.u_per_v_s * k - c;
+            }
+            for (m, im) in pidx.iter().enumerate() {
+                let Some(im) = *im else { continue };
+                let c: f64 = (0..12).map(|b| e.coupling[m][b] * xv[b]).sum();
+                y[im] -= c;
+            }
+        }
         y
     }
 }
@@ -299,6 +320,14 @@ mod tests {
                 "block {b}: {worst:?} of {size:?}"
             );
         }
+        // the dense element products equal the entry list
+        let mut by_entries = vec![0.0; n];
+        t.for_each_entry(ops, |i, j, v| by_entries[i] += v * dir[j]);
+        let gap = by_entries
+            .iter()
+            .zip(&td)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(gap < 1e-12 * size[0], "apply vs entries: {gap:e}");
         // symmetric: a · T b = b · T a
         let other: Vec<f64> = dir
             .iter()
