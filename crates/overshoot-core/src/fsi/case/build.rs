@@ -690,6 +690,21 @@ pub(super) fn build(ctx: &Ctx, file: CaseFile) -> Result<Case, CaseError> {
             )
         }
     };
+    if !matches!(mode, SolveMode::Transient) {
+        // the steady solvers have linear solids and no body force
+        if file.physics.geometric_nonlinearity {
+            return Err(ctx.invalid(
+                "physics.geometric_nonlinearity",
+                "the steady modes solve small-strain solids; use mode = \"transient\" for St. Venant–Kirchhoff",
+            ));
+        }
+        if file.physics.gravity.is_some() {
+            return Err(ctx.invalid(
+                "physics.gravity",
+                "the steady modes have no body force; use mode = \"transient\"",
+            ));
+        }
+    }
     let params = FsiParams {
         regions,
         rotation: rotation(ctx, &file.rotation)?,

@@ -372,3 +372,18 @@ fn csm1_file_meets_its_references() {
     assert_eq!(run.references.len(), 2);
     assert!(run.references.iter().all(|c| c.within_tolerance));
 }
+
+/// The steady modes refuse what they do not model (large strains, body
+/// forces), naming the key, instead of ignoring it.
+#[test]
+fn steady_modes_refuse_geometric_nonlinearity_and_gravity() {
+    let text = std::fs::read_to_string(benchmark_path("turek_hron_fsi1.toml")).unwrap();
+    for (add, key) in [
+        ("geometric_nonlinearity = true", "physics.geometric_nonlinearity"),
+        ("gravity = [\"0 m/s^2\", \"-9.81 m/s^2\"]", "physics.gravity"),
+    ] {
+        let e = err(&text.replace("[physics]", &format!("[physics]\n{add}")));
+        assert!(e.contains(key) && e.contains("transient"), "{e}");
+    }
+}
+
