@@ -379,11 +379,16 @@ fn csm1_file_meets_its_references() {
 fn steady_modes_refuse_geometric_nonlinearity_and_gravity() {
     let text = std::fs::read_to_string(benchmark_path("turek_hron_fsi1.toml")).unwrap();
     for (add, key) in [
-        ("geometric_nonlinearity = true", "physics.geometric_nonlinearity"),
-        ("gravity = [\"0 m/s^2\", \"-9.81 m/s^2\"]", "physics.gravity"),
+        (
+            "geometric_nonlinearity = true",
+            "physics.geometric_nonlinearity",
+        ),
+        (
+            "gravity = [\"0 m/s^2\", \"-9.81 m/s^2\"]",
+            "physics.gravity",
+        ),
     ] {
         let e = err(&text.replace("[physics]", &format!("[physics]\n{add}")));
         assert!(e.contains(key) && e.contains("transient"), "{e}");
     }
 }
-
