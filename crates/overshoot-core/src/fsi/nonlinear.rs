@@ -43,6 +43,25 @@ pub struct SvkRemainder {
     pub constraint: Vec<f64>,
 }
 
+/// Calls `f(triangle, shear modulus, its solid pressure dofs, its
+/// quadrature points)` for every solid triangle (all of which carry the
+/// mixed pressure).
+fn for_each_solid_element(
+    ops: &Operators,
+    mut f: impl FnMut(usize, f64, [usize; 3], &[crate::fem::element::QuadPoint]),
+) -> Result<(), FsiError> {
+    for t in 0..ops.elem.len() {
+        let ElemMaterial::Solid { shear_pa, .. } = ops.elem[t] else {
+            continue;
+        };
+        let Some(pd) = ops.pspace.elem_dofs[t] else {
+            continue;
+        };
+        f(t, shear_pa, pd, &ops.qps(t)?);
+    }
+    Ok(())
+}
+
 /// Both remainders over every solid triangle: `u` the displacement
 /// `[x, y]`, `p` the pressure unknowns (solid dofs used, `−λ tr E`).
 pub fn svk_remainder_forces(
@@ -52,25 +71,18 @@ pub fn svk_remainder_forces(
 ) -> Result<SvkRemainder, FsiError> {
     let mut force = vec![0.0; 2 * ops.n_v];
     let mut constraint = vec![0.0; ops.n_p];
-    for t in 0..ops.elem.len() {
-        let ElemMaterial::Solid { shear_pa, .. } = ops.elem[t] else {
-            continue;
-        };
-        let Some(pd) = ops.pspace.elem_dofs[t] else {
-            continue;
-        };
-        let qps = ops.qps(t)?;
+    for_each_solid_element(ops, |t, shear_pa, pd, qps| {
         let idx: [usize; 12] = std::array::from_fn(|l| ops.vidx(t, l));
         let ul = idx.map(|i| u[i]);
         let pl = pd.map(|k| p[k]);
-        let (r, c) = svk_remainder_p2(&qps, shear_pa, &ul, &pl);
+        let (r, c) = svk_remainder_p2(qps, shear_pa, &ul, &pl);
         for l in 0..12 {
             force[idx[l]] += r[l];
         }
         for k in 0..3 {
             constraint[pd[k]] += c[k];
         }
-    }
+    })?;
     Ok(SvkRemainder { force, constraint })
 }
 
@@ -78,14 +90,10 @@ pub fn svk_remainder_forces(
 /// energy beyond the linear one, for the energy budget.
 pub fn svk_energy_remainder(ops: &Operators, u: &[f64]) -> Result<f64, FsiError> {
     let mut w = 0.0;
-    for t in 0..ops.elem.len() {
-        let ElemMaterial::Solid { shear_pa, .. } = ops.elem[t] else {
-            continue;
-        };
-        let qps = ops.qps(t)?;
+    for_each_solid_element(ops, |t, shear_pa, _, qps| {
         let ul: [f64; 12] = std::array::from_fn(|l| u[ops.vidx(t, l)]);
-        w += svk_energy_remainder_p2(&qps, shear_pa, &ul);
-    }
+        w += svk_energy_remainder_p2(qps, shear_pa, &ul);
+    })?;
     Ok(w)
 }
 
@@ -116,18 +124,11 @@ impl SvkTangent {
         theta: f64,
     ) -> Result<Self, FsiError> {
         let mut elems = Vec::new();
-        for t in 0..ops.elem.len() {
-            let ElemMaterial::Solid { shear_pa, .. } = ops.elem[t] else {
-                continue;
-            };
-            let Some(pd) = ops.pspace.elem_dofs[t] else {
-                continue;
-            };
-            let qps = ops.qps(t)?;
+        for_each_solid_element(ops, |t, shear_pa, pd, qps| {
             let ul: [f64; 12] = std::array::from_fn(|l| u[ops.vidx(t, l)]);
             let pl = pd.map(|k| p[k]);
-            elems.push((t, svk_tangent_p2(&qps, shear_pa, &ul, &pl)));
-        }
+            elems.push((t, svk_tangent_p2(qps, shear_pa, &ul, &pl)));
+        })?;
         Ok(Self {
             elems,
             u_per_v_s: theta * theta * dt_s,
