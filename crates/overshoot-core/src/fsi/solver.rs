@@ -313,9 +313,9 @@ impl FsiSolver {
         e
     }
 
-    /// Elastic energy `½ u·K u + ½ p·P p` with `ku = K u` given.
-    /// `½ uᵀK u + ½ pᵀ P_s p`, plus the St. Venant–Kirchhoff energy beyond
-    /// the linear one when that is on ([`svk_energy_remainder`]).
+    /// Elastic energy `½ uᵀK u + ½ pᵀ P_s p` with `ku = K u` given, plus the
+    /// St. Venant–Kirchhoff energy beyond the linear one when that is on
+    /// ([`svk_energy_remainder`]).
     fn elastic_j(&self, ku: &[f64], u: &[f64], p_level: &[f64]) -> Result<f64, FsiError> {
         let mut pp = vec![0.0; p_level.len()];
         self.ops.pmass.mul_vec(p_level, &mut pp);
