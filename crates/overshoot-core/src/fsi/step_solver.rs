@@ -51,6 +51,18 @@ fn add_tangent(
     Ok(())
 }
 
+/// [`add_tangent`] onto a matrix's own values.
+fn add_tangent_in_place(
+    ops: &Operators,
+    tangent: &SvkTangent,
+    matrix: &mut CsrMatrix,
+) -> Result<(), SolveError> {
+    let mut val = std::mem::take(&mut matrix.val);
+    let added = add_tangent(ops, tangent, matrix, &mut val);
+    matrix.val = val;
+    added
+}
+
 /// A factorised step matrix.
 pub(crate) enum StepSolver {
     Lu(SparseLu),
@@ -272,9 +284,7 @@ impl StepSolver {
             Self::Lu(lu) => {
                 let mut matrix = ops.system_matrix(dt_s, theta, eta_pa_s);
                 if let Some(t) = tangent {
-                    let mut val = std::mem::take(&mut matrix.val);
-                    add_tangent(ops, t, &matrix, &mut val)?;
-                    matrix.val = val;
+                    add_tangent_in_place(ops, t, &mut matrix)?;
                 }
                 lu.refactor(&matrix)
             }
@@ -313,9 +323,7 @@ impl StepSolver {
                         *lifted = lift_columns(&sys.lift);
                         *lift = sys.lift;
                         if let Some(t) = tangent {
-                            let mut val = std::mem::take(&mut sys.matrix.val);
-                            add_tangent(ops, t, &sys.matrix, &mut val)?;
-                            sys.matrix.val = val;
+                            add_tangent_in_place(ops, t, &mut sys.matrix)?;
                         }
                         ldlt.refactor(&sys.matrix)
                     }
