@@ -5,10 +5,11 @@
 //! steps as `overshoot-cli analyze-video`.
 
 use overshoot_core::imaging::{
-    AnalyzeOptions, Calibration, FrameDetection, MetadataOverrides, analyze_source, open_video,
+    AnalyzeOptions, Calibration, FrameDetection, MetadataOverrides, RecordedTraces,
+    analyze_source, open_video,
 };
 use overshoot_core::signal::align::{P1StopParams, stop_from_p1};
-use overshoot_core::signal::{FeatureParams, Features, Trace, compute_features};
+use overshoot_core::signal::{FeatureParams, Features, compute_features};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::mpsc::{self, Receiver, TryRecvError};
@@ -132,33 +133,15 @@ fn run(
         Some(cancel),
     );
     let cancelled = cancel.load(Ordering::Relaxed);
-    let mm = cal.mm_per_px();
-    let t_s: Vec<f64> = detections
-        .iter()
-        .map(|d| cal.frame_time_s(d.index))
-        .collect();
-    let dx_mm: Vec<f64> = detections
-        .iter()
-        .map(|d| d.dx_px.map_or(f64::NAN, |v| v * mm))
-        .collect();
-    let p1_mm: Vec<f64> = detections
-        .iter()
-        .map(|d| d.p1.as_ref().map_or(f64::NAN, |r| r.center_x_px * mm))
-        .collect();
+    let traces = RecordedTraces::from_detections(&detections, &cal).map_err(|e| e.to_string())?;
     let (mut t_stop_s, mut stop_note) = (None, None);
-    let features = match (
-        Trace::new(t_s.clone(), dx_mm.clone()),
-        Trace::new(t_s.clone(), p1_mm),
-    ) {
-        (Ok(dx), Ok(p1)) => {
-            match stop_from_p1(&p1, &P1StopParams::default()) {
-                Ok(s) => t_stop_s = Some(s.t_stop_s),
-                Err(e) => stop_note = Some(format!("no alignment ({e}); times from frame 0")),
-            }
-            compute_features(&dx, t_stop_s, &FeatureParams::default()).map_err(|e| e.to_string())
-        }
-        (Err(e), _) | (_, Err(e)) => Err(e.to_string()),
-    };
+    match stop_from_p1(&traces.p1_x, &P1StopParams::default()) {
+        Ok(s) => t_stop_s = Some(s.t_stop_s),
+        Err(e) => stop_note = Some(format!("no alignment ({e}); times from frame 0")),
+    }
+    let features = compute_features(&traces.dx, t_stop_s, &FeatureParams::default())
+        .map_err(|e| e.to_string());
+    let (t_s, dx_mm) = (traces.dx.t_s, traces.dx.value_mm);
     Ok(AnalysisResult {
         detections,
         calibration: cal,

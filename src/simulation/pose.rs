@@ -38,7 +38,7 @@ pub struct SimPose {
 /// `Δx_P4−P1 = −0.000112 + 0.01977·tilt − 1.097·dec` (mm, tilt in degrees,
 /// dec in mm). Applied to the solver's `dec` by the same function that
 /// `overshoot-cli simulate` uses for `dx_p4_p1_eq4_mm`, so the two agree.
-pub use overshoot_core::fsi::porcine::eq4_dx_p4_p1_mm as eq4_proxy_dx_mm;
+pub use overshoot_core::study::porcine::eq4_dx_p4_p1_mm as eq4_proxy_dx_mm;
 
 /// The globe's total rotation: θ at the end of the profile, or at `run_end_s`
 /// for a profile that never stops (constant rotation) or stops later.

@@ -1,11 +1,11 @@
 //! The FSI run off the UI thread: scene + current mesh in, [`SimRun`] out.
 //!
-//! [`SimWorker::start`] spawns a thread that maps the scene onto the
-//! solver's parameters (`fsi::from_scene`), optionally shortens the
-//! simulated time, builds the [`FsiSolver`] (assembly and factorisation —
-//! this part cannot be interrupted) and steps it with a [`RunControl`] that
-//! publishes the fraction and simulated time and polls the cancel flag
-//! after every step. Field frames go into [`StoredFrames`] as they come.
+//! [`SimWorker::start`] spawns a thread that runs the core's forward model
+//! (`model::run_forward`: the scene on the shown mesh, optionally a
+//! shorter simulated time, the full solver or the reduced preview; its
+//! assembly and factorisation cannot be interrupted) with a [`RunControl`]
+//! that publishes the stage, the fraction and simulated time and polls the
+//! cancel flag after every step. Field frames go into [`StoredFrames`] as they come.
 //! A cancelled or diverged run still delivers the frames and lens poses it
 //! got to, marked as such ([`RunEnd`]); nothing is delivered for a run that
 //! failed before its first step (invalid scene, bad mesh).
@@ -14,9 +14,10 @@ use super::frames::{StoredFrame, StoredFrames};
 use super::phases::{PhaseSpan, rotation_phases};
 use crate::mesh_source::MeshProduct;
 use overshoot_core::fsi::output::LensPose;
-use overshoot_core::fsi::reduced::{ReducedOptions, ReducedSolver};
-use overshoot_core::fsi::{FieldFrame, FsiError, FsiParams, FsiSolver, Material, RunControl};
-use overshoot_core::geometry::EyeGeometry;
+use overshoot_core::fsi::{FieldFrame, FsiParams, Material, RunControl};
+use overshoot_core::model::{
+    ForwardOverrides, ForwardRequest, ModelError, ModelKind, run_forward,
+};
 use overshoot_core::scene::Scene;
 use std::cell::Cell;
 use std::path::PathBuf;
@@ -44,18 +45,8 @@ pub struct RunRequest {
     pub reduced_states: Option<usize>,
 }
 
-/// How a run ended.
-#[derive(Clone, Debug, PartialEq)]
-pub enum RunEnd {
-    Complete,
-    Cancelled {
-        t_s: f64,
-    },
-    /// Stopped by the solver (e.g. diverged at t/step/region), with its message.
-    Failed {
-        message: String,
-    },
-}
+/// How a run ended (the forward model's).
+pub use overshoot_core::model::RunEnd;
 
 /// Colour ranges over the whole run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -224,6 +215,7 @@ struct GuiControl<'a> {
     progress: &'a Mutex<RunProgress>,
     cancel: &'a AtomicBool,
     repaint: &'a (dyn Fn() + Send + Sync),
+    end_s: f64,
     last_repaint: Cell<Instant>,
 }
 
@@ -242,6 +234,11 @@ impl RunControl for GuiControl<'_> {
     fn cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
     }
+
+    fn stage(&self, label: &str) {
+        set_stage(self.progress, label, self.end_s);
+        (self.repaint)();
+    }
 }
 
 fn set_stage(progress: &Mutex<RunProgress>, stage: &str, end_s: f64) {
@@ -251,42 +248,31 @@ fn set_stage(progress: &Mutex<RunProgress>, stage: &str, end_s: f64) {
     }
 }
 
+/// The forward-model request of a GUI run: the scene on the shown mesh.
+fn forward_request(request: &RunRequest) -> ForwardRequest {
+    ForwardRequest {
+        scene: request.scene.clone(),
+        scene_dir: request.scene_dir.clone(),
+        mesh: Some(Arc::new(request.mesh.mesh.clone())),
+        overrides: ForwardOverrides {
+            end_s: request.end_override_s,
+            ..Default::default()
+        },
+        model: match request.reduced_states {
+            None => ModelKind::Full,
+            Some(states_per_sequence) => ModelKind::Reduced {
+                states_per_sequence,
+            },
+        },
+    }
+}
+
 /// The solver parameters of `request`: the scene's, with the end override.
 pub fn params_for(request: &RunRequest) -> Result<FsiParams, String> {
-    let geometry =
-        EyeGeometry::from_scene(&request.scene).map_err(|e| format!("invalid scene: {e}"))?;
-    let mut params = overshoot_core::fsi::from_scene::params_from_scene(
-        &request.scene,
-        &request.mesh.mesh,
-        &geometry,
-        request.scene_dir.as_deref(),
-    )
-    .map_err(|e| format!("invalid scene: {e}"))?;
-    if let Some(end_s) = request.end_override_s {
-        let dt = params.time.dt_s;
-        if !(end_s.is_finite() && end_s >= dt) {
-            return Err(format!(
-                "simulated time {end_s} s: must be at least one time step ({dt} s)"
-            ));
-        }
-        params.time.end_s = end_s;
-    }
-    Ok(params)
-}
-
-/// The full solver or the reduced-order model behind one run.
-enum Stepper {
-    Full(Box<FsiSolver>),
-    Reduced(Box<ReducedSolver>),
-}
-
-impl Stepper {
-    fn output(&self) -> &overshoot_core::fsi::FsiOutput {
-        match self {
-            Self::Full(s) => &s.output,
-            Self::Reduced(r) => r.output(),
-        }
-    }
+    let forward = forward_request(request);
+    overshoot_core::model::run::params_for(&forward, &request.mesh.mesh)
+        .map(|(params, _, _)| params)
+        .map_err(|e| format!("invalid scene: {e}"))
 }
 
 fn simulate(
@@ -295,41 +281,14 @@ fn simulate(
     cancel: &AtomicBool,
     repaint: &(dyn Fn() + Send + Sync),
 ) -> SimEvent {
-    let clock = Instant::now();
     let params = match params_for(request) {
         Ok(p) => p,
         Err(message) => return SimEvent::Failed(message),
     };
     let mesh = &request.mesh.mesh;
     let time = &params.time;
-    set_stage(
-        progress,
-        if request.reduced_states.is_some() {
-            "assembling, factorising and building the reduced basis"
-        } else {
-            "assembling and factorising"
-        },
-        time.end_s,
-    );
+    set_stage(progress, "setting up", time.end_s);
     repaint();
-    let built = match request.reduced_states {
-        None => FsiSolver::new(mesh, params.clone()).map(|s| Stepper::Full(Box::new(s))),
-        Some(states) => {
-            let opts = ReducedOptions {
-                states_per_sequence: states,
-                ..Default::default()
-            };
-            ReducedSolver::new(mesh, params.clone(), &opts).map(|r| Stepper::Reduced(Box::new(r)))
-        }
-    };
-    let mut solver = match built {
-        Ok(s) => s,
-        Err(e) => return SimEvent::Failed(e.to_string()),
-    };
-    if cancel.load(Ordering::Relaxed) {
-        return SimEvent::CancelledEarly;
-    }
-    set_stage(progress, "time stepping", time.end_s);
     let steps = (time.end_s / time.dt_s).round().max(1.0) as usize;
     let every = ((time.output_interval_s / time.dt_s).round() as usize).max(1);
     let vertices = mesh.nodes.len();
@@ -342,6 +301,7 @@ fn simulate(
         progress,
         cancel,
         repaint,
+        end_s: time.end_s,
         last_repaint: Cell::new(Instant::now()),
     };
     let mut sink = |frame: &FieldFrame| {
@@ -349,32 +309,24 @@ fn simulate(
         store.push(frame);
         outputs += 1;
     };
-    let result = match &mut solver {
-        Stepper::Full(s) => s.run(&control, &mut sink).map(|_| ()),
-        Stepper::Reduced(r) => r.run(&control, Some(&mut sink)).map(|_| ()),
+    let run = match run_forward(&forward_request(request), &control, &mut sink) {
+        Ok(run) => run,
+        Err(ModelError::Cancelled { .. }) => return SimEvent::CancelledEarly,
+        Err(e) => return SimEvent::Failed(e.to_string()),
     };
-    let end = match result {
-        Ok(_) => RunEnd::Complete,
-        Err(FsiError::Cancelled { t_s, .. }) => RunEnd::Cancelled { t_s },
-        Err(e) => RunEnd::Failed {
-            message: e.to_string(),
-        },
-    };
+    let end = run.end;
     let stride = store.stride();
     let frames = store.finish();
     let stored_bytes = frames.len() * vertices * super::frames::BYTES_PER_VERTEX;
-    let phases = rotation_phases(&params.rotation, params.time.end_s, 2000);
+    let phases = rotation_phases(&run.params.rotation, run.params.time.end_s, 2000);
     SimEvent::Finished(Box::new(SimRun {
         scene: request.scene.clone(),
         mesh: request.mesh.clone(),
         mesh_generation: request.mesh_generation,
-        lens_pose: solver.output().lens_pose.clone(),
-        unknowns: solver.output().stats.n_unknowns,
-        reduced_dimension: match &solver {
-            Stepper::Full(_) => None,
-            Stepper::Reduced(r) => Some(r.dimension()),
-        },
-        params,
+        lens_pose: run.output.lens_pose.clone(),
+        unknowns: run.output.stats.n_unknowns,
+        reduced_dimension: run.reduced_dimension,
+        params: run.params,
         stored_bytes,
         frames,
         stride,
@@ -385,7 +337,7 @@ fn simulate(
         solid_vertex,
         solid_region,
         end,
-        wall_s: clock.elapsed().as_secs_f64(),
+        wall_s: run.wall_s,
     }))
 }
 

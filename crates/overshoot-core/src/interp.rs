@@ -3,7 +3,6 @@
 //! scene, the solver and the views all evaluate C(t) through this one curve).
 //! Outside the sample range the first/last value is held constant.
 
-use crate::fem::quadrature::gauss_legendre_unit;
 
 /// A PCHIP curve borrowing its samples.
 pub struct Pchip<'a> {
@@ -123,7 +122,9 @@ impl<'a> Pchip<'a> {
         let mut cuts = vec![a];
         cuts.extend(self.x.iter().copied().filter(|&v| v > a && v < b));
         cuts.push(b);
-        let (gx, gw) = gauss_legendre_unit(3);
+        // 3-point Gauss–Legendre on [0, 1]: exact for the cubic pieces
+        let d = 0.5 * (0.6f64).sqrt();
+        let (gx, gw) = ([0.5 - d, 0.5, 0.5 + d], [5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0]);
         let mut s = 0.0;
         for w in cuts.windows(2) {
             let h = w[1] - w[0];

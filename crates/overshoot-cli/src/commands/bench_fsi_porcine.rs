@@ -6,7 +6,7 @@
 //! factorisation (count and total), per-step time, unknowns, energy
 //! closure, peak RSS of the process so far (VmHWM), the peak lens pose and
 //! the eq. 4 overshoot features beside the study's Table 2
-//! (`fsi::porcine`).
+//! (`study::porcine`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -15,8 +15,8 @@ use super::bench::median;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use overshoot_core::fem::LinearSolverKind;
-use overshoot_core::fsi::history_deviation::{CameraSampling, pose_deviation};
-use overshoot_core::fsi::porcine::{PAPER_TABLE2_EXPERIMENT, PAPER_TABLE2_SIMULATION, summarise};
+use overshoot_core::study::history_deviation::{CameraSampling, pose_deviation};
+use overshoot_core::study::porcine::{PAPER_TABLE2_EXPERIMENT, PAPER_TABLE2_SIMULATION, summarise};
 use overshoot_core::fsi::reduced::{ReducedOptions, ReducedSolver};
 use overshoot_core::fsi::{FsiParams, FsiSolver, Material, NoControl};
 use overshoot_core::mesh::TriMesh;
@@ -112,25 +112,25 @@ pub fn process_cpu_s() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
+/// The mesh and solver parameters of the forward model for `scene_path`.
 fn load(scene_path: &Path, preset: PorcinePreset) -> Result<(TriMesh, FsiParams)> {
+    use overshoot_core::model::{ForwardOverrides, ForwardRequest, run};
     let scene = Scene::load(scene_path)
         .with_context(|| format!("loading scene {}", scene_path.display()))?;
-    let preset = match preset {
-        PorcinePreset::Coarse => MeshPreset::Coarse,
-        PorcinePreset::Paper => MeshPreset::Paper,
+    let request = ForwardRequest {
+        scene_dir: scene_path.parent().map(Path::to_path_buf),
+        overrides: ForwardOverrides {
+            preset: Some(match preset {
+                PorcinePreset::Coarse => MeshPreset::Coarse,
+                PorcinePreset::Paper => MeshPreset::Paper,
+            }),
+            ..Default::default()
+        },
+        ..ForwardRequest::new(scene)
     };
-    let mesh = overshoot_core::mesh::generate_eye_mesh(
-        &scene,
-        preset,
-        &overshoot_core::progress::Progress::none(),
-    )?;
-    let geometry = overshoot_core::geometry::EyeGeometry::from_scene(&scene)?;
-    let params = overshoot_core::fsi::from_scene::params_from_scene(
-        &scene,
-        &mesh,
-        &geometry,
-        scene_path.parent(),
-    )?;
+    let mesh = run::mesh_for(&request, &overshoot_core::progress::Progress::none())?;
+    let (params, _, _) = run::params_for(&request, &mesh)?;
+    let mesh = std::sync::Arc::try_unwrap(mesh).unwrap_or_else(|m| (*m).clone());
     Ok((mesh, params))
 }
 

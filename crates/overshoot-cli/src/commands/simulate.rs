@@ -17,8 +17,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use overshoot_core::fsi::case::{Case, SolveMode, is_case_file, run_case};
-use overshoot_core::fsi::reduced::{ReducedOptions, ReducedSolver};
-use overshoot_core::fsi::{FsiSolver, RunControl};
+use overshoot_core::fsi::RunControl;
 use serde_json::{Map, Value};
 
 use super::simulate_output::{VtuSeries, summarise, write, write_csvs};
@@ -203,63 +202,61 @@ fn run_case_file(
     Ok(failed)
 }
 
-/// Runs an eye scene meshed with `--preset`.
+/// Runs an eye scene meshed with `--preset` through the forward model.
 fn run_scene(args: &SimulateArgs, bar: &Bar, summary: &mut Map<String, Value>) -> Result<()> {
+    use overshoot_core::model::{ForwardOverrides, ForwardRequest, ModelKind, run_forward};
     use overshoot_core::scene::{MeshPreset, Scene};
     let path: &Path = &args.case;
     let preset = args.preset.unwrap_or(Preset::Coarse);
     let scene = Scene::load(path)?;
-    let mesh = overshoot_core::mesh::generate_eye_mesh(
-        &scene,
-        match preset {
-            Preset::Coarse => MeshPreset::Coarse,
-            Preset::Paper => MeshPreset::Paper,
+    let request = ForwardRequest {
+        scene,
+        scene_dir: path.parent().map(Path::to_path_buf),
+        mesh: None,
+        overrides: ForwardOverrides {
+            preset: Some(match preset {
+                Preset::Coarse => MeshPreset::Coarse,
+                Preset::Paper => MeshPreset::Paper,
+            }),
+            end_s: args.end_s,
+            dt_s: args.dt_s,
+            convection: args.convection,
+            rotation: None,
         },
+        model: match args.reduced_states {
+            None => ModelKind::Full,
+            Some(states_per_sequence) => ModelKind::Reduced {
+                states_per_sequence,
+            },
+        },
+    };
+    // the mesh and parameters first, so the ParaView series can start
+    let mesh = overshoot_core::model::run::mesh_for(
+        &request,
         &overshoot_core::progress::Progress::none(),
     )?;
-    let geometry = overshoot_core::geometry::EyeGeometry::from_scene(&scene)?;
-    let mut params = overshoot_core::fsi::from_scene::params_from_scene(
-        &scene,
-        &mesh,
-        &geometry,
-        path.parent(),
-    )?;
-    if let Some(e) = args.end_s {
-        params.time.end_s = e;
-    }
-    if let Some(d) = args.dt_s {
-        params.time.dt_s = d;
-    }
-    if let Some(c) = args.convection {
-        params.convection = c;
-    }
+    let (params, _, _) = overshoot_core::model::run::params_for(&request, &mesh)?;
+    let request = ForwardRequest {
+        mesh: Some(mesh.clone()),
+        ..request
+    };
     summary.insert("kind".into(), "scene".into());
     summary.insert("preset".into(), format!("{preset:?}").to_lowercase().into());
     let mut series = VtuSeries::new(&args.out, &mesh, &params, args.vtu_every);
-    let out = match args.reduced_states {
-        None => {
-            let mut solver = FsiSolver::new(&mesh, params.clone())?;
-            solver.run(bar, &mut |f| series.push(f))?
-        }
-        Some(states) => {
-            let opts = ReducedOptions {
-                states_per_sequence: states,
-                ..Default::default()
-            };
-            let mut rom = ReducedSolver::new(&mesh, params.clone(), &opts)?;
-            let out = rom.run(bar, Some(&mut |f| series.push(f)))?;
-            summary.insert(
-                "reduced_model".into(),
-                serde_json::json!({
-                    "states_per_sequence": states,
-                    "dimension": out.stats.reduced_dimension,
-                    "basis_s": out.stats.basis_s,
-                    "fluid_pressure": "not reconstructed: 0 in the field frames",
-                }),
-            );
-            out
-        }
-    };
+    let run = run_forward(&request, bar, &mut |f| series.push(f))?;
+    run.completed()?;
+    let out = run.output;
+    if let Some(states) = args.reduced_states {
+        summary.insert(
+            "reduced_model".into(),
+            serde_json::json!({
+                "states_per_sequence": states,
+                "dimension": out.stats.reduced_dimension,
+                "basis_s": out.stats.basis_s,
+                "fluid_pressure": "not reconstructed: 0 in the field frames",
+            }),
+        );
+    }
     write_csvs(&args.out, &out, &out.forces)?;
     summarise(summary, &mesh, &out, &out.forces, &series);
     summary.insert("vtu_files".into(), series.finish()?.into());

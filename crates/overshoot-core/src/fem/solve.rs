@@ -13,17 +13,8 @@ use faer::{ColMut, Par};
 
 use super::sparse::CsrMatrix;
 
-/// Which sparse direct factorisation a solver uses for its step matrix.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LinearSolverKind {
-    /// Symmetric-indefinite LDLᵀ on the row- and column-constrained matrix
-    /// (see [`super::ldlt`]): half the factor storage of LU.
-    #[default]
-    Ldlt,
-    /// LU with partial pivoting on the row-constrained matrix (reference).
-    Lu,
-}
+/// Which sparse direct factorisation a solver uses (a scene setting).
+pub use crate::scene::LinearSolverKind;
 
 /// Failures of the sparse direct solver.
 #[derive(Debug, thiserror::Error)]

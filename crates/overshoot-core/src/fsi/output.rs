@@ -12,6 +12,9 @@ pub trait RunControl {
     fn cancelled(&self) -> bool {
         false
     }
+    /// Called when a run enters a new stage of its set-up or run
+    /// ("meshing", "assembling and factorising", "time stepping").
+    fn stage(&self, _label: &str) {}
 }
 
 /// No progress output, never cancelled.

@@ -6,7 +6,7 @@
 
 use crate::fsi::from_scene::params_from_scene;
 use crate::fsi::params::{FsiParams, Material};
-use crate::fsi::suspension::*;
+use crate::study::suspension::*;
 use crate::geometry::EyeGeometry;
 use crate::mesh::{TriMesh, generate_eye_mesh};
 use crate::progress::Progress;

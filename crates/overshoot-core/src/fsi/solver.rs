@@ -47,6 +47,7 @@ struct ForceSet {
     elems: Vec<usize>,
 }
 
+#[derive(Clone, Debug)]
 pub(super) struct LensSetup {
     pub(super) fit: RigidFit,
     pub(super) pivot: [f64; 2],

@@ -3,7 +3,7 @@
 //! modified Newton must run through, and the zonule bands that float under
 //! linear kinematics must stiffen as they rotate.
 
-use crate::fsi::porcine_gap_tests::default_scene_setup;
+use super::porcine_gap_tests::default_scene_setup;
 use crate::fsi::{FieldFrame, FsiSolver, NoControl};
 use crate::mesh::{RegionKind, TriMesh};
 use crate::scene::MeshPreset;

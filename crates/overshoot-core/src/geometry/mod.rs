@@ -51,6 +51,7 @@ pub mod conic;
 pub mod curve;
 mod discretize;
 mod error;
+mod region_kind;
 mod regions;
 pub mod segment_grid;
 
@@ -59,7 +60,7 @@ pub use curve::CurveShape;
 pub use discretize::PolygonalDomain;
 pub use error::GeometryError;
 
-use crate::mesh::RegionKind;
+pub use region_kind::RegionKind;
 use crate::scene::Scene;
 use nalgebra::Point2;
 use serde::Serialize;

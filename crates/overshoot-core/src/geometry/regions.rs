@@ -4,7 +4,7 @@
 
 use super::error::GeometryError;
 use super::{EyeGeometry, GeometryRegion, LoopPiece, RegionId};
-use crate::mesh::RegionKind;
+use super::RegionKind;
 use std::collections::HashMap;
 
 pub(crate) fn chain_regions(

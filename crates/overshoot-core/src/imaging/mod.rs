@@ -39,12 +39,14 @@ pub mod pipeline;
 mod pipeline_tests;
 pub mod rank;
 pub mod rings;
-pub mod rng;
+/// The seeded generator (at the crate root; kept here for old paths).
+pub use crate::rng;
 mod saturated;
 pub mod source;
 pub mod spots;
 pub mod testrender;
 pub mod tiff_stack;
+pub mod traces;
 
 pub use analyze::{AnalyzeOptions, analyze_source};
 pub use detect::{DetectParams, FrameDetection, Rejection, detect_frame};
@@ -52,3 +54,4 @@ pub use error::{ImagingError, Result};
 pub use frame::{Frame, Pixels};
 pub use metadata::{Calibration, MetadataOverrides, VideoMetadata};
 pub use source::{FrameSource, MemorySource, open_video};
+pub use traces::RecordedTraces;

@@ -3,16 +3,8 @@
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 
-/// What a region is made of, as far as the solvers care.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum RegionKind {
-    /// Incompressible Newtonian fluid (aqueous, vitreous, channel flow).
-    Fluid,
-    /// Linear-elastic (optionally St. Venant–Kirchhoff) solid.
-    Solid,
-    /// Rigid body moving with a prescribed motion (the sclera).
-    Rigid,
-}
+/// What a region is made of (defined with the geometry that names regions).
+pub use crate::geometry::RegionKind;
 
 /// A named region of the mesh (one physical group of a Gmsh file).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

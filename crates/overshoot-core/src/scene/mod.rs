@@ -19,6 +19,7 @@ mod materials;
 mod mesh_settings;
 mod motion;
 mod optics;
+pub mod keys;
 pub mod quantity;
 mod render;
 mod validate;
@@ -27,7 +28,9 @@ pub use error::{Location, SceneError};
 pub use geometry::GeometryParams;
 pub use materials::{FluidMaterial, Fluids, Materials, PressureParams, SolidMaterial, Zonules};
 pub use mesh_settings::{MeshParams, MeshPreset};
-pub use motion::{DampingLaw, DampingParams, DampingPoint, RotationParams, SimulationParams};
+pub use motion::{
+    DampingLaw, DampingParams, DampingPoint, LinearSolverKind, RotationParams, SimulationParams,
+};
 pub use optics::{CameraParams, Illuminator, OpticsParams};
 pub use render::RenderParams;
 pub use validate::{Validator, find_line};

@@ -72,7 +72,7 @@ pub struct SimulationParams {
     /// Sparse factorisation of the step matrix: "ldlt" (default, symmetric,
     /// half the memory) or "lu" (the reference).
     #[serde(default)]
-    pub linear_solver: crate::fem::LinearSolverKind,
+    pub linear_solver: LinearSolverKind,
 }
 
 impl SimulationParams {
@@ -185,4 +185,16 @@ impl DampingParams {
         let cs: Vec<f64> = self.points.iter().map(|p| p.value.si()).collect();
         crate::interp::Pchip::new(&ts, &cs).value(t_s)
     }
+}
+
+/// Which sparse direct factorisation a solver uses for its step matrix.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LinearSolverKind {
+    /// Symmetric-indefinite LDLᵀ on the row- and column-constrained matrix
+    /// (`fem::ldlt`): half the factor storage of LU.
+    #[default]
+    Ldlt,
+    /// LU with partial pivoting on the row-constrained matrix (reference).
+    Lu,
 }

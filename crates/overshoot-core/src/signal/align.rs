@@ -11,6 +11,12 @@
 //!   is t_stop (sub-frame). With fewer than 2 ramp samples, the first sample
 //!   below `lo_frac`·peak is used.
 //!
+//! **The alignment rule** (one for simulated and recorded traces): both are
+//! compared on the stop axis `t − t_stop`, [`on_stop_axis`]; the simulated
+//! t_stop is the end of the nominal rotation profile (`model::Motion`), the
+//! recorded one comes from the functions here. What the estimate misses
+//! is a fit's stop-time offset (a nuisance parameter), never a second rule.
+//!
 //! Stage-log CSV: a header row naming the columns, `t_s` and either
 //! `omega_deg_s` or `theta_deg`; `#` lines are comments.
 
@@ -30,6 +36,11 @@ pub struct StopEstimate {
     pub peak_speed: f64,
     /// Samples used by the ramp fit.
     pub ramp_samples: usize,
+}
+
+/// The one alignment rule: `trace` on the stop axis (t = 0 at `t_stop_s`).
+pub fn on_stop_axis(trace: &Trace, t_stop_s: f64) -> Trace {
+    trace.shifted(t_stop_s)
 }
 
 /// t_stop from angular velocity samples.

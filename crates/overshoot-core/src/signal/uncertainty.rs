@@ -11,7 +11,7 @@ use super::error::{Result, SignalError};
 use super::features::{FeatureParams, Features, compute_features};
 use super::smooth::smooth_trace;
 use super::trace::Trace;
-use crate::imaging::rng::Rng;
+use crate::rng::Rng;
 use serde::{Deserialize, Serialize};
 
 /// Mean, standard deviation (n − 1) and count of one feature.

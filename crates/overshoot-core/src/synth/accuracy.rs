@@ -18,7 +18,7 @@
 
 use super::SynthError;
 use crate::imaging::accuracy::{AccuracyRow, spot_x_errors};
-use crate::imaging::rng::Rng;
+use crate::rng::Rng;
 use crate::imaging::{DetectParams, Frame as ImagingFrame, detect_frame};
 use crate::optics::render::raster::Frame;
 use crate::optics::render::{PoseHistory, Renderer};
@@ -76,7 +76,7 @@ fn case_renderer(
         s.render.focus_depth = Quantity::new(depth_mm, "mm")
             .ok_or_else(|| SynthError::BadSetting(format!("focus depth {depth_mm} mm")))?;
     }
-    let mut r = Renderer::new(&s).map_err(|e| SynthError::Model(format!("renderer: {e}")))?;
+    let mut r = Renderer::new(&s)?;
     let mut keep = 0;
     r.rx.leds_m.retain(|_| {
         keep += 1;
@@ -130,12 +130,16 @@ fn one_frame(
     } else {
         ImagingFrame::from_u16(k, w, h, bits as u8, levels)
     }
-    .map_err(|e| SynthError::Model(format!("frame: {e}")))?;
+    .map_err(|e| SynthError::Render {
+        what: "frame",
+        message: e.to_string(),
+    })?;
     let circle = |i: PurkinjeImage| truth.circles.iter().find(|c| c.image == i);
     let (Some(c1), Some(c4)) = (circle(PurkinjeImage::P1), circle(PurkinjeImage::P4)) else {
-        return Err(SynthError::Model(format!(
-            "frame {k}: the renderer traced fewer than 3 spots of P1 or P4 at {pose:?}"
-        )));
+        return Err(SynthError::Render {
+            what: "renderer",
+            message: format!("frame {k}: fewer than 3 spots of P1 or P4 traced at {pose:?}"),
+        });
     };
     let d = detect_frame(&image, params, true);
     let centres = |i: PurkinjeImage| -> Vec<(f64, f64)> {

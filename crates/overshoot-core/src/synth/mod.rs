@@ -69,7 +69,11 @@ pub enum SynthError {
     #[error("synth: {0}")]
     BadSetting(String),
     #[error("synth: model: {0}")]
-    Model(String),
+    Model(#[from] crate::model::ModelError),
+    #[error("synth: optics: {0}")]
+    Optics(#[from] crate::optics::OpticsError),
+    #[error("synth: {what}: {message}")]
+    Render { what: &'static str, message: String },
     #[error("synth: cannot write {path}: {message}")]
     Write { path: String, message: String },
     #[error("synth: cancelled")]
@@ -118,9 +122,9 @@ pub fn write_experiment(
         progress,
     )?;
     // The clean trace over the recorded window (earlier poses face away from the camera).
-    let rx = Prescription::from_scene(scene).map_err(|e| SynthError::Model(e.to_string()))?;
+    let rx = Prescription::from_scene(scene)?;
     let params = SolverParams::default();
-    let plane = scene_plane(&rx, &params).map_err(|e| SynthError::Model(e.to_string()))?;
+    let plane = scene_plane(&rx, &params)?;
     let window_from = motion.t_stop_s - settings.lead_s - recording.stop_offset_s - 0.002;
     let keep: Vec<usize> = (0..motion.times_s.len())
         .filter(|&i| motion.times_s[i] >= window_from)
@@ -128,7 +132,7 @@ pub fn write_experiment(
     let times: Vec<f64> = keep.iter().map(|&i| motion.times_s[i]).collect();
     let poses: Vec<_> = keep.iter().map(|&i| motion.pose(i)).collect();
     let trace = trace_run(&rx, &times, &poses, &plane, &params)
-        .map_err(|e| SynthError::Model(format!("clean trace: {e}")))?;
+        ?;
     let (clean_features, clean_features_error) =
         match truth::clean_features(&trace, recording.stop_offset_s, motion.t_stop_s) {
             Ok(f) => (Some(f), None),

@@ -1,12 +1,10 @@
 //! The motion of a synthetic experiment: lens pose and globe angle over time.
 //!
-//! [`solve_motion`] meshes the scene, maps it to FSI parameters
-//! (`fsi::from_scene`), applies the model effects (zonular modulus scale,
-//! stage overshoot) and runs the solver; the lens pose comes from
-//! `FsiOutput::lens_pose` (decentration of D perpendicular to the axis, tilt),
-//! the globe angle relative to the camera from the rotation profile actually
-//! fed to the solver: `globe(t) = θ(t) − Θ` (Θ the scene's total angle, so
-//! −Θ at the start and 0 once the eye faces the camera).
+//! [`solve_motion`] applies the model effects (zonular modulus scale,
+//! stage overshoot) to the scene and runs the forward model
+//! (`model::run_forward`, full FE solver); the lens pose and the globe
+//! angle come from `model::Motion` (decentration along +x, globe angle
+//! relative to the camera, `θ(t) − Θ`).
 //!
 //! Stage overshoot: the trapezoid is replaced by a sampled ω(t) profile (every
 //! 0.1 ms) equal to the trapezoid's plus the derivative of
@@ -15,69 +13,14 @@
 
 use super::SynthError;
 use super::effects::{Effects, STAGE_RING_DECAY_S, STAGE_RING_HZ};
-use crate::fsi::{FsiSolver, RotationProfile, RunControl};
-use crate::geometry::EyeGeometry;
-use crate::mesh::generate_eye_mesh;
-use crate::optics::EyePose;
+use crate::fsi::{RotationProfile, RunControl};
+use crate::model::{ForwardOverrides, ForwardRequest, ModelKind, run_forward};
 use crate::progress::Progress;
 use crate::scene::{MeshPreset, RotationParams, Scene};
 use serde::Serialize;
 use std::path::Path;
 
-/// Lens pose and globe angle at increasing times.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Motion {
-    pub times_s: Vec<f64>,
-    /// Decentration of the lens along the eye's +x, mm.
-    pub dec_mm: Vec<f64>,
-    /// Lens tilt about the pivot (CCW about +z), degrees.
-    pub tilt_deg: Vec<f64>,
-    /// Globe angle relative to the camera, degrees (0 = facing it).
-    pub globe_deg: Vec<f64>,
-    /// When the stage reaches its target (end of the nominal deceleration), s.
-    pub t_stop_s: f64,
-    /// Where the motion came from ("fsi coarse", "given", ...).
-    pub source: String,
-}
-
-impl Motion {
-    /// Check lengths, finiteness and increasing times.
-    pub fn validate(&self) -> Result<(), SynthError> {
-        let n = self.times_s.len();
-        if n < 2 || [self.dec_mm.len(), self.tilt_deg.len(), self.globe_deg.len()] != [n; 3] {
-            return Err(SynthError::BadMotion(format!(
-                "need at least 2 samples and equal column lengths, got t {n}, dec {}, tilt {}, globe {}",
-                self.dec_mm.len(),
-                self.tilt_deg.len(),
-                self.globe_deg.len()
-            )));
-        }
-        for i in 0..n {
-            let row = [
-                self.times_s[i],
-                self.dec_mm[i],
-                self.tilt_deg[i],
-                self.globe_deg[i],
-            ];
-            if row.iter().any(|v| !v.is_finite()) {
-                return Err(SynthError::BadMotion(format!(
-                    "sample {i} is not finite: {row:?}"
-                )));
-            }
-            if i > 0 && self.times_s[i] <= self.times_s[i - 1] {
-                return Err(SynthError::BadMotion(format!(
-                    "time of sample {i} ({} s) does not increase",
-                    self.times_s[i]
-                )));
-            }
-        }
-        Ok(())
-    }
-
-    pub fn pose(&self, i: usize) -> EyePose {
-        EyePose::from_deg_mm(self.tilt_deg[i], self.dec_mm[i], self.globe_deg[i])
-    }
-}
+pub use crate::model::Motion;
 
 /// Settings of the FSI part.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -174,61 +117,39 @@ pub fn solve_motion(
     settings: &MotionSettings,
     progress: &Progress,
 ) -> Result<Motion, SynthError> {
-    let (trapezoid, total_rad) = scene_trapezoid(scene)?;
-    let scene = scene_with_effects(scene, effects);
-    let mesh = generate_eye_mesh(&scene, settings.preset, &Progress::none())
-        .map_err(|e| SynthError::Model(format!("meshing: {e}")))?;
-    let geometry =
-        EyeGeometry::from_scene(&scene).map_err(|e| SynthError::Model(format!("geometry: {e}")))?;
-    let mut params = crate::fsi::from_scene::params_from_scene(&scene, &mesh, &geometry, scene_dir)
-        .map_err(|e| SynthError::Model(format!("FSI parameters: {e}")))?;
-    if let Some(e) = settings.end_s {
-        params.time.end_s = e;
-    }
-    if let Some(d) = settings.dt_s {
-        params.time.dt_s = d;
-        // The pose is written at most once per step.
-        params.time.output_interval_s = params.time.output_interval_s.max(d);
-    }
+    let (trapezoid, _) = scene_trapezoid(scene)?;
     let t_stop_s = trapezoid.end_s();
-    if params.time.end_s <= t_stop_s {
-        return Err(SynthError::NothingToRecord {
-            end_s: params.time.end_s,
-            t_stop_s,
-        });
+    let scene = scene_with_effects(scene, effects);
+    let end_s = match settings.end_s {
+        Some(e) => e,
+        None => t_stop_s + scene.simulation.settle_duration.si(),
+    };
+    if end_s <= t_stop_s {
+        return Err(SynthError::NothingToRecord { end_s, t_stop_s });
     }
-    if effects.stage_overshoot_deg != 0.0 {
-        params.rotation =
-            overshooting_profile(&trapezoid, effects.stage_overshoot_deg, params.time.end_s);
-    }
-    let profile = params.rotation.clone();
-    let mut solver =
-        FsiSolver::new(&mesh, params).map_err(|e| SynthError::Model(format!("FSI setup: {e}")))?;
-    let output = solver
-        .run(&Forward { progress }, &mut |_| {})
-        .map_err(|e| SynthError::Model(format!("FSI run: {e}")))?;
-    let poses = &output.lens_pose;
-    if poses.len() < 2 {
-        return Err(SynthError::Model(
-            "the FSI run produced no lens pose history (no lens region?)".into(),
-        ));
-    }
+    let rotation = (effects.stage_overshoot_deg != 0.0)
+        .then(|| overshooting_profile(&trapezoid, effects.stage_overshoot_deg, end_s));
+    let request = ForwardRequest {
+        scene,
+        scene_dir: scene_dir.map(Path::to_path_buf),
+        mesh: None,
+        overrides: ForwardOverrides {
+            preset: Some(settings.preset),
+            end_s: settings.end_s,
+            dt_s: settings.dt_s,
+            convection: None,
+            rotation,
+        },
+        model: ModelKind::Full,
+    };
+    let run = run_forward(&request, &Forward { progress }, &mut |_| {})?;
+    run.completed()?;
+    let mut motion = run.motion()?;
     let preset = match settings.preset {
         MeshPreset::Coarse => "coarse",
         MeshPreset::Paper => "paper",
     };
-    let motion = Motion {
-        times_s: poses.iter().map(|p| p.t_s).collect(),
-        dec_mm: poses.iter().map(|p| p.dec_plus_x_mm()).collect(),
-        tilt_deg: poses.iter().map(|p| p.tilt_deg).collect(),
-        globe_deg: poses
-            .iter()
-            .map(|p| (profile.angle_rad(p.t_s) - total_rad).to_degrees())
-            .collect(),
-        t_stop_s,
-        source: format!("fsi {preset} mesh, {} unknowns", output.stats.n_unknowns),
-    };
-    motion.validate()?;
+    motion.source = format!("fsi {preset} mesh, {} unknowns", run.output.stats.n_unknowns);
     Ok(motion)
 }
 

@@ -90,9 +90,12 @@ mod dense;
 mod divergence;
 mod project;
 mod sequences;
+pub mod parametric;
 mod stepper;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+pub(crate) mod parametric_tests;
 
 use std::time::Instant;
 
@@ -176,6 +179,7 @@ impl Default for ReducedOptions {
 /// Lens pose read from the reduced coordinates: the rigid fit reads four
 /// linear moments of the lens displacements ([`FitMoments`]), so they are
 /// applied to the basis once and each output costs 4 r products.
+#[derive(Clone)]
 struct ReducedLens {
     setup: super::solver::LensSetup,
     rest: FitRest,
@@ -429,72 +433,31 @@ impl ReducedSolver {
         check_scope(&full)?;
         check_options(opts)?;
         let clock = Instant::now();
-        let (dt, th) = (params.time.dt_s, params.time.theta);
         let levels = damping_levels(&params, opts)?;
-        let omega_max = rotation_rate_max(&params);
-        let omegas: Vec<f64> = if opts.coriolis_sequences && omega_max > 0.0 {
-            vec![omega_max]
-        } else {
-            vec![0.0]
-        };
+        let mut krylov = krylov_vectors(&mut full, &params, opts, &levels)?;
+        krylov.vectors.extend(extra);
+        Self::from_vectors(full, params, opts, krylov, clock).map(|(rom, _)| rom)
+    }
+
+    /// The build's second half: the union of `krylov`'s vectors projected
+    /// onto the fluid's divergence-free space, M-orthonormalised, and the
+    /// operators of `full` projected onto it. Also returns the basis `V`.
+    fn from_vectors(
+        full: FsiSolver,
+        params: FsiParams,
+        opts: &ReducedOptions,
+        krylov: KrylovVectors,
+        clock: Instant,
+    ) -> Result<(Self, DMatrix<f64>), FsiError> {
+        let (dt, th) = (params.time.dt_s, params.time.theta);
         let (eta_level0, fixed_level0) = super::solver::initial_damping_level(&params);
         let n_v = full.ops.n_v;
-        let mut loads = [vec![0.0; 2 * n_v], vec![0.0; 2 * n_v]];
-        for i in 0..n_v {
-            loads[0][i] = full.ops.gy[i];
-            loads[0][n_v + i] = -full.ops.gx[i];
-            loads[1][i] = full.ops.gx[i];
-            loads[1][n_v + i] = full.ops.gy[i];
-        }
-        let loads: Vec<&[f64]> = loads.iter().map(|f| f.as_slice()).collect();
-        let mut vectors = Vec::new();
-        let mut factorisations = 0;
-        let mut factor_s = 0.0;
-        let mut threads_used = 1;
-        // one rational Krylov block per shift s₀ = 1/(θ Δt_shift); the
-        // full solver arrives factorised at its own step (the first shift
-        // when built by `new`)
-        let mut current_dt = full.params.time.dt_s;
-        for &steps in &opts.shift_steps {
-            let shift_dt = steps * dt;
-            if shift_dt != current_dt {
-                let c = Instant::now();
-                // the previous factor is dropped first (memory)
-                full.lu = StepSolver::factor(
-                    &full.ops,
-                    full.params.linear_solver,
-                    shift_dt,
-                    th,
-                    full.eta_level,
-                )?;
-                factor_s += c.elapsed().as_secs_f64();
-                factorisations += 1;
-                current_dt = shift_dt;
-            }
-            let problem = sequences::ShiftedProblem {
-                ops: &full.ops,
-                kind: full.params.linear_solver,
-                shift_dt_s: shift_dt,
-                theta: th,
-                loads: &loads,
-                omegas: &omegas,
-                states_per_sequence: opts.states_per_sequence,
-            };
-            let workers =
-                sequences::worker_count(opts.threads, levels.len(), full.lu.factor_entries());
-            let done = sequences::at_levels(
-                &problem,
-                &mut full.lu,
-                &mut full.eta_level,
-                &levels,
-                workers,
-            )?;
-            vectors.extend(done.vectors);
-            factor_s += done.factor_s;
-            factorisations += done.factorisations;
-            threads_used = threads_used.max(done.workers);
-        }
-        vectors.extend(extra);
+        let KrylovVectors {
+            mut vectors,
+            factor_s,
+            factorisations,
+            threads_used,
+        } = krylov;
         // the full model's factorisations are done with: dropped before
         // the dense basis work (memory: 0.26 GB of factor values on the
         // paper preset)
@@ -614,7 +577,7 @@ impl ReducedSolver {
             ..Default::default()
         };
         let zero = DVector::zeros(r);
-        Ok(Self {
+        let rom = Self {
             params,
             ops,
             step_factor,
@@ -639,7 +602,8 @@ impl ReducedSolver {
             step_factor0: step_factor_copy,
             factorisations0: factorisations_total,
             factor_s0: factor_s_total,
-        })
+        };
+        Ok((rom, v))
     }
 
     /// Everything recorded so far (also after a cancel or a divergence).
@@ -669,6 +633,87 @@ impl ReducedSolver {
     pub fn fluid_divergence_rel(&self) -> f64 {
         self.ops.fluid_divergence_rel
     }
+}
+
+/// The raw Krylov vectors of one model and what making them cost.
+struct KrylovVectors {
+    vectors: Vec<Vec<f64>>,
+    factor_s: f64,
+    factorisations: usize,
+    threads_used: usize,
+}
+
+/// The build's first half: one rational Krylov block per shift
+/// `s₀ = 1/(θ Δt_shift)` of `opts`, each with a sequence per load (Euler,
+/// centrifugal) and damping level; `full` arrives factorised at its own
+/// step (the first shift when built by `ReducedSolver::new`) and leaves
+/// factorised at the last shift and level.
+fn krylov_vectors(
+    full: &mut FsiSolver,
+    params: &FsiParams,
+    opts: &ReducedOptions,
+    levels: &[f64],
+) -> Result<KrylovVectors, FsiError> {
+    let (dt, th) = (params.time.dt_s, params.time.theta);
+    let omega_max = rotation_rate_max(params);
+    let omegas: Vec<f64> = if opts.coriolis_sequences && omega_max > 0.0 {
+        vec![omega_max]
+    } else {
+        vec![0.0]
+    };
+    let n_v = full.ops.n_v;
+    let mut loads = [vec![0.0; 2 * n_v], vec![0.0; 2 * n_v]];
+    for i in 0..n_v {
+        loads[0][i] = full.ops.gy[i];
+        loads[0][n_v + i] = -full.ops.gx[i];
+        loads[1][i] = full.ops.gx[i];
+        loads[1][n_v + i] = full.ops.gy[i];
+    }
+    let loads: Vec<&[f64]> = loads.iter().map(|f| f.as_slice()).collect();
+    let mut vectors = Vec::new();
+    let mut factorisations = 0;
+    let mut factor_s = 0.0;
+    let mut threads_used = 1;
+    let mut current_dt = full.params.time.dt_s;
+    for &steps in &opts.shift_steps {
+        let shift_dt = steps * dt;
+        if shift_dt != current_dt {
+            let c = Instant::now();
+            // the previous factor is dropped first (memory)
+            full.lu = StepSolver::factor(
+                &full.ops,
+                full.params.linear_solver,
+                shift_dt,
+                th,
+                full.eta_level,
+            )?;
+            factor_s += c.elapsed().as_secs_f64();
+            factorisations += 1;
+            current_dt = shift_dt;
+        }
+        let problem = sequences::ShiftedProblem {
+            ops: &full.ops,
+            kind: full.params.linear_solver,
+            shift_dt_s: shift_dt,
+            theta: th,
+            loads: &loads,
+            omegas: &omegas,
+            states_per_sequence: opts.states_per_sequence,
+        };
+        let workers = sequences::worker_count(opts.threads, levels.len(), full.lu.factor_entries());
+        let done =
+            sequences::at_levels(&problem, &mut full.lu, &mut full.eta_level, levels, workers)?;
+        vectors.extend(done.vectors);
+        factor_s += done.factor_s;
+        factorisations += done.factorisations;
+        threads_used = threads_used.max(done.workers);
+    }
+    Ok(KrylovVectors {
+        vectors,
+        factor_s,
+        factorisations,
+        threads_used,
+    })
 }
 
 fn check_options(opts: &ReducedOptions) -> Result<(), FsiError> {

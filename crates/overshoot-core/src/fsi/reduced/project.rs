@@ -13,6 +13,7 @@ use super::basis::dot;
 use super::dense;
 
 /// The reduced operators (`M_r = I`: the basis is M-orthonormal).
+#[derive(Clone)]
 pub(super) struct ReducedOperators {
     /// Fluid viscosity `VᵀAV`.
     pub a: DMatrix<f64>,
@@ -66,13 +67,13 @@ fn project_sparse(x: &CsrMatrix, vt: &DMatrix<f64>) -> DMatrix<f64> {
 
 /// The stiffness half of the projection: `Vᵀ(K + K_vol)V`, the solid
 /// pressure per basis vector and the fluid-divergence check.
-struct StiffnessPart {
-    k: DMatrix<f64>,
-    solid_pressure: DMatrix<f64>,
-    fluid_divergence_rel: f64,
+pub(super) struct StiffnessPart {
+    pub k: DMatrix<f64>,
+    pub solid_pressure: DMatrix<f64>,
+    pub fluid_divergence_rel: f64,
 }
 
-fn project_stiffness(
+pub(super) fn project_stiffness(
     ops: &Operators,
     v: &DMatrix<f64>,
     vt: &DMatrix<f64>,

@@ -1,7 +1,7 @@
 //! The reduced model against the full solver on the toy eye.
 
 use crate::fsi::benchmarks::eye_checks;
-use crate::fsi::history_deviation::{CameraSampling, HistoryDeviation, pose_deviation};
+use crate::study::history_deviation::{CameraSampling, HistoryDeviation, pose_deviation};
 use crate::fsi::params::{DampingParams, FsiParams};
 use crate::fsi::rotation::RotationProfile;
 use crate::fsi::{FsiError, FsiSolver, NoControl};

@@ -26,11 +26,11 @@
 
 use crate::mesh::{RegionKind, TriMesh};
 
-use super::error::FsiError;
-use super::locate::RigidFit;
-use super::params::{FsiParams, Material};
-use super::rotation::RotationProfile;
-use super::solver::FsiSolver;
+use crate::fsi::FsiError;
+use crate::fsi::locate::RigidFit;
+use crate::fsi::params::{FsiParams, Material};
+use crate::fsi::rotation::RotationProfile;
+use crate::fsi::solver::FsiSolver;
 use crate::signal::pencil::{PencilParams, Ringing, dominant_ringing, matrix_pencil};
 
 /// Step length of the static solve (s): viscous forces of the fluid scale
@@ -252,7 +252,7 @@ fn lens_load(
     theta: f64,
 ) -> Result<LensLoad, FsiError> {
     let region = mesh.region_index(lens_region).ok_or_else(|| {
-        FsiError::from(super::params::ParamError::UnknownRegion {
+        FsiError::from(crate::fsi::params::ParamError::UnknownRegion {
             field: "lens region".into(),
             name: lens_region.into(),
             known: mesh

@@ -17,8 +17,8 @@
 
 use serde::Serialize;
 
-use super::output::LensPose;
-use super::porcine::eq4_dx_p4_p1_mm;
+use crate::fsi::output::LensPose;
+use crate::study::porcine::eq4_dx_p4_p1_mm;
 
 /// Largest differences of a run from a reference, as fractions of the
 /// reference's largest magnitude.

@@ -11,7 +11,7 @@
 
 use serde::Serialize;
 
-use super::output::LensPose;
+use crate::fsi::output::LensPose;
 use crate::signal::{FeatureParams, Features, Trace, compute_features};
 
 /// Table 2 of the study (P4 − P1 overshoot): `(Y_peak mm, t½ s, t¼ s)`.

@@ -1,0 +1,134 @@
+//! The fast parametric model against the full solver: the toy eye in the
+//! normal suite, the porcine scene across a 20× box in release
+//! (`cargo test --release -p overshoot-core -- --ignored parametric`).
+
+use crate::fsi::benchmarks::eye_checks;
+use crate::study::history_deviation::{CameraSampling, pose_deviation};
+use crate::fsi::params::{DampingParams, FsiParams, Material, RegionPrestress};
+use crate::fsi::rotation::RotationProfile;
+use crate::fsi::{FsiSolver, NoControl};
+use crate::mesh::TriMesh;
+
+use super::parametric::{ParameterBox, ParametricModel, ParametricOptions, ParametricPoint};
+
+/// A deterministic spread of points in [0, 1)^d (Halton, bases 2, 3, 5, 7, 11).
+pub(crate) fn halton(index: usize, dims: usize) -> Vec<f64> {
+    const BASES: [usize; 5] = [2, 3, 5, 7, 11];
+    (0..dims)
+        .map(|d| {
+            let b = BASES[d % BASES.len()];
+            let (mut f, mut r, mut i) = (1.0, 0.0, index + 1);
+            while i > 0 {
+                f /= b as f64;
+                r += f * (i % b) as f64;
+                i /= b;
+            }
+            r
+        })
+        .collect()
+}
+
+/// A point of `bounds` from unit coordinates `u` (modulus log-uniform,
+/// pretension uniform, the damping curve's values scaled log-uniformly).
+pub(crate) fn point_from_unit(
+    u: &[f64],
+    bounds: &ParameterBox,
+    base_damping: &[(f64, f64)],
+    rotation: &RotationProfile,
+) -> ParametricPoint {
+    let (e0, e1) = bounds.zonule_modulus_pa;
+    let (s0, s1) = bounds.zonule_pretension_pa;
+    let (c0, c1) = bounds.damping_pa_s;
+    let scale = (c0.max(1e-3) / 5.0).max(0.2) * (5.0f64).powf(2.0 * u[2]);
+    ParametricPoint {
+        zonule_modulus_pa: e0 * (e1 / e0).powf(u[0]),
+        zonule_pretension_pa: s0 + (s1 - s0) * u[1],
+        damping_points: base_damping
+            .iter()
+            .map(|&(t, c)| (t, (c * scale).clamp(c0, c1)))
+            .collect(),
+        rotation: rotation.clone(),
+    }
+}
+
+/// `params` at `point` for the full solver.
+fn full_params(params: &FsiParams, point: &ParametricPoint, zonules: &str) -> FsiParams {
+    let mut p = params.clone();
+    for r in &mut p.regions {
+        if r.region == zonules
+            && let Material::Solid { young_pa, .. } = &mut r.material
+        {
+            *young_pa = point.zonule_modulus_pa;
+        }
+    }
+    p.prestress = if point.zonule_pretension_pa > 0.0 {
+        vec![RegionPrestress {
+            region: zonules.into(),
+            stress_pa: point.zonule_pretension_pa,
+        }]
+    } else {
+        Vec::new()
+    };
+    if let Some(d) = p.damping.as_mut() {
+        d.control_points = point.damping_points.clone();
+    }
+    p.rotation = point.rotation.clone();
+    p
+}
+
+fn damped_toy_eye() -> (TriMesh, FsiParams) {
+    let mesh = eye_checks::toy_eye_mesh(8);
+    let mut params = eye_checks::toy_eye_params(
+        eye_checks::lens_material(),
+        RotationProfile::default(),
+        0.15,
+        0.5,
+    );
+    params.damping = Some(DampingParams::paper_table3(vec!["zonules".into()]));
+    (mesh, params)
+}
+
+/// Measured: see the println.
+#[test]
+fn the_fast_model_follows_the_full_solver_across_a_box_on_the_toy_eye() {
+    let (mesh, params) = damped_toy_eye();
+    let bounds = ParameterBox {
+        zonule_modulus_pa: (200e3, 4e6),
+        zonule_pretension_pa: (0.0, 20e3),
+        damping_pa_s: (2.0, 800.0),
+    };
+    let base = params.damping.as_ref().unwrap().control_points.clone();
+    let training: Vec<ParametricPoint> = (0..6)
+        .map(|k| point_from_unit(&halton(k, 3), &bounds, &base, &params.rotation))
+        .collect();
+    let model = ParametricModel::build(
+        &mesh,
+        &params,
+        &["zonules".to_string()],
+        &bounds,
+        &training,
+        &ParametricOptions::default(),
+        &NoControl,
+    )
+    .unwrap();
+    println!("build: {:?}", model.build);
+    for k in [20, 27] {
+        let point = point_from_unit(&halton(k, 3), &bounds, &base, &params.rotation);
+        let fast = model.evaluate_quiet(&point).unwrap();
+        let mut full = FsiSolver::new(&mesh, full_params(&params, &point, "zonules")).unwrap();
+        let reference = full.run(&NoControl, &mut |_| {}).unwrap();
+        let dev = pose_deviation(&fast.lens_pose, &reference.lens_pose, CameraSampling::default())
+            .unwrap();
+        println!("point {point:?}: {dev:?}");
+        assert_eq!(fast.lens_pose.len(), reference.lens_pose.len());
+        assert!(
+            dev.dec_camera < 0.02 && dev.tilt_camera < 0.02,
+            "point {k}: {dev:?}"
+        );
+    }
+    // outside the box: refused by name
+    let mut outside = training[0].clone();
+    outside.zonule_modulus_pa = 10e6;
+    let e = model.evaluate_quiet(&outside).unwrap_err().to_string();
+    assert!(e.contains("zonules.youngs_modulus"), "{e}");
+}

@@ -1,0 +1,154 @@
+//! The fast parametric model at the scene level: build once for a set of
+//! training scenes (the corners and a spread of a fit's box), then the
+//! [`Motion`] of any scene that differs from the base only in the keys the
+//! fast model represents ([`fast_supports`]) in milliseconds.
+//!
+//! The physics and its limits are in `fsi::reduced::parametric`; this
+//! layer maps scenes onto its points: `zonules.youngs_modulus`,
+//! `zonules.pretension`, the damping control points
+//! (`damping.points[i].time|value`) and the trapezoidal rotation
+//! (`rotation.angle|peak_velocity|acceleration|deceleration|start_time`).
+//! The box is the range the training scenes span (so they must include
+//! its corners); a scene outside it is refused with the key and range.
+
+use crate::fsi::RunControl;
+use crate::fsi::from_scene::trapezoid_profile;
+use crate::fsi::reduced::parametric::{
+    ParameterBox, ParametricModel, ParametricOptions, ParametricPoint,
+};
+use crate::mesh::TriMesh;
+use crate::scene::{RotationParams, Scene};
+
+use super::error::ModelError;
+use super::motion::Motion;
+use super::request::ForwardRequest;
+use super::run::{mesh_for, params_for};
+
+/// Whether the fast model represents changes of the scene value `key`.
+pub fn fast_supports(key: &str) -> bool {
+    let damping_point = key
+        .strip_prefix("damping.points[")
+        .and_then(|rest| rest.split_once("]."))
+        .is_some_and(|(i, field)| i.parse::<usize>().is_ok() && matches!(field, "time" | "value"));
+    matches!(
+        key,
+        "zonules.youngs_modulus"
+            | "zonules.pretension"
+            | "rotation.angle"
+            | "rotation.peak_velocity"
+            | "rotation.acceleration"
+            | "rotation.deceleration"
+            | "rotation.start_time"
+    ) || damping_point
+}
+
+/// The fast model of one base scene.
+pub struct FastModel {
+    model: ParametricModel,
+    base: Scene,
+    mesh: std::sync::Arc<TriMesh>,
+}
+
+fn point_of(scene: &Scene) -> Result<ParametricPoint, ModelError> {
+    let rotation = match &scene.rotation {
+        RotationParams::Trapezoidal { .. } => {
+            trapezoid_profile(&scene.rotation).expect("a trapezoid")
+        }
+        RotationParams::Measured { .. } => {
+            return Err(ModelError::BadOverride {
+                name: "rotation",
+                value: f64::NAN,
+                reason: "the fast model takes the trapezoidal profile; a measured CSV runs on the full model".into(),
+            });
+        }
+    };
+    Ok(ParametricPoint {
+        zonule_modulus_pa: scene.zonules.youngs_modulus.si(),
+        zonule_pretension_pa: scene.zonules.pretension.si(),
+        damping_points: scene
+            .damping
+            .points
+            .iter()
+            .map(|p| (p.time.si(), p.value.si()))
+            .collect(),
+        rotation,
+    })
+}
+
+/// The box the points span.
+fn span(points: &[ParametricPoint]) -> ParameterBox {
+    let range = |f: &dyn Fn(&ParametricPoint) -> Vec<f64>| {
+        points.iter().flat_map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        })
+    };
+    ParameterBox {
+        zonule_modulus_pa: range(&|p| vec![p.zonule_modulus_pa]),
+        zonule_pretension_pa: range(&|p| vec![p.zonule_pretension_pa]),
+        damping_pa_s: range(&|p| p.damping_points.iter().map(|d| d.1).collect()),
+    }
+}
+
+impl FastModel {
+    /// Builds the fast model of `request`'s scene (its mesh preset,
+    /// overrides of Δt and end time) for the box `training` spans; every
+    /// training scene must differ from the base only in supported keys.
+    pub fn build(
+        request: &ForwardRequest,
+        training: &[Scene],
+        opts: &ParametricOptions,
+        control: &dyn RunControl,
+    ) -> Result<Self, ModelError> {
+        let mesh = mesh_for(request, &crate::progress::Progress::none())?;
+        let (params, _, _) = params_for(request, &mesh)?;
+        let zonules: Vec<String> = mesh
+            .regions
+            .iter()
+            .filter(|r| r.name.to_lowercase().contains("zonule"))
+            .map(|r| r.name.clone())
+            .collect();
+        let mut points = vec![point_of(&request.scene)?];
+        for s in training {
+            points.push(point_of(s)?);
+        }
+        let bounds = span(&points);
+        let model =
+            ParametricModel::build(&mesh, &params, &zonules, &bounds, &points, opts, control)?;
+        Ok(Self {
+            model,
+            base: request.scene.clone(),
+            mesh,
+        })
+    }
+
+    /// The parametric model underneath (box, dimension, build figures).
+    pub fn parametric(&self) -> &ParametricModel {
+        &self.model
+    }
+
+    pub fn mesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// The base scene of the build.
+    pub fn base_scene(&self) -> &Scene {
+        &self.base
+    }
+
+    /// The motion of `scene` (the base with supported keys changed).
+    pub fn motion(&self, scene: &Scene) -> Result<Motion, ModelError> {
+        let point = point_of(scene)?;
+        let output = self.model.evaluate_quiet(&point)?;
+        let (t_stop_s, target_rad) = match &scene.rotation {
+            RotationParams::Trapezoidal { angle, .. } => (point.rotation.end_s(), angle.si()),
+            RotationParams::Measured { .. } => unreachable!("refused by point_of"),
+        };
+        Motion::from_output(
+            &output,
+            &point.rotation,
+            target_rad,
+            t_stop_s,
+            format!("fast parametric model, dimension {}", self.model.dimension()),
+        )
+    }
+}
