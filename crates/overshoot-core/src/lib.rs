@@ -16,6 +16,7 @@
 //! Frames: see `ARCHITECTURE.md` ("Frames and signs").
 
 pub mod fem;
+pub mod fit;
 pub mod fsi;
 pub mod geometry;
 pub mod imaging;

@@ -1,0 +1,156 @@
+//! Global first stage: deterministic multi-start.
+//!
+//! `n_seeds` points fill the unit box with a Halton sequence (bases the first
+//! `n` primes, point `i` has coordinate `j` = the radical inverse of `i` in base
+//! `p_j`), shifted modulo 1 by a Cranley–Patterson rotation drawn from `seed`
+//! (SplitMix64), so runs are reproducible and different seeds give different
+//! designs. χ² is evaluated at every point; Levenberg–Marquardt is then run
+//! from the user's start and from the `n_refine` best seeds that are at least
+//! `0.05` (box fraction, ∞-norm) from each other; the lowest χ² wins.
+//!
+//! Why multi-start rather than CMA-ES: the fits here have few parameters
+//! (≤ ~10) and a few separated basins (ringing frequency, clock offset); a
+//! space-filling design finds the basins in a fixed, predictable number of
+//! evaluations, and LM converges fast inside each. CMA-ES would pay off for
+//! many parameters or rugged objectives.
+
+use super::lm::{LmError, LmOptions, LmResult, levenberg_marquardt};
+use super::objective::{EvalError, Objective};
+use serde::Serialize;
+
+/// Settings of the multi-start stage.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GlobalOptions {
+    /// Number of design points; 0 means `max(64, 20 n)` (default 0).
+    pub n_seeds: usize,
+    /// LM runs from the best distinct seeds, besides the user's start (default 3).
+    pub n_refine: usize,
+    /// Seed of the design's random shift (default 0).
+    pub seed: u64,
+}
+
+impl Default for GlobalOptions {
+    fn default() -> Self {
+        Self {
+            n_seeds: 0,
+            n_refine: 3,
+            seed: 0,
+        }
+    }
+}
+
+/// One local minimum found by the stage.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LocalMinimum {
+    pub chi2: f64,
+    /// SI parameter values.
+    pub x_si: Vec<f64>,
+}
+
+const PRIMES: [u64; 20] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71];
+
+fn radical_inverse(mut i: u64, base: u64) -> f64 {
+    let (mut value, mut factor) = (0.0, 1.0 / base as f64);
+    while i > 0 {
+        value += (i % base) as f64 * factor;
+        i /= base;
+        factor /= base as f64;
+    }
+    value
+}
+
+fn splitmix(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// The shifted Halton design: `count` points in `[0, 1)^dim`.
+pub fn halton_design(count: usize, dim: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut state = seed;
+    let shift: Vec<f64> = (0..dim).map(|_| splitmix(&mut state)).collect();
+    (1..=count as u64)
+        .map(|i| {
+            (0..dim)
+                .map(|j| {
+                    // Bases beyond the table: the j-th odd number, still coprime enough for a few extra dims.
+                    let base = PRIMES.get(j).copied().unwrap_or(2 * j as u64 + 1);
+                    (radical_inverse(i, base) + shift[j]).fract()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Run the stage from `z_start` (all parameters free). Returns the best LM
+/// result and every distinct minimum found.
+pub(crate) fn multi_start(
+    obj: &Objective,
+    z_start: &[f64],
+    opts: &GlobalOptions,
+    lm: &LmOptions,
+) -> Result<(LmResult, Vec<LmResult>), LmError> {
+    let n = z_start.len();
+    let count = if opts.n_seeds == 0 { (20 * n).max(64) } else { opts.n_seeds };
+    let mut scored: Vec<(f64, Vec<f64>)> = Vec::new();
+    for (i, z) in halton_design(count, n, opts.seed).into_iter().enumerate() {
+        obj.progress.report(i as f64 / count as f64, "fit: global design");
+        match obj.chi2(&z) {
+            Ok((chi2, _)) => scored.push((chi2, z)),
+            Err(EvalError::Cancelled) => return Err(LmError::Cancelled),
+            Err(EvalError::Budget) => break,
+            Err(_) => {} // a failed design point is skipped
+        }
+    }
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut starts: Vec<Vec<f64>> = vec![z_start.to_vec()];
+    for (_, z) in scored {
+        if starts.len() > opts.n_refine {
+            break;
+        }
+        let distinct = starts
+            .iter()
+            .all(|s| s.iter().zip(&z).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) >= 0.05);
+        if distinct {
+            starts.push(z);
+        }
+    }
+    let free: Vec<usize> = (0..n).collect();
+    let mut results: Vec<LmResult> = Vec::new();
+    for (i, z0) in starts.iter().enumerate() {
+        obj.progress.report(i as f64 / starts.len() as f64, "fit: local refinements");
+        match levenberg_marquardt(obj, z0, &free, lm) {
+            Ok(r) => results.push(r),
+            Err(LmError::Cancelled) => return Err(LmError::Cancelled),
+            Err(e) if i == 0 => return Err(e),
+            Err(_) => {} // a seed whose LM failed is dropped
+        }
+    }
+    let best = results
+        .iter()
+        .min_by(|a, b| a.chi2.total_cmp(&b.chi2))
+        .cloned()
+        .expect("the user's start either fails the fit or yields a result");
+    Ok((best, results))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn halton_fills_the_box_evenly_and_is_deterministic() {
+        let d = halton_design(256, 3, 7);
+        assert_eq!(d, halton_design(256, 3, 7));
+        assert_ne!(d, halton_design(256, 3, 8));
+        // Every eighth of every axis holds 256/8 = 32 points, ±2 (low discrepancy).
+        for j in 0..3 {
+            let mut bins = [0usize; 8];
+            d.iter().for_each(|p| bins[(p[j] * 8.0) as usize] += 1);
+            assert!(bins.iter().all(|&b| (30..=34).contains(&b)), "axis {j}: {bins:?}");
+        }
+        assert!((radical_inverse(6, 2) - 0.375).abs() < 1e-15);
+    }
+}

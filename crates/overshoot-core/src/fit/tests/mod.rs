@@ -1,0 +1,8 @@
+//! Tests of the fit engine on problems with known answers (see [`problems`]).
+
+mod calibration;
+mod errors;
+mod global;
+mod identifiability;
+mod linear;
+mod problems;
