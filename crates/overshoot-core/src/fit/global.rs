@@ -47,7 +47,9 @@ pub struct LocalMinimum {
     pub x_si: Vec<f64>,
 }
 
-const PRIMES: [u64; 20] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71];
+const PRIMES: [u64; 20] = [
+    2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67, 71,
+];
 
 fn radical_inverse(mut i: u64, base: u64) -> f64 {
     let (mut value, mut factor) = (0.0, 1.0 / base as f64);
@@ -93,10 +95,15 @@ pub(crate) fn multi_start(
     lm: &LmOptions,
 ) -> Result<(LmResult, Vec<LmResult>), LmError> {
     let n = z_start.len();
-    let count = if opts.n_seeds == 0 { (20 * n).max(64) } else { opts.n_seeds };
+    let count = if opts.n_seeds == 0 {
+        (20 * n).max(64)
+    } else {
+        opts.n_seeds
+    };
     let mut scored: Vec<(f64, Vec<f64>)> = Vec::new();
     for (i, z) in halton_design(count, n, opts.seed).into_iter().enumerate() {
-        obj.progress.report(i as f64 / count as f64, "fit: global design");
+        obj.progress
+            .report(i as f64 / count as f64, "fit: global design");
         match obj.chi2(&z) {
             Ok((chi2, _)) => scored.push((chi2, z)),
             Err(EvalError::Cancelled) => return Err(LmError::Cancelled),
@@ -110,9 +117,13 @@ pub(crate) fn multi_start(
         if starts.len() > opts.n_refine {
             break;
         }
-        let distinct = starts
-            .iter()
-            .all(|s| s.iter().zip(&z).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) >= 0.05);
+        let distinct = starts.iter().all(|s| {
+            s.iter()
+                .zip(&z)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+                >= 0.05
+        });
         if distinct {
             starts.push(z);
         }
@@ -120,7 +131,8 @@ pub(crate) fn multi_start(
     let free: Vec<usize> = (0..n).collect();
     let mut results: Vec<LmResult> = Vec::new();
     for (i, z0) in starts.iter().enumerate() {
-        obj.progress.report(i as f64 / starts.len() as f64, "fit: local refinements");
+        obj.progress
+            .report(i as f64 / starts.len() as f64, "fit: local refinements");
         match levenberg_marquardt(obj, z0, &free, lm) {
             Ok(r) => results.push(r),
             Err(LmError::Cancelled) => return Err(LmError::Cancelled),
@@ -149,7 +161,10 @@ mod tests {
         for j in 0..3 {
             let mut bins = [0usize; 8];
             d.iter().for_each(|p| bins[(p[j] * 8.0) as usize] += 1);
-            assert!(bins.iter().all(|&b| (30..=34).contains(&b)), "axis {j}: {bins:?}");
+            assert!(
+                bins.iter().all(|&b| (30..=34).contains(&b)),
+                "axis {j}: {bins:?}"
+            );
         }
         assert!((radical_inverse(6, 2) - 0.375).abs() < 1e-15);
     }

@@ -135,8 +135,6 @@ pub(crate) fn levenberg_marquardt(
     let mut lambda = opts.lambda0;
     let mut nu = 2.0;
     let mut iterations = 0;
-    let mut jac_needed = true;
-    let mut jac = DMatrix::zeros(0, 0);
     loop {
         if chi2 <= f64::MIN_POSITIVE {
             return done(z, chi2, r, iterations, StopReason::ZeroResidual);
@@ -145,16 +143,14 @@ pub(crate) fn levenberg_marquardt(
             return done(z, chi2, r, iterations, StopReason::MaxIterations);
         }
         iterations += 1;
-        if jac_needed {
-            jac = match obj.jacobian(&z, &r, free, opts.difference, opts.step_z) {
-                Ok(j) => j,
-                Err(EvalError::Budget) => {
-                    return done(z, chi2, r, iterations, StopReason::MaxEvaluations);
-                }
-                Err(e) => return Err(fatal(e, LmError::Jacobian)),
-            };
-            jac_needed = false;
-        }
+        // A new Jacobian after every accepted step.
+        let jac: DMatrix<f64> = match obj.jacobian(&z, &r, free, opts.difference, opts.step_z) {
+            Ok(j) => j,
+            Err(EvalError::Budget) => {
+                return done(z, chi2, r, iterations, StopReason::MaxEvaluations);
+            }
+            Err(e) => return Err(fatal(e, LmError::Jacobian)),
+        };
         let rv = DVector::from_column_slice(&r);
         let g = jac.tr_mul(&rv);
         let a = jac.tr_mul(&jac);
@@ -170,7 +166,11 @@ pub(crate) fn levenberg_marquardt(
             .iter()
             .map(|&k| {
                 let cn = jac.column(k).norm();
-                if cn > 0.0 { g[k].abs() / (cn * r_norm) } else { 0.0 }
+                if cn > 0.0 {
+                    g[k].abs() / (cn * r_norm)
+                } else {
+                    0.0
+                }
             })
             .fold(0.0, f64::max);
         if inactive.is_empty() || cosine <= opts.gtol {
@@ -220,7 +220,11 @@ pub(crate) fn levenberg_marquardt(
                 Err(_) => (f64::INFINITY, Vec::new()), // failed point: reject the step
             };
             let actual = chi2 - chi2_trial;
-            let rho = if predicted > 0.0 { actual / predicted } else { -1.0 };
+            let rho = if predicted > 0.0 {
+                actual / predicted
+            } else {
+                -1.0
+            };
             if rho > 1e-4 && chi2_trial.is_finite() {
                 let small = actual <= opts.ftol * chi2 && predicted <= opts.ftol * chi2;
                 z = z_trial;
@@ -228,7 +232,6 @@ pub(crate) fn levenberg_marquardt(
                 r = r_trial;
                 lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
                 nu = 2.0;
-                jac_needed = true;
                 if small {
                     return done(z, chi2, r, iterations, StopReason::ChiSquareChange);
                 }

@@ -74,5 +74,3 @@ pub use param::{ParamSpec, ParamSpecError, ParamSpecProblem, Scale, UnitDimensio
 pub use report::{FitReport, FitWarning, ParamReport};
 pub use run::{FitError, FitOptions, fit};
 pub use target::{Target, TargetError};
-
-

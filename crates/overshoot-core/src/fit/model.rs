@@ -53,4 +53,3 @@ impl<F: Fn(&[f64], &mut [f64]) -> Result<(), FitModelError>> FitModel for Closur
         (self.f)(x_si, out)
     }
 }
-

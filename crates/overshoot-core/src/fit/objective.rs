@@ -79,7 +79,11 @@ impl<'a> Objective<'a> {
 
     /// SI parameter vector of `z`.
     pub fn x_of(&self, z: &[f64]) -> Vec<f64> {
-        self.specs.iter().zip(z).map(|(s, &z)| s.from_unit(z)).collect()
+        self.specs
+            .iter()
+            .zip(z)
+            .map(|(s, &z)| s.from_unit(z))
+            .collect()
     }
 
     /// Weighted residuals at `z` into `r`.
@@ -144,19 +148,22 @@ impl<'a> Objective<'a> {
                 }
                 _ => {
                     // One-sided: forward if possible, else backward; the other side if it fails.
-                    let forward = |eval: &mut dyn FnMut(f64, &mut [f64]) -> Result<(), EvalError>,
-                                   rp: &mut [f64]|
-                     -> Result<f64, EvalError> {
-                        if up_ok {
-                            match eval(zj + h, &mut *rp) {
-                                Ok(()) => return Ok(h),
-                                Err(e @ (EvalError::Cancelled | EvalError::Budget)) => return Err(e),
-                                Err(e) if !down_ok => return Err(e),
-                                Err(_) => {}
+                    let forward =
+                        |eval: &mut dyn FnMut(f64, &mut [f64]) -> Result<(), EvalError>,
+                         rp: &mut [f64]|
+                         -> Result<f64, EvalError> {
+                            if up_ok {
+                                match eval(zj + h, &mut *rp) {
+                                    Ok(()) => return Ok(h),
+                                    Err(e @ (EvalError::Cancelled | EvalError::Budget)) => {
+                                        return Err(e);
+                                    }
+                                    Err(e) if !down_ok => return Err(e),
+                                    Err(_) => {}
+                                }
                             }
-                        }
-                        eval(zj - h, rp).map(|()| -h)
-                    };
+                            eval(zj - h, rp).map(|()| -h)
+                        };
                     let step = forward(&mut eval, &mut rp)?;
                     (0..n).map(|i| (rp[i] - r0[i]) / step).collect()
                 }

@@ -120,7 +120,9 @@ pub enum ParamSpecProblem {
     Malformed { reason: String },
     #[error("unknown unit `{unit}` (accepted: {accepted})")]
     UnknownUnit { unit: String, accepted: String },
-    #[error("`{lo_unit}` ({lo_dimension}) and `{hi_unit}` ({hi_dimension}) are different dimensions")]
+    #[error(
+        "`{lo_unit}` ({lo_dimension}) and `{hi_unit}` ({hi_dimension}) are different dimensions"
+    )]
     MixedDimensions {
         lo_unit: String,
         lo_dimension: UnitDimension,
@@ -139,7 +141,11 @@ pub enum ParamSpecProblem {
     #[error("a log scale needs a positive box, got lower bound {lo_si} (SI)")]
     LogNeedsPositive { lo_si: f64 },
     #[error("start {start_si} lies outside {lo_si}..{hi_si} (SI)")]
-    StartOutsideBox { start_si: f64, lo_si: f64, hi_si: f64 },
+    StartOutsideBox {
+        start_si: f64,
+        lo_si: f64,
+        hi_si: f64,
+    },
     #[error("unknown option `{option}` (accepted: nuisance, linear, log, start=VALUE)")]
     UnknownOption { option: String },
 }
@@ -212,7 +218,11 @@ impl ParamSpec {
             }));
         }
         check_box(lo_si, hi_si).map_err(err)?;
-        let scale = if lo_si > 0.0 { Scale::Log } else { Scale::Linear };
+        let scale = if lo_si > 0.0 {
+            Scale::Log
+        } else {
+            Scale::Linear
+        };
         let mut spec = ParamSpec {
             key: key.trim().to_string(),
             lo_si,
@@ -270,7 +280,9 @@ impl ParamSpec {
             .chars()
             .all(|c| c.is_alphanumeric() || matches!(c, '_' | '.' | '[' | ']' | '-'))
         {
-            return Err(malformed("the key may hold letters, digits and `_.[]-` only"));
+            return Err(malformed(
+                "the key may hold letters, digits and `_.[]-` only",
+            ));
         }
         let mut parts = rest.split(',');
         let range = parts.next().unwrap_or("");
@@ -312,7 +324,11 @@ impl ParamSpec {
             lo_si,
             hi_si,
             start_si: 0.0,
-            scale: if lo_si > 0.0 { Scale::Log } else { Scale::Linear },
+            scale: if lo_si > 0.0 {
+                Scale::Log
+            } else {
+                Scale::Linear
+            },
             dimension: hi_dim,
             unit_written: hi_unit.to_string(),
             nuisance: false,
@@ -432,10 +448,17 @@ mod tests {
         let s = ParamSpec::parse("zonules.youngs_modulus=10kPa..2MPa").unwrap();
         assert_eq!(s.key, "zonules.youngs_modulus");
         assert!(close(s.lo_si, 1e4) && close(s.hi_si, 2e6));
-        assert_eq!((s.dimension, s.scale, s.nuisance), (UnitDimension::Pressure, Scale::Log, false));
+        assert_eq!(
+            (s.dimension, s.scale, s.nuisance),
+            (UnitDimension::Pressure, Scale::Log, false)
+        );
         assert!(close(s.start_si, (1e4f64 * 2e6).sqrt()));
 
-        for text in ["damping.points[2].value=1..500 Pa*s", "damping.points[2].value=1..500 Pa·s", "damping.points[2].value=1 Pa s..500 Pa s"] {
+        for text in [
+            "damping.points[2].value=1..500 Pa*s",
+            "damping.points[2].value=1..500 Pa·s",
+            "damping.points[2].value=1 Pa s..500 Pa s",
+        ] {
             let s = ParamSpec::parse(text).unwrap();
             assert_eq!(s.key, "damping.points[2].value", "{text}");
             assert_eq!(s.dimension, UnitDimension::Viscosity, "{text}");
@@ -450,10 +473,16 @@ mod tests {
         let s = ParamSpec::parse("lens.tilt=-4..4 deg,start=0.5 deg").unwrap();
         assert!(close(s.start_si, 0.5f64.to_radians()));
         let s = ParamSpec::parse("offset=1..50um,linear").unwrap();
-        assert_eq!((s.dimension, s.scale), (UnitDimension::Length, Scale::Linear));
+        assert_eq!(
+            (s.dimension, s.scale),
+            (UnitDimension::Length, Scale::Linear)
+        );
         assert!(close(s.hi_si, 50e-6));
         assert!(close(ParamSpec::parse("x=1..2µm").unwrap().lo_si, 1e-6));
-        assert_eq!(ParamSpec::parse("ratio=0.1..0.9").unwrap().dimension, UnitDimension::Dimensionless);
+        assert_eq!(
+            ParamSpec::parse("ratio=0.1..0.9").unwrap().dimension,
+            UnitDimension::Dimensionless
+        );
     }
 
     #[test]
@@ -464,23 +493,70 @@ mod tests {
             assert!(e.to_string().contains(t), "{e}");
             e.problem
         };
-        assert!(matches!(problem("zonules.youngs_modulus=10kPA..2MPa"), ParamSpecProblem::UnknownUnit { unit, .. } if unit == "kPA"));
-        assert!(matches!(problem("e=2MPa..10kPa"), ParamSpecProblem::EmptyRange { .. }));
-        assert!(matches!(problem("e=1kPa..1kPa"), ParamSpecProblem::EmptyRange { .. }));
-        assert!(matches!(problem("e=1kPa..2ms"), ParamSpecProblem::MixedDimensions { .. }));
-        assert!(matches!(problem("e 1..2"), ParamSpecProblem::Malformed { .. }));
-        assert!(matches!(problem("=1..2"), ParamSpecProblem::Malformed { .. }));
-        assert!(matches!(problem("e=1-2"), ParamSpecProblem::Malformed { .. }));
-        assert!(matches!(problem("e=a..2"), ParamSpecProblem::Malformed { .. }));
-        assert!(matches!(problem("e=1..inf"), ParamSpecProblem::Malformed { .. } | ParamSpecProblem::UnknownUnit { .. }));
-        assert!(matches!(problem("e=1e308..1e309"), ParamSpecProblem::NonFinite { .. }));
-        assert!(matches!(problem("e=-1..2,log"), ParamSpecProblem::LogNeedsPositive { .. }));
-        assert!(matches!(problem("e=1..2,start=3"), ParamSpecProblem::StartOutsideBox { .. }));
-        assert!(matches!(problem("e=1..2 s,start=1 Pa"), ParamSpecProblem::WrongDimension { .. }));
-        assert!(matches!(problem("e=1..2,fixed"), ParamSpecProblem::UnknownOption { .. }));
+        assert!(
+            matches!(problem("zonules.youngs_modulus=10kPA..2MPa"), ParamSpecProblem::UnknownUnit { unit, .. } if unit == "kPA")
+        );
+        assert!(matches!(
+            problem("e=2MPa..10kPa"),
+            ParamSpecProblem::EmptyRange { .. }
+        ));
+        assert!(matches!(
+            problem("e=1kPa..1kPa"),
+            ParamSpecProblem::EmptyRange { .. }
+        ));
+        assert!(matches!(
+            problem("e=1kPa..2ms"),
+            ParamSpecProblem::MixedDimensions { .. }
+        ));
+        assert!(matches!(
+            problem("e 1..2"),
+            ParamSpecProblem::Malformed { .. }
+        ));
+        assert!(matches!(
+            problem("=1..2"),
+            ParamSpecProblem::Malformed { .. }
+        ));
+        assert!(matches!(
+            problem("e=1-2"),
+            ParamSpecProblem::Malformed { .. }
+        ));
+        assert!(matches!(
+            problem("e=a..2"),
+            ParamSpecProblem::Malformed { .. }
+        ));
+        assert!(matches!(
+            problem("e=1..inf"),
+            ParamSpecProblem::Malformed { .. } | ParamSpecProblem::UnknownUnit { .. }
+        ));
+        assert!(matches!(
+            problem("e=1e308..1e309"),
+            ParamSpecProblem::NonFinite { .. }
+        ));
+        assert!(matches!(
+            problem("e=-1..2,log"),
+            ParamSpecProblem::LogNeedsPositive { .. }
+        ));
+        assert!(matches!(
+            problem("e=1..2,start=3"),
+            ParamSpecProblem::StartOutsideBox { .. }
+        ));
+        assert!(matches!(
+            problem("e=1..2 s,start=1 Pa"),
+            ParamSpecProblem::WrongDimension { .. }
+        ));
+        assert!(matches!(
+            problem("e=1..2,fixed"),
+            ParamSpecProblem::UnknownOption { .. }
+        ));
         let s = ParamSpec::parse("e=1..2 ms").unwrap();
         let e = s.check_dimension(UnitDimension::Pressure).unwrap_err();
-        assert!(matches!(e.problem, ParamSpecProblem::WrongDimension { expected: UnitDimension::Pressure, found: UnitDimension::Time }));
+        assert!(matches!(
+            e.problem,
+            ParamSpecProblem::WrongDimension {
+                expected: UnitDimension::Pressure,
+                found: UnitDimension::Time
+            }
+        ));
         assert!(s.check_dimension(UnitDimension::Time).is_ok());
     }
 

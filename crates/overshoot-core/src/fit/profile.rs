@@ -63,8 +63,7 @@ pub(crate) fn profile_parameter(
         unconverged |= !res.stop.converged();
         let delta = res.chi2 - chi2_min;
         points.push((zk, delta));
-        if delta < -1e-6 * chi2_min.max(1e-12)
-            && better.as_ref().is_none_or(|(b, _)| res.chi2 < *b)
+        if delta < -1e-6 * chi2_min.max(1e-12) && better.as_ref().is_none_or(|(b, _)| res.chi2 < *b)
         {
             better = Some((res.chi2, res.z.clone()));
         }
@@ -75,7 +74,10 @@ pub(crate) fn profile_parameter(
     } else {
         0.02
     };
-    let mut ends = [ProfileEnd { z: 0.0, hits_bound: true }; 2];
+    let mut ends = [ProfileEnd {
+        z: 0.0,
+        hits_bound: true,
+    }; 2];
     for (side, direction) in [(0usize, -1.0f64), (1, 1.0)] {
         let bound = if direction < 0.0 { 0.0 } else { 1.0 };
         // (z, Δχ², others' z) of the last point inside the interval.
@@ -93,7 +95,10 @@ pub(crate) fn profile_parameter(
             step *= 2.0;
         }
         let Some(mut out) = outside else {
-            ends[side] = ProfileEnd { z: bound, hits_bound: true };
+            ends[side] = ProfileEnd {
+                z: bound,
+                hits_bound: true,
+            };
             continue;
         };
         // Illinois false position on f(z) = Δχ²(z) − c between `inside` and `out`.

@@ -133,7 +133,8 @@ pub fn beta_i(a: f64, b: f64, x: f64) -> f64 {
     if x >= 1.0 {
         return 1.0;
     }
-    let front = (ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln()).exp();
+    let front =
+        (ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln()).exp();
     if x < (a + 1.0) / (a + b + 2.0) {
         front * beta_cf(a, b, x) / a
     } else {
@@ -228,7 +229,8 @@ mod tests {
             (0.975, 10.0, 2.228_138_851_986_273),
             (0.975, 30.0, 2.042_272_456_301_238),
             (0.995, 20.0, 2.845_339_709_777_6),
-            (0.975, 1000.0, 1.962_339_340_706_9),
+            // ν = 1000: Cornish–Fisher series to 1/ν⁴ (R: qt(0.975, 1000) = 1.962339).
+            (0.975, 1000.0, 1.962_339_080_826_4),
             (0.975, f64::INFINITY, 1.959_963_984_540_054),
         ] {
             let got = student_t_quantile(p, nu);

@@ -8,8 +8,8 @@
 //! not clipped to the box (the profile interval is). All values are SI, in
 //! the unit named by `unit`.
 
-use super::lm::StopReason;
 use super::global::LocalMinimum;
+use super::lm::StopReason;
 use super::param::Scale;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -43,16 +43,47 @@ pub struct ParamReport {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum FitWarning {
-    Correlated { a: String, b: String, rho: f64 },
-    NotIdentifiable { key: String, identifiability: f64 },
-    RankDeficient { rank: usize, n_params: usize },
-    AtBound { key: String, upper: bool },
-    ProfileHitsBound { key: String, upper: bool },
-    ProfileFailed { key: String, reason: String },
-    ProfileNotConverged { key: String },
-    BetterMinimumOnProfile { key: String, chi2: f64, chi2_fit: f64 },
-    NotConverged { stop: StopReason },
-    ChiSquareRedOutside { chi2_red: f64, lo: f64, hi: f64 },
+    Correlated {
+        a: String,
+        b: String,
+        rho: f64,
+    },
+    NotIdentifiable {
+        key: String,
+        identifiability: f64,
+    },
+    RankDeficient {
+        rank: usize,
+        n_params: usize,
+    },
+    AtBound {
+        key: String,
+        upper: bool,
+    },
+    ProfileHitsBound {
+        key: String,
+        upper: bool,
+    },
+    ProfileFailed {
+        key: String,
+        reason: String,
+    },
+    ProfileNotConverged {
+        key: String,
+    },
+    BetterMinimumOnProfile {
+        key: String,
+        chi2: f64,
+        chi2_fit: f64,
+    },
+    NotConverged {
+        stop: StopReason,
+    },
+    ChiSquareRedOutside {
+        chi2_red: f64,
+        lo: f64,
+        hi: f64,
+    },
     NoDegreesOfFreedom,
 }
 
@@ -62,7 +93,10 @@ impl fmt::Display for FitWarning {
             FitWarning::Correlated { a, b, rho } => {
                 write!(f, "parameters {a} and {b} correlated ρ={rho:.3}")
             }
-            FitWarning::NotIdentifiable { key, identifiability } => {
+            FitWarning::NotIdentifiable {
+                key,
+                identifiability,
+            } => {
                 write!(f, "{key} not identifiable ({identifiability:.2})")
             }
             FitWarning::RankDeficient { rank, n_params } => write!(
@@ -70,7 +104,11 @@ impl fmt::Display for FitWarning {
                 "weighted Jacobian has rank {rank} < {n_params}: standard errors cover the identifiable directions only; trust the profile intervals"
             ),
             FitWarning::AtBound { key, upper } => {
-                write!(f, "{key} at its {} bound", if *upper { "upper" } else { "lower" })
+                write!(
+                    f,
+                    "{key} at its {} bound",
+                    if *upper { "upper" } else { "lower" }
+                )
             }
             FitWarning::ProfileHitsBound { key, upper } => write!(
                 f,
@@ -81,19 +119,31 @@ impl fmt::Display for FitWarning {
                 write!(f, "profile of {key} failed: {reason}")
             }
             FitWarning::ProfileNotConverged { key } => {
-                write!(f, "profile of {key}: some re-optimisations did not converge")
+                write!(
+                    f,
+                    "profile of {key}: some re-optimisations did not converge"
+                )
             }
-            FitWarning::BetterMinimumOnProfile { key, chi2, chi2_fit } => write!(
+            FitWarning::BetterMinimumOnProfile {
+                key,
+                chi2,
+                chi2_fit,
+            } => write!(
                 f,
                 "profile of {key} met χ² = {chi2:.6e} below the fit's {chi2_fit:.6e}: the fit missed the minimum (try the global stage)"
             ),
-            FitWarning::NotConverged { stop } => write!(f, "optimiser stopped without converging: {stop:?}"),
+            FitWarning::NotConverged { stop } => {
+                write!(f, "optimiser stopped without converging: {stop:?}")
+            }
             FitWarning::ChiSquareRedOutside { chi2_red, lo, hi } => write!(
                 f,
                 "χ²_red = {chi2_red:.3} outside {lo:.3}..{hi:.3}: the model misses the data or σ is mis-stated"
             ),
             FitWarning::NoDegreesOfFreedom => {
-                write!(f, "as many parameters as data: χ²_red undefined, covariance not scaled")
+                write!(
+                    f,
+                    "as many parameters as data: χ²_red undefined, covariance not scaled"
+                )
             }
         }
     }

@@ -72,7 +72,11 @@ pub enum FitError {
         source: super::model::FitModelError,
     },
     #[error("the model predicts {value} for output {output} at {x_si:?}")]
-    NonFiniteOutput { output: usize, value: f64, x_si: Vec<f64> },
+    NonFiniteOutput {
+        output: usize,
+        value: f64,
+        x_si: Vec<f64>,
+    },
     #[error("the finite-difference Jacobian failed near {x_si:?}: {reason}")]
     Jacobian { x_si: Vec<f64>, reason: String },
     #[error("evaluation budget of {max_evaluations} spent before the first evaluation")]
@@ -95,10 +99,17 @@ fn lm_error(e: LmError, obj: &Objective, z: &[f64], max_evaluations: usize) -> F
     match e {
         LmError::Cancelled => FitError::Cancelled,
         LmError::Start(EvalError::Model(source)) => FitError::StartFailed { x_si, source },
-        LmError::Start(EvalError::NonFinite { output, value }) => FitError::NonFiniteOutput { output, value, x_si },
+        LmError::Start(EvalError::NonFinite { output, value }) => FitError::NonFiniteOutput {
+            output,
+            value,
+            x_si,
+        },
         LmError::Start(EvalError::Budget) => FitError::NoBudget { max_evaluations },
         LmError::Start(EvalError::Cancelled) => FitError::Cancelled,
-        LmError::Jacobian(e) => FitError::Jacobian { x_si, reason: describe(&e) },
+        LmError::Jacobian(e) => FitError::Jacobian {
+            x_si,
+            reason: describe(&e),
+        },
     }
 }
 
@@ -121,11 +132,17 @@ pub fn fit(
         }
     }
     if model.n_outputs() != target.len() {
-        return Err(FitError::SizeMismatch { n_outputs: model.n_outputs(), n_data: target.len() });
+        return Err(FitError::SizeMismatch {
+            n_outputs: model.n_outputs(),
+            n_data: target.len(),
+        });
     }
     let n_data = target.len();
     if n_data < n {
-        return Err(FitError::TooFewData { n_data, n_params: n });
+        return Err(FitError::TooFewData {
+            n_data,
+            n_params: n,
+        });
     }
     let obj = Objective::new(model, target, params, progress, options.max_evaluations);
     let z_start: Vec<f64> = params.iter().map(|p| p.to_unit(p.start_si)).collect();
@@ -154,10 +171,19 @@ pub fn fit(
     obj.extend_budget(2 * n + 1);
     let all: Vec<usize> = (0..n).collect();
     let jac_z = obj
-        .jacobian(&z_hat, &best.residuals, &all, options.lm.difference, options.lm.step_z)
+        .jacobian(
+            &z_hat,
+            &best.residuals,
+            &all,
+            options.lm.difference,
+            options.lm.step_z,
+        )
         .map_err(|e| match e {
             EvalError::Cancelled => FitError::Cancelled,
-            e => FitError::Jacobian { x_si: x_hat.clone(), reason: describe(&e) },
+            e => FitError::Jacobian {
+                x_si: x_hat.clone(),
+                reason: describe(&e),
+            },
         })?;
     let dof = n_data - n;
     let scaled = options.scale_covariance && dof > 0;
@@ -168,9 +194,16 @@ pub fn fit(
     let s2 = if scaled { chi2_red } else { 1.0 };
     let st = jacobian_stats(&jac_z, s2, options.svd_relative_threshold);
     if st.rank < n {
-        warnings.push(FitWarning::RankDeficient { rank: st.rank, n_params: n });
+        warnings.push(FitWarning::RankDeficient {
+            rank: st.rank,
+            n_params: n,
+        });
     }
-    let dxdz: Vec<f64> = params.iter().zip(&x_hat).map(|(p, &x)| p.dx_dz(x)).collect();
+    let dxdz: Vec<f64> = params
+        .iter()
+        .zip(&x_hat)
+        .map(|(p, &x)| p.dx_dz(x))
+        .collect();
     let cov_x = DMatrix::from_fn(n, n, |i, j| dxdz[i] * st.covariance_z[(i, j)] * dxdz[j]);
     let corr = correlation(&st.covariance_z);
     // q: two-sided 95 % critical value; profile threshold c = q² s².
@@ -196,10 +229,17 @@ pub fn fit(
                 Ok(pr) => {
                     ci95 = [p.from_unit(pr.lo.z), p.from_unit(pr.hi.z)];
                     hits = [pr.lo.hits_bound, pr.hi.hits_bound];
-                    points = pr.points.iter().map(|&(z, d)| [p.from_unit(z), d]).collect();
+                    points = pr
+                        .points
+                        .iter()
+                        .map(|&(z, d)| [p.from_unit(z), d])
+                        .collect();
                     for (upper, hit) in [(false, hits[0]), (true, hits[1])] {
                         if hit {
-                            warnings.push(FitWarning::ProfileHitsBound { key: p.key.clone(), upper });
+                            warnings.push(FitWarning::ProfileHitsBound {
+                                key: p.key.clone(),
+                                upper,
+                            });
                         }
                     }
                     if pr.unconverged {
@@ -215,12 +255,18 @@ pub fn fit(
                 }
                 Err(LmError::Cancelled) => return Err(FitError::Cancelled),
                 Err(LmError::Start(e) | LmError::Jacobian(e)) => {
-                    warnings.push(FitWarning::ProfileFailed { key: p.key.clone(), reason: describe(&e) });
+                    warnings.push(FitWarning::ProfileFailed {
+                        key: p.key.clone(),
+                        reason: describe(&e),
+                    });
                 }
             }
         }
         if z_hat[k] <= 0.0 || z_hat[k] >= 1.0 {
-            warnings.push(FitWarning::AtBound { key: p.key.clone(), upper: z_hat[k] >= 1.0 });
+            warnings.push(FitWarning::AtBound {
+                key: p.key.clone(),
+                upper: z_hat[k] >= 1.0,
+            });
         }
         if st.identifiability[k] < options.identifiability_warning {
             warnings.push(FitWarning::NotIdentifiable {
@@ -266,14 +312,21 @@ pub fn fit(
     let (aic, bic) = information_criteria(chi2, n_data, n);
     let mut minima: Vec<LocalMinimum> = minima
         .iter()
-        .map(|m| LocalMinimum { chi2: m.chi2, x_si: obj.x_of(&m.z) })
+        .map(|m| LocalMinimum {
+            chi2: m.chi2,
+            x_si: obj.x_of(&m.z),
+        })
         .collect();
     minima.sort_by(|a, b| a.chi2.total_cmp(&b.chi2));
     minima.dedup_by(|a, b| (a.chi2 - b.chi2).abs() <= 1e-9 * b.chi2.abs().max(1e-300));
     let mut physical = BTreeMap::new();
     let mut nuisance = BTreeMap::new();
     for (p, r) in params.iter().zip(reports) {
-        let map = if p.nuisance { &mut nuisance } else { &mut physical };
+        let map = if p.nuisance {
+            &mut nuisance
+        } else {
+            &mut physical
+        };
         map.insert(p.key.clone(), r);
     }
     progress.report(1.0, "fit: done");
@@ -291,7 +344,9 @@ pub fn fit(
         n_excluded: target.n_excluded(),
         n_params: n,
         dof,
-        covariance: (0..n).map(|i| (0..n).map(|j| cov_x[(i, j)]).collect()).collect(),
+        covariance: (0..n)
+            .map(|i| (0..n).map(|j| cov_x[(i, j)]).collect())
+            .collect(),
         correlation: corr,
         covariance_scaled: scaled,
         profile_delta_chi2: c,
@@ -302,7 +357,11 @@ pub fn fit(
         wall_s: clock.elapsed().as_secs_f64(),
         stop_reason: best.stop,
         iterations: best.iterations,
-        global_minima: if options.global.is_some() { minima } else { Vec::new() },
+        global_minima: if options.global.is_some() {
+            minima
+        } else {
+            Vec::new()
+        },
         residuals: best.residuals,
         warnings,
     })

@@ -46,7 +46,11 @@ pub(crate) struct JacobianStats {
 }
 
 /// SVD-based covariance and identifiability of the weighted Jacobian `jac_z` (N × n).
-pub(crate) fn jacobian_stats(jac_z: &DMatrix<f64>, s2: f64, relative_threshold: f64) -> JacobianStats {
+pub(crate) fn jacobian_stats(
+    jac_z: &DMatrix<f64>,
+    s2: f64,
+    relative_threshold: f64,
+) -> JacobianStats {
     let n = jac_z.ncols();
     let svd = jac_z.clone().svd(false, true);
     let v_t = svd.v_t.expect("v_t requested");
@@ -65,9 +69,14 @@ pub(crate) fn jacobian_stats(jac_z: &DMatrix<f64>, s2: f64, relative_threshold: 
         let s = svd.singular_values[k];
         let v = v_t.row(k).transpose();
         covariance_z += (&v * v.transpose()) * (s2 / (s * s));
-        identifiability.iter_mut().zip(v.iter()).for_each(|(i, vi)| *i += vi * vi);
+        identifiability
+            .iter_mut()
+            .zip(v.iter())
+            .for_each(|(i, vi)| *i += vi * vi);
     }
-    identifiability.iter_mut().for_each(|v| *v = v.sqrt().min(1.0));
+    identifiability
+        .iter_mut()
+        .for_each(|v| *v = v.sqrt().min(1.0));
     JacobianStats {
         covariance_z,
         identifiability,
@@ -84,7 +93,11 @@ pub(crate) fn correlation(cov: &DMatrix<f64>) -> Vec<Vec<f64>> {
             (0..n)
                 .map(|j| {
                     let d = (cov[(i, i)] * cov[(j, j)]).sqrt();
-                    if d > 0.0 { (cov[(i, j)] / d).clamp(-1.0, 1.0) } else { f64::NAN }
+                    if d > 0.0 {
+                        (cov[(i, j)] / d).clamp(-1.0, 1.0)
+                    } else {
+                        f64::NAN
+                    }
                 })
                 .collect()
         })
@@ -119,7 +132,9 @@ mod tests {
         let st = jacobian_stats(&j, 1.0, 1e-3);
         assert_eq!(st.rank, 2);
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        assert!((st.identifiability[0] - h).abs() < 1e-12 && (st.identifiability[1] - h).abs() < 1e-12);
+        assert!(
+            (st.identifiability[0] - h).abs() < 1e-12 && (st.identifiability[1] - h).abs() < 1e-12
+        );
         assert!((st.identifiability[2] - 1.0).abs() < 1e-12);
         let c = correlation(&st.covariance_z);
         assert!((c[0][1] - 1.0).abs() < 1e-9);

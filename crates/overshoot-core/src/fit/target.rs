@@ -229,8 +229,13 @@ impl Target {
     /// `Σ ((y_i − ȳ_w)/σ_i)²` with `ȳ_w = Σ(y_i/σ_i²)/Σ(1/σ_i²)` (the R² denominator).
     pub fn weighted_total_ss(&self) -> f64 {
         let w: Vec<f64> = self.sigma.iter().map(|s| 1.0 / (s * s)).collect();
-        let mean = self.values.iter().zip(&w).map(|(y, w)| y * w).sum::<f64>() / w.iter().sum::<f64>();
-        self.values.iter().zip(&w).map(|(y, w)| (y - mean).powi(2) * w).sum()
+        let mean =
+            self.values.iter().zip(&w).map(|(y, w)| y * w).sum::<f64>() / w.iter().sum::<f64>();
+        self.values
+            .iter()
+            .zip(&w)
+            .map(|(y, w)| (y - mean).powi(2) * w)
+            .sum()
     }
 }
 
@@ -240,7 +245,12 @@ mod tests {
 
     #[test]
     fn nan_samples_are_excluded_and_counted() {
-        let t = Target::trace(&[0.0, 1.0, 2.0, 3.0], &[1.0, f64::NAN, 3.0, 4.0], &[0.1, f64::NAN, 0.2, 0.5]).unwrap();
+        let t = Target::trace(
+            &[0.0, 1.0, 2.0, 3.0],
+            &[1.0, f64::NAN, 3.0, 4.0],
+            &[0.1, f64::NAN, 0.2, 0.5],
+        )
+        .unwrap();
         assert_eq!(t.len(), 3);
         assert_eq!(t.n_excluded(), 1);
         assert_eq!(t.times_s().unwrap(), &[0.0, 2.0, 3.0]);
@@ -249,20 +259,33 @@ mod tests {
         t.residuals(&[1.5, 3.0, 3.0], &mut r);
         assert_eq!(r, vec![5.0, 0.0, -2.0]);
         let w = t.window(1.5, 10.0).unwrap();
-        assert_eq!((w.values(), w.source_index()), (&[3.0, 4.0][..], &[2, 3][..]));
+        assert_eq!(
+            (w.values(), w.source_index()),
+            (&[3.0, 4.0][..], &[2, 3][..])
+        );
     }
 
     #[test]
     fn bad_inputs_are_errors_with_the_sample() {
         let e = Target::trace(&[0.0, 1.0], &[1.0, 2.0], &[0.1, 0.0]).unwrap_err();
         assert!(matches!(e, TargetError::BadSigma { index: 1, .. }), "{e}");
-        let e = Target::features(&["Y_peak", "t_half"], &[1.0, 2.0], &[0.1, f64::INFINITY]).unwrap_err();
+        let e = Target::features(&["Y_peak", "t_half"], &[1.0, 2.0], &[0.1, f64::INFINITY])
+            .unwrap_err();
         assert!(e.to_string().contains("t_half"), "{e}");
-        assert!(matches!(Target::trace(&[0.0], &[1.0, 2.0], &[1.0, 1.0]), Err(TargetError::LengthMismatch { what: "times", .. })));
-        assert!(matches!(Target::trace(&[0.0, 1.0], &[f64::NAN, f64::NAN], &[1.0, 1.0]), Err(TargetError::Empty { n_excluded: 2, .. })));
+        assert!(matches!(
+            Target::trace(&[0.0], &[1.0, 2.0], &[1.0, 1.0]),
+            Err(TargetError::LengthMismatch { what: "times", .. })
+        ));
+        assert!(matches!(
+            Target::trace(&[0.0, 1.0], &[f64::NAN, f64::NAN], &[1.0, 1.0]),
+            Err(TargetError::Empty { n_excluded: 2, .. })
+        ));
         let t = Target::trace(&[0.0, 1.0], &[1.0, 2.0], &[1.0, 1.0]).unwrap();
         assert!(matches!(t.window(5.0, 6.0), Err(TargetError::Empty { .. })));
-        assert!(matches!(t.window(1.0, 0.0), Err(TargetError::BadWindow { .. })));
+        assert!(matches!(
+            t.window(1.0, 0.0),
+            Err(TargetError::BadWindow { .. })
+        ));
     }
 
     #[test]

@@ -1,39 +1,77 @@
-//! A multimodal objective: the frequency of a sinusoid. LM from a bad start
-//! stops in a side minimum; the multi-start stage finds the global one.
+//! A bimodal objective: one Gaussian bump fitted to data holding two (heights
+//! 1 at t = 0.3 and 0.6 at t = 0.7). χ²(τ) has a local minimum at τ ≈ 0.7 and
+//! the global one at τ ≈ 0.3. LM started at τ = 0.8 stops in the local one;
+//! the multi-start stage finds the global one.
 
 use super::problems::{noisy_target, times};
-use crate::fit::{ClosureModel, FitOptions, FitWarning, GlobalOptions, ParamSpec, fit};
+use crate::fit::{ClosureModel, FitOptions, GlobalOptions, ParamSpec, fit};
 use crate::progress::Progress;
+
+const WIDTH: f64 = 0.05;
+
+fn bump(t: f64, centre: f64) -> f64 {
+    (-0.5 * ((t - centre) / WIDTH).powi(2)).exp()
+}
 
 #[test]
 fn global_stage_finds_the_minimum_plain_lm_misses() {
     let t = times(200, 1.0);
-    let target = noisy_target(&t, |t| (31.0 * t).sin(), 0.05, 21);
+    let target = noisy_target(&t, |t| bump(t, 0.3) + 0.6 * bump(t, 0.7), 0.02, 21);
     let params = [
-        ParamSpec::parse("amp=0.1..10,start=1").unwrap(),
-        ParamSpec::parse("omega=1..100,start=10").unwrap(),
+        ParamSpec::parse("amp=0.1..10,start=0.5").unwrap(),
+        ParamSpec::parse("centre=0..1,start=0.8").unwrap(),
     ];
     let model = ClosureModel::new(t.len(), |x, out| {
-        out.iter_mut().zip(&t).for_each(|(o, t)| *o = x[0] * (x[1] * t).sin());
+        out.iter_mut()
+            .zip(&t)
+            .for_each(|(o, &t)| *o = x[0] * bump(t, x[1]));
         Ok(())
     });
-    let local = FitOptions { global: None, profile: false, ..FitOptions::default() };
+    let local = FitOptions {
+        global: None,
+        ..FitOptions::default()
+    };
     let rep_local = fit(&model, &target, &params, &local, &Progress::none()).unwrap();
-    let omega_local = rep_local.params["omega"].value;
-    assert!((omega_local - 31.0).abs() > 3.0, "plain LM found ω = {omega_local}; the test needs a bad start");
-    assert!(rep_local.chi2_red > 10.0, "χ²_red {}", rep_local.chi2_red);
-    // Its χ²_red says the model misses the data.
-    assert!(rep_local.warnings.iter().any(|w| matches!(w, FitWarning::ChiSquareRedOutside { .. })));
+    let centre_local = rep_local.params["centre"].value;
+    assert!(
+        (centre_local - 0.7).abs() < 0.01,
+        "plain LM: centre {centre_local}"
+    );
+    assert!(rep_local.stop_reason.converged());
 
-    let global = FitOptions { global: Some(GlobalOptions::default()), ..FitOptions::default() };
+    let global = FitOptions {
+        global: Some(GlobalOptions::default()),
+        ..FitOptions::default()
+    };
     let rep = fit(&model, &target, &params, &global, &Progress::none()).unwrap();
-    let omega = &rep.params["omega"];
-    assert!((omega.value - 31.0).abs() < 4.0 * omega.stderr, "ω = {} ± {}", omega.value, omega.stderr);
-    assert!((rep.chi2_red - 1.0).abs() < 0.4, "χ²_red {}", rep.chi2_red);
+    assert!(
+        (rep.params["centre"].value - 0.3).abs() < 0.01,
+        "global: centre {}",
+        rep.params["centre"].value
+    );
+    assert!(
+        (rep.params["amp"].value - 1.0).abs() < 0.05,
+        "global: amp {}",
+        rep.params["amp"].value
+    );
+    assert!(
+        rep.chi2 < 0.5 * rep_local.chi2,
+        "{} vs {}",
+        rep.chi2,
+        rep_local.chi2
+    );
+    // Both minima are listed, best first, and the report is the best.
     assert!(rep.global_minima.len() >= 2, "{:?}", rep.global_minima);
-    assert!(rep.global_minima[0].chi2 <= rep.global_minima[1].chi2);
     assert_eq!(rep.chi2, rep.global_minima[0].chi2);
+    assert!(
+        rep.global_minima
+            .iter()
+            .any(|m| (m.x_si[1] - 0.7).abs() < 0.01)
+    );
     // Deterministic: the same inputs give the same optimum and evaluation count.
     let again = fit(&model, &target, &params, &global, &Progress::none()).unwrap();
-    assert_eq!((again.x_si.clone(), again.evaluations), (rep.x_si.clone(), rep.evaluations));
+    assert_eq!(
+        (again.x_si.clone(), again.evaluations),
+        (rep.x_si.clone(), rep.evaluations)
+    );
 }

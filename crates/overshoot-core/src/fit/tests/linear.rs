@@ -26,7 +26,9 @@ fn linear_regression_is_exact_least_squares() {
     let (t, target) = quadratic_data();
     let params = ["c0=-10..10", "c1=-10..10", "c2=-10..10"].map(|s| ParamSpec::parse(s).unwrap());
     let model = ClosureModel::new(t.len(), |x, out| {
-        out.iter_mut().zip(&t).for_each(|(o, t)| *o = x[0] + x[1] * t + x[2] * t * t);
+        out.iter_mut()
+            .zip(&t)
+            .for_each(|(o, t)| *o = x[0] + x[1] * t + x[2] * t * t);
         Ok(())
     });
     // Normal equations with W = diag(1/σ²).
@@ -37,23 +39,44 @@ fn linear_regression_is_exact_least_squares() {
     let chi2_exact = (&xw * &beta - &yw).norm_squared();
 
     for scaled in [false, true] {
-        let options = FitOptions { global: None, scale_covariance: scaled, ..FitOptions::default() };
+        let options = FitOptions {
+            global: None,
+            scale_covariance: scaled,
+            ..FitOptions::default()
+        };
         let rep = fit(&model, &target, &params, &options, &Progress::none()).unwrap();
         assert!(rep.stop_reason.converged(), "{:?}", rep.stop_reason);
-        let s2 = if scaled { chi2_exact / (t.len() - 3) as f64 } else { 1.0 };
+        let s2 = if scaled {
+            chi2_exact / (t.len() - 3) as f64
+        } else {
+            1.0
+        };
         assert!((rep.chi2 - chi2_exact).abs() < 1e-9 * chi2_exact);
         for (k, key) in ["c0", "c1", "c2"].iter().enumerate() {
             let p = &rep.params[*key];
-            assert!((p.value - beta[k]).abs() < 1e-8, "{key}: {} vs {}", p.value, beta[k]);
+            assert!(
+                (p.value - beta[k]).abs() < 1e-8,
+                "{key}: {} vs {}",
+                p.value,
+                beta[k]
+            );
             for j in 0..3 {
                 let expect = s2 * normal_inv[(k, j)];
                 let scale = (normal_inv[(k, k)] * normal_inv[(j, j)]).sqrt() * s2;
-                assert!((rep.covariance[k][j] - expect).abs() < 1e-7 * scale, "C[{k}][{j}]");
+                assert!(
+                    (rep.covariance[k][j] - expect).abs() < 1e-7 * scale,
+                    "C[{k}][{j}]"
+                );
             }
             assert!((p.stderr - (s2 * normal_inv[(k, k)]).sqrt()).abs() < 1e-7 * p.stderr);
             // χ² is exactly quadratic: profile interval = Wald interval.
             for side in 0..2 {
-                assert!((p.ci95[side] - p.ci95_wald[side]).abs() < 2e-3 * p.stderr, "{key} side {side}: {:?} vs {:?}", p.ci95, p.ci95_wald);
+                assert!(
+                    (p.ci95[side] - p.ci95_wald[side]).abs() < 2e-3 * p.stderr,
+                    "{key} side {side}: {:?} vs {:?}",
+                    p.ci95,
+                    p.ci95_wald
+                );
             }
             assert_eq!(p.ci95_hits_bound, [false, false]);
             assert!((p.identifiability - 1.0).abs() < 1e-9);
@@ -79,13 +102,26 @@ fn log_scaled_parameter_gets_the_si_covariance() {
         out.iter_mut().zip(&t).for_each(|(o, t)| *o = x[0] * t);
         Ok(())
     });
-    let options = FitOptions { global: None, scale_covariance: false, ..FitOptions::default() };
+    let options = FitOptions {
+        global: None,
+        scale_covariance: false,
+        ..FitOptions::default()
+    };
     let rep = fit(&model, &target, &[spec], &options, &Progress::none()).unwrap();
     let stt: f64 = t.iter().map(|t| t * t / (sigma * sigma)).sum();
-    let sty: f64 = t.iter().zip(target.values()).map(|(t, y)| t * y / (sigma * sigma)).sum();
+    let sty: f64 = t
+        .iter()
+        .zip(target.values())
+        .map(|(t, y)| t * y / (sigma * sigma))
+        .sum();
     let p = &rep.params["a"];
     assert!((p.value - sty / stt).abs() < 1e-9);
-    assert!((p.stderr - stt.powf(-0.5)).abs() < 1e-6 * p.stderr, "{} vs {}", p.stderr, stt.powf(-0.5));
+    assert!(
+        (p.stderr - stt.powf(-0.5)).abs() < 1e-6 * p.stderr,
+        "{} vs {}",
+        p.stderr,
+        stt.powf(-0.5)
+    );
     // Unscaled: Δχ² = 3.8415 → half-width 1.95996 se.
     assert!((p.ci95[1] - p.value - 1.959_964 * p.stderr).abs() < 2e-3 * p.stderr);
     assert!((rep.profile_delta_chi2 - 3.841_459).abs() < 1e-5);

@@ -5,7 +5,9 @@ use crate::imaging::rng::Rng;
 
 /// `n` samples evenly on `[0, t_end_s]`.
 pub fn times(n: usize, t_end_s: f64) -> Vec<f64> {
-    (0..n).map(|i| t_end_s * i as f64 / (n - 1) as f64).collect()
+    (0..n)
+        .map(|i| t_end_s * i as f64 / (n - 1) as f64)
+        .collect()
 }
 
 /// A trace target: `truth(t)` plus Gaussian noise of `sigma` (seeded).
