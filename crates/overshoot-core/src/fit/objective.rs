@@ -148,23 +148,20 @@ impl<'a> Objective<'a> {
                 }
                 _ => {
                     // One-sided: forward if possible, else backward; the other side if it fails.
-                    let forward =
-                        |eval: &mut dyn FnMut(f64, &mut [f64]) -> Result<(), EvalError>,
-                         rp: &mut [f64]|
-                         -> Result<f64, EvalError> {
-                            if up_ok {
-                                match eval(zj + h, &mut *rp) {
-                                    Ok(()) => return Ok(h),
-                                    Err(e @ (EvalError::Cancelled | EvalError::Budget)) => {
-                                        return Err(e);
-                                    }
-                                    Err(e) if !down_ok => return Err(e),
-                                    Err(_) => {}
-                                }
-                            }
-                            eval(zj - h, rp).map(|()| -h)
-                        };
-                    let step = forward(&mut eval, &mut rp)?;
+                    let forward = if up_ok {
+                        Some(eval(zj + h, &mut rp))
+                    } else {
+                        None
+                    };
+                    let step = match forward {
+                        Some(Ok(())) => h,
+                        Some(Err(e @ (EvalError::Cancelled | EvalError::Budget))) => return Err(e),
+                        Some(Err(e)) if !down_ok => return Err(e),
+                        _ => {
+                            eval(zj - h, &mut rp)?;
+                            -h
+                        }
+                    };
                     (0..n).map(|i| (rp[i] - r0[i]) / step).collect()
                 }
             };
