@@ -5,8 +5,8 @@
 //! steps as `overshoot-cli analyze-video`.
 
 use overshoot_core::imaging::{
-    AnalyzeOptions, Calibration, FrameDetection, MetadataOverrides, RecordedTraces,
-    analyze_source, open_video,
+    AnalyzeOptions, Calibration, FrameDetection, MetadataOverrides, RecordedTraces, analyze_source,
+    open_video,
 };
 use overshoot_core::signal::align::{P1StopParams, stop_from_p1};
 use overshoot_core::signal::{FeatureParams, Features, compute_features};

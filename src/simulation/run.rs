@@ -15,9 +15,7 @@ use super::phases::{PhaseSpan, rotation_phases};
 use crate::mesh_source::MeshProduct;
 use overshoot_core::fsi::output::LensPose;
 use overshoot_core::fsi::{FieldFrame, FsiParams, Material, RunControl};
-use overshoot_core::model::{
-    ForwardOverrides, ForwardRequest, ModelError, ModelKind, run_forward,
-};
+use overshoot_core::model::{ForwardOverrides, ForwardRequest, ModelError, ModelKind, run_forward};
 use overshoot_core::scene::Scene;
 use std::cell::Cell;
 use std::path::PathBuf;

@@ -38,6 +38,8 @@ enum Command {
     Mesh(commands::mesh::MeshArgs),
     /// Detect P1/P4 in a recording; write the trace CSV and the overshoot features.
     AnalyzeVideo(commands::analyze_video::AnalyzeVideoArgs),
+    /// Fit scene values (zonular modulus, damping, ...) to a recorded Δx trace.
+    Fit(commands::fit::FitArgs),
     /// Run the FSI solver on a scene or a case file and write CSV/JSON/ParaView output.
     Simulate(commands::simulate::SimulateArgs),
     /// Benchmarks printing medians (`bench optics`, `bench video`, `bench video-accuracy`, ...).
@@ -56,6 +58,7 @@ fn main() -> std::process::ExitCode {
         Command::Synth(args) => commands::synth::run(args),
         Command::Mesh(args) => commands::mesh::run(args),
         Command::AnalyzeVideo(args) => commands::analyze_video::run(args),
+        Command::Fit(args) => commands::fit::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Bench(args) => commands::bench::run(args),
     };

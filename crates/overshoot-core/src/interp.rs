@@ -3,7 +3,6 @@
 //! scene, the solver and the views all evaluate C(t) through this one curve).
 //! Outside the sample range the first/last value is held constant.
 
-
 /// A PCHIP curve borrowing its samples.
 pub struct Pchip<'a> {
     x: &'a [f64],
@@ -124,7 +123,10 @@ impl<'a> Pchip<'a> {
         cuts.push(b);
         // 3-point Gauss–Legendre on [0, 1]: exact for the cubic pieces
         let d = 0.5 * (0.6f64).sqrt();
-        let (gx, gw) = ([0.5 - d, 0.5, 0.5 + d], [5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0]);
+        let (gx, gw) = (
+            [0.5 - d, 0.5, 0.5 + d],
+            [5.0 / 18.0, 8.0 / 18.0, 5.0 / 18.0],
+        );
         let mut s = 0.0;
         for w in cuts.windows(2) {
             let h = w[1] - w[0];

@@ -15,12 +15,12 @@ use super::bench::median;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use overshoot_core::fem::LinearSolverKind;
-use overshoot_core::study::history_deviation::{CameraSampling, pose_deviation};
-use overshoot_core::study::porcine::{PAPER_TABLE2_EXPERIMENT, PAPER_TABLE2_SIMULATION, summarise};
 use overshoot_core::fsi::reduced::{ReducedOptions, ReducedSolver};
 use overshoot_core::fsi::{FsiParams, FsiSolver, Material, NoControl};
 use overshoot_core::mesh::TriMesh;
 use overshoot_core::scene::{MeshPreset, Scene};
+use overshoot_core::study::history_deviation::{CameraSampling, pose_deviation};
+use overshoot_core::study::porcine::{PAPER_TABLE2_EXPERIMENT, PAPER_TABLE2_SIMULATION, summarise};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum PorcinePreset {

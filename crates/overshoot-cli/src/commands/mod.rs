@@ -7,6 +7,8 @@ pub mod bench_fsi_porcine;
 pub mod bench_mesh;
 pub mod bench_optics;
 pub mod bench_video;
+pub mod fit;
+pub mod fit_plot;
 pub mod mesh;
 pub mod optics;
 pub mod purkinje;

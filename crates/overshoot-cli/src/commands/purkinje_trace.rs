@@ -108,6 +108,36 @@ impl HeaderCsv {
     }
 }
 
+impl HeaderCsv {
+    /// Column `name` with empty fields read as NaN (missing samples, e.g.
+    /// the rejected frames of `analyze-video`'s trace.csv).
+    pub fn column_or_nan(&self, name: &str) -> Result<Vec<f64>> {
+        let Some(k) = self.header.iter().position(|h| h == name) else {
+            bail!(
+                "{}: no column `{name}` (header: {})",
+                self.path.display(),
+                self.header.join(",")
+            );
+        };
+        self.rows
+            .iter()
+            .map(|(line, fields)| {
+                let v = fields.get(k).map(String::as_str).unwrap_or("");
+                if v.is_empty() {
+                    return Ok(f64::NAN);
+                }
+                match v.parse::<f64>() {
+                    Ok(x) if x.is_finite() => Ok(x),
+                    _ => bail!(
+                        "{}:{line}: column `{name}` holds `{v}`, expected a number or nothing",
+                        self.path.display()
+                    ),
+                }
+            })
+            .collect()
+    }
+}
+
 /// Globe angle (deg) at `t_s` from the scene's trapezoidal rotation.
 fn scene_globe_deg(scene: &Scene, times_s: &[f64]) -> Result<Vec<f64>> {
     let RotationParams::Trapezoidal {

@@ -16,8 +16,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use overshoot_core::fsi::case::{Case, SolveMode, is_case_file, run_case};
 use overshoot_core::fsi::RunControl;
+use overshoot_core::fsi::case::{Case, SolveMode, is_case_file, run_case};
 use serde_json::{Map, Value};
 
 use super::simulate_output::{VtuSeries, summarise, write, write_csvs};

@@ -18,10 +18,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use overshoot_core::fsi::output::{ForceHistory, LensPose};
-use overshoot_core::study::porcine::eq4_dx_p4_p1_mm;
 use overshoot_core::fsi::stress::element_stresses;
 use overshoot_core::fsi::{FieldFrame, FsiOutput, FsiParams, vtk};
 use overshoot_core::mesh::{RegionKind, TriMesh};
+use overshoot_core::study::porcine::eq4_dx_p4_p1_mm;
 use serde_json::{Map, Value, json};
 
 pub fn write(path: PathBuf, text: &str) -> Result<()> {

@@ -60,6 +60,8 @@ pub(crate) mod profile;
 pub mod quantile;
 pub mod report;
 pub mod run;
+pub mod scene_fit;
+pub mod scene_model;
 pub(crate) mod stats;
 pub mod target;
 

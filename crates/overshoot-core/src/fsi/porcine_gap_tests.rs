@@ -6,11 +6,11 @@
 
 use crate::fsi::from_scene::params_from_scene;
 use crate::fsi::params::{FsiParams, Material};
-use crate::study::suspension::*;
 use crate::geometry::EyeGeometry;
 use crate::mesh::{TriMesh, generate_eye_mesh};
 use crate::progress::Progress;
 use crate::scene::{MeshPreset, Scene};
+use crate::study::suspension::*;
 
 pub(crate) fn default_scene_setup(preset: MeshPreset) -> (Scene, TriMesh, FsiParams) {
     let scene = Scene::porcine_default();

@@ -60,9 +60,9 @@ pub use curve::CurveShape;
 pub use discretize::PolygonalDomain;
 pub use error::GeometryError;
 
-pub use region_kind::RegionKind;
 use crate::scene::Scene;
 use nalgebra::Point2;
+pub use region_kind::RegionKind;
 use serde::Serialize;
 use std::collections::BTreeMap;
 

@@ -2,9 +2,9 @@
 //! separates; the loops of a region are found by walking its curves from key
 //! point to key point, then oriented counter-clockwise.
 
+use super::RegionKind;
 use super::error::GeometryError;
 use super::{EyeGeometry, GeometryRegion, LoopPiece, RegionId};
-use super::RegionKind;
 use std::collections::HashMap;
 
 pub(crate) fn chain_regions(

@@ -77,7 +77,11 @@ mod tests {
     #[test]
     fn detections_become_traces_in_mm_on_the_camera_clock() {
         let cal = Calibration::study_default(); // 20 µm per pixel at the eye
-        let dets = [detection(0, Some(10.0)), detection(1, None), detection(3, Some(-5.0))];
+        let dets = [
+            detection(0, Some(10.0)),
+            detection(1, None),
+            detection(3, Some(-5.0)),
+        ];
         let t = RecordedTraces::from_detections(&dets, &cal).unwrap();
         assert_eq!(t.dx.t_s, vec![0.0, 1.0 / 640.0, 3.0 / 640.0]);
         assert!((t.dx.value_mm[0] - 0.2).abs() < 1e-12);

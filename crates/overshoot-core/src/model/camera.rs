@@ -56,7 +56,7 @@ impl CameraClock {
         let frame_s = 1.0 / fps;
         let first = ((from_s + 0.5 * exposure_s) / frame_s).ceil();
         let last = ((to_s - 0.5 * exposure_s) / frame_s).floor();
-        if !(last >= first) {
+        if last.is_nan() || first.is_nan() || last < first {
             return Err(ModelError::BadCamera(format!(
                 "no frame of {fps} fps with {exposure_s} s exposure fits inside {from_s}…{to_s} s"
             )));

@@ -78,9 +78,12 @@ fn point_of(scene: &Scene) -> Result<ParametricPoint, ModelError> {
 /// The box the points span.
 fn span(points: &[ParametricPoint]) -> ParameterBox {
     let range = |f: &dyn Fn(&ParametricPoint) -> Vec<f64>| {
-        points.iter().flat_map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        })
+        points
+            .iter()
+            .flat_map(f)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
     };
     ParameterBox {
         zonule_modulus_pa: range(&|p| vec![p.zonule_modulus_pa]),
@@ -148,7 +151,64 @@ impl FastModel {
             &point.rotation,
             target_rad,
             t_stop_s,
-            format!("fast parametric model, dimension {}", self.model.dimension()),
+            format!(
+                "fast parametric model, dimension {}",
+                self.model.dimension()
+            ),
         )
     }
+}
+
+/// One varied scene value of a box: its key and SI bounds; `log` spaces
+/// its training values logarithmically (positive bounds only).
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyRange {
+    pub key: String,
+    pub lo_si: f64,
+    pub hi_si: f64,
+    pub log: bool,
+}
+
+/// A deterministic spread of points in [0, 1)^d (Halton sequence).
+pub fn halton(index: usize, dims: usize) -> Vec<f64> {
+    const PRIMES: [usize; 12] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37];
+    (0..dims)
+        .map(|d| {
+            let b = PRIMES[d % PRIMES.len()];
+            let (mut f, mut r, mut i) = (1.0, 0.0, index + 1);
+            while i > 0 {
+                f /= b as f64;
+                r += f * (i % b) as f64;
+                i /= b;
+            }
+            r
+        })
+        .collect()
+}
+
+/// The training scenes of a box: all keys at their lower bounds, all at
+/// their upper bounds (so the box is spanned), and `interior` Halton points.
+pub fn training_scenes(
+    base: &Scene,
+    ranges: &[KeyRange],
+    interior: usize,
+) -> Result<Vec<Scene>, crate::scene::keys::KeyError> {
+    let at = |u: &[f64]| -> Result<Scene, crate::scene::keys::KeyError> {
+        let mut s = base.clone();
+        for (r, &x) in ranges.iter().zip(u) {
+            let v = if r.log && r.lo_si > 0.0 {
+                r.lo_si * (r.hi_si / r.lo_si).powf(x)
+            } else {
+                r.lo_si + (r.hi_si - r.lo_si) * x
+            };
+            s = crate::scene::keys::set_si(&s, &r.key, v)?;
+        }
+        Ok(s)
+    };
+    let d = ranges.len();
+    let mut out = vec![at(&vec![0.0; d])?, at(&vec![1.0; d])?];
+    for k in 0..interior {
+        out.push(at(&halton(k, d))?);
+    }
+    Ok(out)
 }

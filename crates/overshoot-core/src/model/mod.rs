@@ -41,6 +41,8 @@
 pub mod camera;
 pub mod error;
 pub mod fast;
+#[cfg(test)]
+mod fast_tests;
 pub mod motion;
 pub mod request;
 pub mod run;

@@ -11,7 +11,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::fsi::reduced::{ReducedOptions, ReducedSolver};
-use crate::fsi::{FieldFrame, FsiError, FsiOutput, FsiParams, FsiSolver, RotationProfile, RunControl};
+use crate::fsi::{
+    FieldFrame, FsiError, FsiOutput, FsiParams, FsiSolver, RotationProfile, RunControl,
+};
 use crate::geometry::EyeGeometry;
 use crate::mesh::{TriMesh, mesh_for_scene};
 use crate::progress::Progress;
@@ -115,12 +117,20 @@ pub fn mesh_for(request: &ForwardRequest, progress: &Progress) -> Result<Arc<Tri
     if let Some(m) = &request.mesh {
         return Ok(m.clone());
     }
-    let preset = request.overrides.preset.unwrap_or(request.scene.mesh.preset);
+    let preset = request
+        .overrides
+        .preset
+        .unwrap_or(request.scene.mesh.preset);
     let dir = request
         .scene_dir
         .clone()
         .unwrap_or_else(|| std::path::PathBuf::from("."));
-    Ok(Arc::new(mesh_for_scene(&request.scene, &dir, preset, progress)?))
+    Ok(Arc::new(mesh_for_scene(
+        &request.scene,
+        &dir,
+        preset,
+        progress,
+    )?))
 }
 
 /// The full solver or the reduced-order model behind one run.

@@ -12,8 +12,8 @@
 
 use super::Scene;
 use super::quantity::{
-    Angle, AngularAcceleration, AngularVelocity, Density, Dimension, Frequency,
-    Length, Pressure, Time, Viscosity,
+    Angle, AngularAcceleration, AngularVelocity, Density, Dimension, Frequency, Length, Pressure,
+    Time, Viscosity,
 };
 
 /// Why a key could not be read or written.
@@ -50,7 +50,9 @@ fn parse_key(key: &str) -> Result<Vec<Step>, KeyError> {
             None => (part, ""),
         };
         if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(bad("expected dotted names such as `zonules.youngs_modulus`"));
+            return Err(bad(
+                "expected dotted names such as `zonules.youngs_modulus`",
+            ));
         }
         steps.push(Step::Field(name.to_string()));
         while !rest.is_empty() {
@@ -257,11 +259,21 @@ mod tests {
     fn bad_keys_and_values_are_refused_naming_the_key() {
         let s = Scene::porcine_default();
         let e = get_si(&s, "zonules.youngs").unwrap_err().to_string();
-        assert!(e.contains("zonules.youngs") && e.contains("youngs_modulus"), "{e}");
-        let e = get_si(&s, "damping.points[9].value").unwrap_err().to_string();
+        assert!(
+            e.contains("zonules.youngs") && e.contains("youngs_modulus"),
+            "{e}"
+        );
+        let e = get_si(&s, "damping.points[9].value")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("5 entries"), "{e}");
-        assert!(matches!(get_si(&s, "name"), Err(KeyError::NotNumeric { .. })));
-        let e = set_si(&s, "zonules.poisson_ratio", 0.7).unwrap_err().to_string();
+        assert!(matches!(
+            get_si(&s, "name"),
+            Err(KeyError::NotNumeric { .. })
+        ));
+        let e = set_si(&s, "zonules.poisson_ratio", 0.7)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("zonules.poisson_ratio"), "{e}");
         assert!(set_si(&s, "zonules.youngs_modulus", f64::NAN).is_err());
         assert!(parse_key("a..b").is_err() && parse_key("a[x]").is_err());

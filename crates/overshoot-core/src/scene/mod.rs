@@ -15,11 +15,11 @@
 
 mod error;
 mod geometry;
+pub mod keys;
 mod materials;
 mod mesh_settings;
 mod motion;
 mod optics;
-pub mod keys;
 pub mod quantity;
 mod render;
 mod validate;

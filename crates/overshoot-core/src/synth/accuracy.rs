@@ -18,11 +18,11 @@
 
 use super::SynthError;
 use crate::imaging::accuracy::{AccuracyRow, spot_x_errors};
-use crate::rng::Rng;
 use crate::imaging::{DetectParams, Frame as ImagingFrame, detect_frame};
 use crate::optics::render::raster::Frame;
 use crate::optics::render::{PoseHistory, Renderer};
 use crate::optics::{EyePose, PurkinjeImage};
+use crate::rng::Rng;
 use crate::scene::Scene;
 use crate::scene::quantity::Quantity;
 use rayon::prelude::*;

@@ -131,8 +131,7 @@ pub fn write_experiment(
         .collect();
     let times: Vec<f64> = keep.iter().map(|&i| motion.times_s[i]).collect();
     let poses: Vec<_> = keep.iter().map(|&i| motion.pose(i)).collect();
-    let trace = trace_run(&rx, &times, &poses, &plane, &params)
-        ?;
+    let trace = trace_run(&rx, &times, &poses, &plane, &params)?;
     let (clean_features, clean_features_error) =
         match truth::clean_features(&trace, recording.stop_offset_s, motion.t_stop_s) {
             Ok(f) => (Some(f), None),

@@ -149,7 +149,10 @@ pub fn solve_motion(
         MeshPreset::Coarse => "coarse",
         MeshPreset::Paper => "paper",
     };
-    motion.source = format!("fsi {preset} mesh, {} unknowns", run.output.stats.n_unknowns);
+    motion.source = format!(
+        "fsi {preset} mesh, {} unknowns",
+        run.output.stats.n_unknowns
+    );
     Ok(motion)
 }
 

@@ -183,8 +183,7 @@ pub fn write_recording(
     }
     // Sensor noise seeded by the experiment's seed (frames are seeded by index inside).
     scene.render.noise_seed = settings.seed.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ 0x5EED;
-    let renderer =
-        Renderer::new(&scene)?;
+    let renderer = Renderer::new(&scene)?;
     let history = to_pose_history(motion)?;
     let mut rng = SplitMix64::new(settings.seed ^ 0xA5A5_5A5A_0F0F_F0F0);
     let stop_offset_s = effects.stop_jitter_ms * 1e-3 * uniform_pm1(&mut rng);

@@ -88,14 +88,14 @@
 mod basis;
 mod dense;
 mod divergence;
+pub mod parametric;
+#[cfg(test)]
+pub(crate) mod parametric_tests;
 mod project;
 mod sequences;
-pub mod parametric;
 mod stepper;
 #[cfg(test)]
 mod tests;
-#[cfg(test)]
-pub(crate) mod parametric_tests;
 
 use std::time::Instant;
 

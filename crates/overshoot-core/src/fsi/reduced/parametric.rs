@@ -113,14 +113,18 @@ pub struct ParametricPoint {
 /// A point the fast model cannot represent.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PointError {
-    #[error("{name} = {value} is outside the fast model's box {lo}…{hi}: rebuild it for a wider box or use the full model")]
+    #[error(
+        "{name} = {value} is outside the fast model's box {lo}…{hi}: rebuild it for a wider box or use the full model"
+    )]
     OutsideBox {
         name: &'static str,
         value: f64,
         lo: f64,
         hi: f64,
     },
-    #[error("the damping function needs at least one control point with times increasing and C ≥ 0")]
+    #[error(
+        "the damping function needs at least one control point with times increasing and C ≥ 0"
+    )]
     BadDamping,
 }
 
@@ -180,10 +184,10 @@ fn check_box(b: &ParameterBox) -> Result<(), FsiError> {
     let (e0, e1) = b.zonule_modulus_pa;
     let (s0, s1) = b.zonule_pretension_pa;
     let (c0, c1) = b.damping_pa_s;
-    if !(e0 > 0.0 && e1 >= e0 && e1.is_finite())
-        || !(s0 >= 0.0 && s1 >= s0 && s1.is_finite())
-        || !(c0 >= 0.0 && c1 >= c0 && c1.is_finite())
-    {
+    let ok = |lo: f64, hi: f64, positive: bool| {
+        (if positive { lo > 0.0 } else { lo >= 0.0 }) && hi >= lo && hi.is_finite()
+    };
+    if !(ok(e0, e1, true) && ok(s0, s1, false) && ok(c0, c1, false)) {
         return Err(FsiError::Reduced(format!(
             "parameter box: need 0 < E_lo ≤ E_hi, 0 ≤ s_lo ≤ s_hi, 0 ≤ C_lo ≤ C_hi (got {b:?})"
         )));
@@ -313,9 +317,14 @@ impl ParametricModel {
             factorisations,
             threads_used,
         };
-        let (first, v) = ReducedSolver::from_vectors(full, reference.clone(), &base_opts, krylov, clock)?;
+        let (first, v) =
+            ReducedSolver::from_vectors(full, reference.clone(), &base_opts, krylov, clock)?;
         let vt = v.transpose();
-        let e_other = if (e_hi / e_ref - 1.0).abs() > 1e-9 { e_hi } else { 2.0 * e_ref };
+        let e_other = if (e_hi / e_ref - 1.0).abs() > 1e-9 {
+            e_hi
+        } else {
+            2.0 * e_ref
+        };
         let s_other = if s_hi > s_ref { s_hi } else { s_ref + 1e3 };
         let stiffness_at = |e: f64, s: f64| -> Result<DMatrix<f64>, FsiError> {
             let p = with_zonules(params, zonules, e, s);
@@ -343,7 +352,9 @@ impl ParametricModel {
         let mut snaps_a: Vec<DVector<f64>> = Vec::new();
         let mut snaps_b: Vec<DVector<f64>> = Vec::new();
         for (k, point) in training.iter().enumerate() {
-            let mut rom = model.at(point).map_err(|e| FsiError::Reduced(e.to_string()))?;
+            let mut rom = model
+                .at(point)
+                .map_err(|e| FsiError::Reduced(e.to_string()))?;
             let n_steps = (rom.params.time.end_s / rom.params.time.dt_s).round() as usize;
             for step in 1..=n_steps {
                 rom.step()?;
@@ -411,9 +422,7 @@ impl ParametricModel {
             p.zonule_pretension_pa,
             self.bounds.zonule_pretension_pa,
         )?;
-        if p.damping_points.is_empty()
-            || p.damping_points.windows(2).any(|w| !(w[1].0 > w[0].0))
-        {
+        if p.damping_points.is_empty() || p.damping_points.windows(2).any(|w| !(w[1].0 > w[0].0)) {
             return Err(PointError::BadDamping);
         }
         for &(_, c) in &p.damping_points {

@@ -3,11 +3,11 @@
 //! (`cargo test --release -p overshoot-core -- --ignored parametric`).
 
 use crate::fsi::benchmarks::eye_checks;
-use crate::study::history_deviation::{CameraSampling, pose_deviation};
 use crate::fsi::params::{DampingParams, FsiParams, Material, RegionPrestress};
 use crate::fsi::rotation::RotationProfile;
 use crate::fsi::{FsiSolver, NoControl};
 use crate::mesh::TriMesh;
+use crate::study::history_deviation::{CameraSampling, pose_deviation};
 
 use super::parametric::{ParameterBox, ParametricModel, ParametricOptions, ParametricPoint};
 
@@ -117,8 +117,12 @@ fn the_fast_model_follows_the_full_solver_across_a_box_on_the_toy_eye() {
         let fast = model.evaluate_quiet(&point).unwrap();
         let mut full = FsiSolver::new(&mesh, full_params(&params, &point, "zonules")).unwrap();
         let reference = full.run(&NoControl, &mut |_| {}).unwrap();
-        let dev = pose_deviation(&fast.lens_pose, &reference.lens_pose, CameraSampling::default())
-            .unwrap();
+        let dev = pose_deviation(
+            &fast.lens_pose,
+            &reference.lens_pose,
+            CameraSampling::default(),
+        )
+        .unwrap();
         println!("point {point:?}: {dev:?}");
         assert_eq!(fast.lens_pose.len(), reference.lens_pose.len());
         assert!(

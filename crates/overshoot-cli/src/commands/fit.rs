@@ -1,0 +1,286 @@
+//! `overshoot-cli fit SCENE --target RECORDING|trace.csv --param KEY=LO..HI
+//! [--param …] [--window-s A..B] --out DIR [--json]`: calibrate scene
+//! values against a recorded Δx_P4−P1 trace (`overshoot_core::fit`).
+//!
+//! The target is a recording (frame folder, multi-page TIFF, MRAW: analysed
+//! as `analyze-video` does, aligned by its P1 track) or the `trace.csv` of
+//! `analyze-video` (columns `t_from_stop_s`, `dx_mm`, `sigma_dx_mm`). The
+//! nuisance parameters `stop_offset_s` and `baseline_mm` are added unless
+//! given (`--param stop_offset_s=-3ms..3ms`). `DIR` receives `fit.json`,
+//! `residuals.csv`, `fitted_scene.toml` and `fit.png` (data, fit and
+//! residuals); nothing is written when the inputs are refused.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use overshoot_core::fit::scene_fit::{RecordedTarget, SceneFitRequest, SceneFitResult, fit_scene};
+use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
+use overshoot_core::fit::{FitOptions, ParamSpec};
+use overshoot_core::imaging::{
+    AnalyzeOptions, Calibration, MetadataOverrides, RecordedTraces, analyze_source, open_video,
+};
+use overshoot_core::model::ForwardOverrides;
+use overshoot_core::progress::Progress;
+use overshoot_core::scene::{MeshPreset, Scene};
+use overshoot_core::signal::align::{P1StopParams, stop_from_p1};
+use serde_json::{Map, Value, json};
+
+use super::fit_plot::write_fit_png;
+use super::purkinje_trace::HeaderCsv;
+
+#[derive(Args)]
+pub struct FitArgs {
+    /// The scene whose values are fitted.
+    pub scene: PathBuf,
+    /// A recording (folder, TIFF, .cih/.cihx) or analyze-video's trace.csv.
+    #[arg(long)]
+    pub target: PathBuf,
+    /// A fitted value: KEY=LO..HI with units, e.g. zonules.youngs_modulus=10kPa..2MPa.
+    #[arg(long = "param", required = true)]
+    pub params: Vec<String>,
+    /// Keep samples in this window of the stop axis, e.g. -0.005..0.15 (s).
+    #[arg(long)]
+    pub window_s: Option<String>,
+    /// Mesh preset of the model runs.
+    #[arg(long, default_value = "coarse")]
+    pub preset: String,
+    /// Use the full FE model for every evaluation (slow).
+    #[arg(long)]
+    pub full_model: bool,
+    /// Skip the closing full FE run at the optimum.
+    #[arg(long)]
+    pub no_full_check: bool,
+    /// Output directory (created).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print fit.json on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_window(text: &str) -> Result<(f64, f64)> {
+    let (a, b) = text.split_once("..").with_context(|| {
+        format!("--window-s {text}: expected A..B in seconds, e.g. -0.005..0.15")
+    })?;
+    let (a, b): (f64, f64) = (
+        a.trim()
+            .parse()
+            .with_context(|| format!("--window-s: `{a}` is not a number"))?,
+        b.trim()
+            .parse()
+            .with_context(|| format!("--window-s: `{b}` is not a number"))?,
+    );
+    if a.is_nan() || b.is_nan() || a >= b {
+        bail!("--window-s {text}: the start must be before the end");
+    }
+    Ok((a, b))
+}
+
+/// The recorded trace on the stop axis.
+fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget> {
+    let is_csv = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    if is_csv {
+        let csv = HeaderCsv::read(path)?;
+        let tau = csv.column_or_nan("t_from_stop_s")?;
+        if tau.iter().all(|t| t.is_nan()) {
+            bail!(
+                "{}: column `t_from_stop_s` is empty (analyze-video found no stop); rerun analyze-video with --stage-log",
+                path.display()
+            );
+        }
+        let dx = csv.column_or_nan("dx_mm")?;
+        let sigma = csv.column_or_nan("sigma_dx_mm")?;
+        let keep: Vec<usize> = (0..tau.len()).filter(|&i| tau[i].is_finite()).collect();
+        return Ok(RecordedTarget {
+            times_from_stop_s: keep.iter().map(|&i| tau[i]).collect(),
+            dx_mm: keep.iter().map(|&i| dx[i]).collect(),
+            sigma_mm: keep
+                .iter()
+                .map(|&i| if sigma[i].is_finite() { sigma[i] } else { 1.0 })
+                .collect(),
+            exposure_s,
+            source: path.display().to_string(),
+        });
+    }
+    let mut source = open_video(path, &MetadataOverrides::default())
+        .with_context(|| format!("opening the recording {}", path.display()))?;
+    let (calibration, _) = Calibration::from_metadata(source.metadata());
+    let detections = analyze_source(
+        source.as_mut(),
+        &AnalyzeOptions::default(),
+        &mut |_, _| {},
+        None,
+    );
+    let traces = RecordedTraces::from_detections(&detections, &calibration)?;
+    let stop = stop_from_p1(&traces.p1_x, &P1StopParams::default())
+        .context("no stop time from the recording's P1 track; analyse it with a stage log first (analyze-video --stage-log) and fit its trace.csv")?;
+    Ok(RecordedTarget {
+        times_from_stop_s: traces.dx.t_s.iter().map(|t| t - stop.t_stop_s).collect(),
+        dx_mm: traces.dx.value_mm.clone(),
+        sigma_mm: traces
+            .sigma_dx_mm
+            .iter()
+            .map(|s| if s.is_finite() { *s } else { 1.0 })
+            .collect(),
+        exposure_s,
+        source: format!(
+            "{} (stop {} by {})",
+            path.display(),
+            stop.t_stop_s,
+            stop.method
+        ),
+    })
+}
+
+fn fit_json(result: &SceneFitResult) -> Value {
+    let r = &result.report;
+    let entry = |p: &overshoot_core::fit::ParamReport| {
+        json!({
+            "value": p.value,
+            "stderr": p.stderr,
+            "ci95": p.ci95,
+            "ci95_hits_bound": p.ci95_hits_bound,
+            "ci95_wald": p.ci95_wald,
+            "unit": p.unit,
+            "identifiability": p.identifiability,
+            "bounds": p.bounds,
+        })
+    };
+    let params: Map<String, Value> = r
+        .params
+        .iter()
+        .map(|(k, p)| (k.clone(), entry(p)))
+        .collect();
+    let nuisance: Map<String, Value> = r
+        .nuisance
+        .iter()
+        .map(|(k, p)| (k.clone(), entry(p)))
+        .collect();
+    json!({
+        "params": params,
+        "nuisance": nuisance,
+        "order": r.order,
+        "chi2": r.chi2,
+        "chi2_red": r.chi2_red,
+        "aic": r.aic,
+        "bic": r.bic,
+        "r2": r.r2,
+        "n_data": r.n_data,
+        "dof": r.dof,
+        "correlation": r.correlation,
+        "evaluations": r.evaluations,
+        "wall_s": result.wall_s,
+        "fit_wall_s": r.wall_s,
+        "model": result.model,
+        "full_model_reason": result.full_model_reason,
+        "fast_build": result.fast_build,
+        "full_model_check": result.full_model_check,
+        "warnings": r.warning_messages(),
+        "stop_reason": format!("{:?}", r.stop_reason),
+    })
+}
+
+fn residuals_csv(result: &SceneFitResult) -> String {
+    let mut s = String::from("t_from_stop_s,data_mm,sigma_mm,fitted_mm,residual_sigma\n");
+    for i in 0..result.times_from_stop_s.len() {
+        let (d, sg, f) = (result.data_mm[i], result.sigma_mm[i], result.fitted_mm[i]);
+        s += &format!(
+            "{},{d},{sg},{f},{}\n",
+            result.times_from_stop_s[i],
+            (f - d) / sg
+        );
+    }
+    s
+}
+
+/// Writes `text` to `path` through a temporary file and a rename.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("part");
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))
+}
+
+pub fn run(args: FitArgs) -> Result<()> {
+    let scene = Scene::load(&args.scene)?;
+    let preset: MeshPreset = args
+        .preset
+        .parse()
+        .map_err(|e: String| anyhow::anyhow!("--preset: {e}"))?;
+    let mut params = Vec::new();
+    for text in &args.params {
+        params.push(ParamSpec::parse(text).with_context(|| format!("--param {text}"))?);
+    }
+    if !params.iter().any(|p| p.key == STOP_OFFSET_KEY) {
+        params.push(ParamSpec::parse(&format!("{STOP_OFFSET_KEY}=-3ms..3ms"))?.nuisance());
+    }
+    if !params.iter().any(|p| p.key == BASELINE_KEY) {
+        params.push(ParamSpec::parse(&format!("{BASELINE_KEY}=-0.5mm..0.5mm"))?.nuisance());
+    }
+    let window_s = match &args.window_s {
+        Some(w) => Some(parse_window(w)?),
+        None => Some((-0.005, f64::INFINITY)),
+    };
+    let target = load_target(&args.target, scene.camera.exposure.si())?;
+    let request = SceneFitRequest {
+        scene_dir: args.scene.parent().map(Path::to_path_buf),
+        scene: scene.clone(),
+        params,
+        target,
+        window_s,
+        overrides: ForwardOverrides {
+            preset: Some(preset),
+            ..Default::default()
+        },
+        allow_fast: !args.full_model,
+        refine_above: 0.02,
+        full_check: !args.no_full_check,
+        options: FitOptions::default(),
+    };
+    let report = |f: f64, stage: &str| {
+        if !stage.is_empty() {
+            eprint!("\r{:5.1} %  {stage:<60}", 100.0 * f);
+        }
+    };
+    let progress = Progress::new(&report, None);
+    let result = fit_scene(&request, &progress)?;
+    eprintln!();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let json = fit_json(&result);
+    let text = serde_json::to_string_pretty(&json)?;
+    write_atomic(
+        &args.out.join("residuals.csv"),
+        residuals_csv(&result).as_bytes(),
+    )?;
+    write_atomic(
+        &args.out.join("fitted_scene.toml"),
+        result.fitted_scene.to_toml().as_bytes(),
+    )?;
+    write_fit_png(&args.out.join("fit.png"), &result)?;
+    write_atomic(&args.out.join("fit.json"), text.as_bytes())?;
+    if args.json {
+        println!("{text}");
+    } else {
+        let r = &result.report;
+        for key in &r.order {
+            if let Some(p) = r.param(key) {
+                println!(
+                    "{key:<32} {:>12.6e} ± {:.3e} {}  95 % [{:.4e}, {:.4e}]  identifiability {:.2}",
+                    p.value, p.stderr, p.unit, p.ci95[0], p.ci95[1], p.identifiability
+                );
+            }
+        }
+        println!(
+            "χ²_red {:.3}  R² {:.4}  AIC {:.1}  BIC {:.1}  {} evaluations, {:.1} s",
+            r.chi2_red, r.r2, r.aic, r.bic, r.evaluations, result.wall_s
+        );
+        for w in r.warning_messages() {
+            println!("warning: {w}");
+        }
+        println!("model: {}; wrote {}", result.model, args.out.display());
+    }
+    Ok(())
+}

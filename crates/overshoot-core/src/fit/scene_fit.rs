@@ -1,0 +1,298 @@
+//! Fitting a scene to a recorded Δx trace: parameter checks against the
+//! scene, the choice of model (the fast parametric model when every scene
+//! key is one it represents, else the full FE model), the fit, and the
+//! closing full FE run at the optimum.
+//!
+//! The closing check compares the fast model's motion at the optimum with
+//! the full model's as the camera sees it (`study::history_deviation`,
+//! largest of decentration, tilt and the eq. 4 proxy); above
+//! [`SceneFitRequest::refine_above`] the fit is refined with the full
+//! model from the optimum (LM only, no global stage).
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::fsi::output::LensPose;
+use crate::fsi::reduced::parametric::{ParametricBuild, ParametricOptions};
+use crate::model::fast::{KeyRange, training_scenes};
+use crate::model::{
+    FastModel, ForwardOverrides, ForwardRequest, ModelError, Motion, fast_supports,
+};
+use crate::progress::Progress;
+use crate::scene::Scene;
+use crate::scene::keys::{get_si, set_si};
+use crate::study::history_deviation::{CameraSampling, HistoryDeviation, pose_deviation};
+
+use super::param::{ParamSpec, Scale};
+use super::report::FitReport;
+use super::run::{FitError, FitOptions, fit};
+use super::scene_model::{BASELINE_KEY, Engine, STOP_OFFSET_KEY, SceneTraceModel, full_motion};
+use super::target::{Target, TargetError};
+
+/// A recorded Δx trace on the stop axis.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RecordedTarget {
+    /// Sample times relative to the recording's stop estimate (s).
+    pub times_from_stop_s: Vec<f64>,
+    /// Δx_P4−P1 (mm); NaN = rejected frame.
+    pub dx_mm: Vec<f64>,
+    /// Standard error per sample (mm).
+    pub sigma_mm: Vec<f64>,
+    /// Exposure of a frame (s).
+    pub exposure_s: f64,
+    /// Where it came from (for reports).
+    pub source: String,
+}
+
+/// What to fit.
+pub struct SceneFitRequest {
+    pub scene: Scene,
+    pub scene_dir: Option<std::path::PathBuf>,
+    pub params: Vec<ParamSpec>,
+    pub target: RecordedTarget,
+    /// Keep samples with τ in this window (s, stop axis).
+    pub window_s: Option<(f64, f64)>,
+    /// Preset, Δt, end time of the model runs.
+    pub overrides: ForwardOverrides,
+    /// `false` forces the full model.
+    pub allow_fast: bool,
+    /// Refine with the full model when the closing check exceeds this.
+    pub refine_above: f64,
+    /// `false`: no closing full run (the report says so).
+    pub full_check: bool,
+    pub options: FitOptions,
+}
+
+/// The closing full FE run at the optimum.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FullModelCheck {
+    /// Largest camera-sampled deviation of the fast from the full motion.
+    pub history_deviation: f64,
+    pub deviation: Option<HistoryDeviation>,
+    /// Whether the fit was then refined with the full model.
+    pub refined: bool,
+    pub wall_s: f64,
+}
+
+/// Everything a fit produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct SceneFitResult {
+    pub report: FitReport,
+    /// "fast" or "full" (the model the reported optimum comes from).
+    pub model: String,
+    /// Why the full model was used, when it was.
+    pub full_model_reason: Option<String>,
+    pub fast_build: Option<ParametricBuild>,
+    pub full_model_check: Option<FullModelCheck>,
+    #[serde(skip)]
+    pub fitted_scene: Scene,
+    /// Samples used (stop axis), data, σ, the fitted trace.
+    pub times_from_stop_s: Vec<f64>,
+    pub data_mm: Vec<f64>,
+    pub sigma_mm: Vec<f64>,
+    pub fitted_mm: Vec<f64>,
+    pub wall_s: f64,
+}
+
+/// Why a scene fit could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneFitError {
+    #[error("--param {key}: {reason}")]
+    BadParam { key: String, reason: String },
+    #[error("target: {0}")]
+    Target(#[from] TargetError),
+    #[error("model: {0}")]
+    Model(#[from] ModelError),
+    #[error("fit: {0}")]
+    Fit(#[from] FitError),
+}
+
+/// Checks every parameter against the scene: the key exists and holds a
+/// number, and both bounds give a valid scene.
+fn check_params(scene: &Scene, params: &[ParamSpec]) -> Result<Vec<ParamSpec>, SceneFitError> {
+    let mut out = Vec::new();
+    for p in params {
+        let bad = |reason: String| SceneFitError::BadParam {
+            key: p.key.clone(),
+            reason,
+        };
+        if p.key == STOP_OFFSET_KEY || p.key == BASELINE_KEY {
+            let mut q = p.clone();
+            q.nuisance = true;
+            out.push(q);
+            continue;
+        }
+        get_si(scene, &p.key).map_err(|e| bad(e.to_string()))?;
+        for v in [p.lo_si, p.hi_si] {
+            set_si(scene, &p.key, v).map_err(|e| bad(format!("bound {v} (SI) is refused: {e}")))?;
+        }
+        out.push(p.clone());
+    }
+    Ok(out)
+}
+
+fn lens_poses(m: &Motion) -> Vec<LensPose> {
+    m.times_s
+        .iter()
+        .zip(m.dec_mm.iter().zip(&m.tilt_deg))
+        .map(|(&t_s, (&d, &tilt_deg))| LensPose {
+            t_s,
+            dec_mm: -d,
+            axial_mm: 0.0,
+            tilt_deg,
+        })
+        .collect()
+}
+
+/// Runs the fit of `request` (see the module doc).
+pub fn fit_scene(
+    request: &SceneFitRequest,
+    progress: &Progress,
+) -> Result<SceneFitResult, SceneFitError> {
+    let clock = Instant::now();
+    let params = check_params(&request.scene, &request.params)?;
+    let t = &request.target;
+    let mut target = Target::trace(&t.times_from_stop_s, &t.dx_mm, &t.sigma_mm)?;
+    if let Some((a, b)) = request.window_s {
+        target = target.window(a, b)?;
+    }
+    let times: Vec<f64> = target.times_s().expect("a trace target").to_vec();
+    let keys: Vec<String> = params.iter().map(|p| p.key.clone()).collect();
+    let scene_keys: Vec<&ParamSpec> = params.iter().filter(|p| !p.nuisance).collect();
+    let unsupported: Vec<&str> = scene_keys
+        .iter()
+        .filter(|p| !fast_supports(&p.key))
+        .map(|p| p.key.as_str())
+        .collect();
+    let base_request = ForwardRequest {
+        scene: request.scene.clone(),
+        scene_dir: request.scene_dir.clone(),
+        mesh: None,
+        overrides: request.overrides.clone(),
+        model: crate::model::ModelKind::Full,
+    };
+    let (engine, full_model_reason, fast_build) = if !request.allow_fast {
+        (
+            Engine::Full(request.overrides.clone()),
+            Some("the fast model was switched off".to_string()),
+            None,
+        )
+    } else if !unsupported.is_empty() {
+        (
+            Engine::Full(request.overrides.clone()),
+            Some(format!(
+                "the fast model does not represent {}",
+                unsupported.join(", ")
+            )),
+            None,
+        )
+    } else {
+        progress.report(0.0, "building the fast model");
+        let ranges: Vec<KeyRange> = scene_keys
+            .iter()
+            .map(|p| KeyRange {
+                key: p.key.clone(),
+                lo_si: p.lo_si,
+                hi_si: p.hi_si,
+                log: p.scale == Scale::Log,
+            })
+            .collect();
+        let training =
+            training_scenes(&request.scene, &ranges, 2 + 2 * ranges.len()).map_err(|e| {
+                SceneFitError::BadParam {
+                    key: e.to_string(),
+                    reason: "while making the training scenes".into(),
+                }
+            })?;
+        let fast = FastModel::build(
+            &base_request,
+            &training,
+            &ParametricOptions::default(),
+            &crate::fsi::NoControl,
+        )?;
+        let build = fast.parametric().build.clone();
+        (Engine::Fast(Box::new(fast)), None, Some(build))
+    };
+    let is_fast = matches!(engine, Engine::Fast(_));
+    let model = SceneTraceModel::new(
+        request.scene.clone(),
+        request.scene_dir.clone(),
+        keys.clone(),
+        engine,
+        times.clone(),
+        t.exposure_s,
+    )?;
+    progress.report(0.1, "fitting");
+    let mut report = fit(&model, &target, &params, &request.options, progress)?;
+    let mut model_label = if is_fast { "fast" } else { "full" }.to_string();
+    let mut check = None;
+    let mut refined_model = None;
+    if is_fast && request.full_check {
+        progress.report(0.9, "closing full FE run at the optimum");
+        let c = Instant::now();
+        let scene = model.scene_at(&report.x_si)?;
+        let fast_motion = model.motion_of(&scene)?;
+        let full = full_motion(&scene, request.scene_dir.clone(), &request.overrides)?;
+        let deviation = pose_deviation(
+            &lens_poses(&fast_motion),
+            &lens_poses(&full),
+            CameraSampling::default(),
+        );
+        let worst = deviation.map_or(f64::NAN, |d| {
+            d.dec_camera.max(d.tilt_camera).max(d.eq4_camera)
+        });
+        // NaN (no comparison possible) refines too
+        let refine = worst.is_nan() || worst > request.refine_above;
+        if refine {
+            progress.report(0.92, "refining with the full model");
+            let full_model = SceneTraceModel::new(
+                request.scene.clone(),
+                request.scene_dir.clone(),
+                keys.clone(),
+                Engine::Full(request.overrides.clone()),
+                times.clone(),
+                t.exposure_s,
+            )?;
+            let starts: Result<Vec<ParamSpec>, _> = params
+                .iter()
+                .zip(&report.x_si)
+                .map(|(p, &x)| p.clone().with_start(x))
+                .collect();
+            let starts = starts.map_err(|e| SceneFitError::BadParam {
+                key: "start".into(),
+                reason: e.to_string(),
+            })?;
+            let options = FitOptions {
+                global: None,
+                profile: false,
+                ..request.options.clone()
+            };
+            report = fit(&full_model, &target, &starts, &options, progress)?;
+            model_label = "full (refined from the fast optimum)".into();
+            refined_model = Some(full_model);
+        }
+        check = Some(FullModelCheck {
+            history_deviation: worst,
+            deviation,
+            refined: refine,
+            wall_s: c.elapsed().as_secs_f64(),
+        });
+    }
+    let last = refined_model.as_ref().unwrap_or(&model);
+    let fitted_scene = last.scene_at(&report.x_si)?;
+    let (fitted_mm, _) = last.predict(&report.x_si)?;
+    Ok(SceneFitResult {
+        report,
+        model: model_label,
+        full_model_reason,
+        fast_build,
+        full_model_check: check,
+        fitted_scene,
+        times_from_stop_s: times,
+        data_mm: target.values().to_vec(),
+        sigma_mm: target.sigma().to_vec(),
+        fitted_mm,
+        wall_s: clock.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,185 @@
+//! A scene as a fit model: parameters by dotted scene key
+//! (`scene::keys`), predictions = the exact-optics Δx_P4−P1 the camera
+//! would record at the target's samples.
+//!
+//! The samples are times on the **stop axis** (`τ = t − t_stop`, the one
+//! alignment rule of `model`). For a parameter point `x`:
+//!
+//! ```text
+//! scene(x)  = base with every scene key of x set (validated)
+//! motion    = the fast parametric model of scene(x), or the full FE model
+//! Δx_k      = exact Δx_P4−P1 of the pose averaged over the exposure at
+//!             t = t_stop(x) + τ_k + δ_stop            (mm)
+//!           + b                                        (baseline offset)
+//! ```
+//!
+//! with the nuisance parameters `stop_offset_s` (δ_stop: what the
+//! recording's stop estimate misses of the motion's clock) and
+//! `baseline_mm` (b: the offset between the model's and the eye's Δx at
+//! rest — geometry the model does not know). Either may be left out (0).
+
+use std::cell::Cell;
+
+use crate::fsi::NoControl;
+use crate::model::camera::exposed_pose;
+use crate::model::{
+    FastModel, ForwardOverrides, ForwardRequest, ModelError, ModelKind, Motion, run_forward,
+};
+use crate::optics::{Prescription, PurkinjeImage, SolverParams, trace_pattern};
+use crate::scene::Scene;
+use crate::scene::keys::set_si;
+
+use super::model::{FitModel, FitModelError};
+
+/// The nuisance key of the stop-time offset (s).
+pub const STOP_OFFSET_KEY: &str = "stop_offset_s";
+/// The nuisance key of the Δx baseline offset (mm).
+pub const BASELINE_KEY: &str = "baseline_mm";
+
+/// What runs the motion of a parameter point.
+pub enum Engine {
+    /// The fast parametric model (built for the fit's box).
+    Fast(Box<FastModel>),
+    /// The full FE forward model with these overrides (preset, Δt, ...).
+    Full(ForwardOverrides),
+}
+
+/// The scene → Δx trace map a fit drives (see the module doc).
+pub struct SceneTraceModel {
+    base: Scene,
+    scene_dir: Option<std::path::PathBuf>,
+    /// The fit's keys in order; nuisance keys are handled here.
+    keys: Vec<String>,
+    engine: Engine,
+    rx: Prescription,
+    optics: SolverParams,
+    times_from_stop_s: Vec<f64>,
+    exposure_s: f64,
+    evaluations: Cell<usize>,
+}
+
+impl SceneTraceModel {
+    /// `keys` in the fit's parameter order (scene keys and the nuisance
+    /// keys above); `times_from_stop_s` the target's samples.
+    pub fn new(
+        base: Scene,
+        scene_dir: Option<std::path::PathBuf>,
+        keys: Vec<String>,
+        engine: Engine,
+        times_from_stop_s: Vec<f64>,
+        exposure_s: f64,
+    ) -> Result<Self, ModelError> {
+        let rx = Prescription::from_scene(&base)?;
+        Ok(Self {
+            base,
+            scene_dir,
+            keys,
+            engine,
+            rx,
+            optics: SolverParams::default(),
+            times_from_stop_s,
+            exposure_s,
+            evaluations: Cell::new(0),
+        })
+    }
+
+    /// Model evaluations so far.
+    pub fn evaluations(&self) -> usize {
+        self.evaluations.get()
+    }
+
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    /// The scene at `x_si` (nuisance keys skipped).
+    pub fn scene_at(&self, x_si: &[f64]) -> Result<Scene, ModelError> {
+        let mut scene = self.base.clone();
+        for (key, &v) in self.keys.iter().zip(x_si) {
+            if key == STOP_OFFSET_KEY || key == BASELINE_KEY {
+                continue;
+            }
+            scene = set_si(&scene, key, v).map_err(|e| ModelError::BadOverride {
+                name: "fit parameter",
+                value: v,
+                reason: e.to_string(),
+            })?;
+        }
+        Ok(scene)
+    }
+
+    fn nuisance(&self, x_si: &[f64], key: &str) -> f64 {
+        self.keys
+            .iter()
+            .position(|k| k == key)
+            .map_or(0.0, |i| x_si[i])
+    }
+
+    /// The motion of `scene` with this model's engine.
+    pub fn motion_of(&self, scene: &Scene) -> Result<Motion, ModelError> {
+        match &self.engine {
+            Engine::Fast(fast) => fast.motion(scene),
+            Engine::Full(overrides) => full_motion(scene, self.scene_dir.clone(), overrides),
+        }
+    }
+
+    /// Δx (mm) of `motion` at the samples, with the nuisance values.
+    pub fn trace_of(&self, motion: &Motion, stop_offset_s: f64, baseline_mm: f64) -> Vec<f64> {
+        let images = [PurkinjeImage::P1, PurkinjeImage::P4];
+        self.times_from_stop_s
+            .iter()
+            .map(|&tau| {
+                let t = motion.t_stop_s + tau + stop_offset_s;
+                let pose = exposed_pose(motion, t, self.exposure_s);
+                trace_pattern(&self.rx, &pose, &images, &self.optics)
+                    .dx_p4_p1_m()
+                    .map_or(f64::NAN, |dx| dx * 1e3 + baseline_mm)
+            })
+            .collect()
+    }
+
+    /// The predictions at `x_si`, and the motion behind them.
+    pub fn predict(&self, x_si: &[f64]) -> Result<(Vec<f64>, Motion), ModelError> {
+        let scene = self.scene_at(x_si)?;
+        let motion = self.motion_of(&scene)?;
+        let dx = self.trace_of(
+            &motion,
+            self.nuisance(x_si, STOP_OFFSET_KEY),
+            self.nuisance(x_si, BASELINE_KEY),
+        );
+        Ok((dx, motion))
+    }
+}
+
+/// The full FE model's motion of `scene`.
+pub fn full_motion(
+    scene: &Scene,
+    scene_dir: Option<std::path::PathBuf>,
+    overrides: &ForwardOverrides,
+) -> Result<Motion, ModelError> {
+    let request = ForwardRequest {
+        scene: scene.clone(),
+        scene_dir,
+        mesh: None,
+        overrides: overrides.clone(),
+        model: ModelKind::Full,
+    };
+    let run = run_forward(&request, &NoControl, &mut |_| {})?;
+    run.completed()?;
+    run.motion()
+}
+
+impl FitModel for SceneTraceModel {
+    fn n_outputs(&self) -> usize {
+        self.times_from_stop_s.len()
+    }
+
+    fn evaluate(&self, x_si: &[f64], out: &mut [f64]) -> Result<(), FitModelError> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        let (dx, _) = self.predict(x_si).map_err(|e| FitModelError::Failed {
+            reason: e.to_string(),
+        })?;
+        out.copy_from_slice(&dx);
+        Ok(())
+    }
+}
