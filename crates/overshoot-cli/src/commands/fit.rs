@@ -5,7 +5,7 @@
 //! The target is a recording (frame folder, multi-page TIFF, MRAW: analysed
 //! as `analyze-video` does, aligned by its P1 track) or the `trace.csv` of
 //! `analyze-video` (columns `t_from_stop_s`, `dx_mm`, `sigma_dx_mm`). The
-//! nuisance parameters `stop_offset_s` and `baseline_mm` are added unless
+//! nuisance parameters `stop_offset_s` and `dx_baseline` are added unless
 //! given (`--param stop_offset_s=-3ms..3ms`). `DIR` receives `fit.json`,
 //! `residuals.csv`, `fitted_scene.toml` and `fit.png` (data, fit and
 //! residuals); nothing is written when the inputs are refused.

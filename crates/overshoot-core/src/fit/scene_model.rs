@@ -15,8 +15,9 @@
 //!
 //! with the nuisance parameters `stop_offset_s` (δ_stop: what the
 //! recording's stop estimate misses of the motion's clock) and
-//! `baseline_mm` (b: the offset between the model's and the eye's Δx at
-//! rest — geometry the model does not know). Either may be left out (0).
+//! `dx_baseline` (b, a length in SI like every fit value: the offset
+//! between the model's and the eye's Δx at rest — geometry the model does
+//! not know). Either may be left out (0).
 
 use std::cell::Cell;
 
@@ -33,8 +34,8 @@ use super::model::{FitModel, FitModelError};
 
 /// The nuisance key of the stop-time offset (s).
 pub const STOP_OFFSET_KEY: &str = "stop_offset_s";
-/// The nuisance key of the Δx baseline offset (mm).
-pub const BASELINE_KEY: &str = "baseline_mm";
+/// The nuisance key of the Δx baseline offset (a length; SI metres).
+pub const BASELINE_KEY: &str = "dx_baseline";
 
 /// What runs the motion of a parameter point.
 pub enum Engine {
@@ -123,8 +124,9 @@ impl SceneTraceModel {
         }
     }
 
-    /// Δx (mm) of `motion` at the samples, with the nuisance values.
-    pub fn trace_of(&self, motion: &Motion, stop_offset_s: f64, baseline_mm: f64) -> Vec<f64> {
+    /// Δx (mm) of `motion` at the samples, with the nuisance values
+    /// (SI: s and m).
+    pub fn trace_of(&self, motion: &Motion, stop_offset_s: f64, baseline_m: f64) -> Vec<f64> {
         let images = [PurkinjeImage::P1, PurkinjeImage::P4];
         self.times_from_stop_s
             .iter()
@@ -133,7 +135,7 @@ impl SceneTraceModel {
                 let pose = exposed_pose(motion, t, self.exposure_s);
                 trace_pattern(&self.rx, &pose, &images, &self.optics)
                     .dx_p4_p1_m()
-                    .map_or(f64::NAN, |dx| dx * 1e3 + baseline_mm)
+                    .map_or(f64::NAN, |dx| (dx + baseline_m) * 1e3)
             })
             .collect()
     }
