@@ -10,9 +10,17 @@
 //! orientation read from the P1 track, `dx_lens_mm` the trace with the
 //! globe's share taken out (`signal::globe`; slopes from the optics of
 //! `--scene`, default the bundled porcine eye).
+//!
+//! Before the run the significant bit depth is stated by the recording or
+//! inferred from a few frames (`imaging::depth`) and printed; after it, when
+//! at least half of the frames are rejected, `imaging::diagnose` names the
+//! stage that failed, the numbers it saw and the `--params` fragment that
+//! would help.
 
 use anyhow::{Context, Result};
 use clap::Args;
+use overshoot_core::imaging::depth::{DepthOrigin, recording_depth};
+use overshoot_core::imaging::diagnose::diagnose;
 use overshoot_core::imaging::{
     AnalyzeOptions, Calibration, DetectParams, FrameDetection, MetadataOverrides, Rejection,
     analyze_source, open_video,
@@ -134,7 +142,7 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
     let meta = source.metadata().clone();
     let (cal, defaulted) = Calibration::from_metadata(&meta);
     cal.validate()?;
-    let params: DetectParams = match &args.params {
+    let mut params: DetectParams = match &args.params {
         Some(p) => serde_json::from_str(
             &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
         )
@@ -149,6 +157,13 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
             cal.pixel_pitch_um,
             cal.magnification
         );
+    }
+    let depth = recording_depth(source.as_mut());
+    if params.spots.sample_layout.is_none() {
+        params.spots.sample_layout = Some(depth.layout);
+    }
+    if depth.origin == DepthOrigin::Inferred && !args.quiet {
+        eprintln!("note: {}", depth.describe());
     }
     let opts = AnalyzeOptions {
         params,
@@ -249,6 +264,7 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
         })
         .collect();
     let used = dets.iter().filter(|d| d.dx_px.is_some()).count();
+    let diagnosis = diagnose(source.as_mut(), &dets, &opts.params);
     if args.json {
         let j = json!({
             "source": args.path.display().to_string(),
@@ -259,6 +275,9 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
             "frames_total": dets.len(),
             "frames_used": used,
             "frames_rejected": rejected,
+            "rejection_counts": diagnosis.counts,
+            "diagnosis": diagnosis.stage.is_some().then_some(&diagnosis),
+            "sample_depth": depth,
             "alignment": stop,
             "features": features.as_ref().ok(),
             "features_error": features.as_ref().err().map(|e| e.to_string()),
@@ -284,8 +303,29 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
             meta.height_px,
             meta.bit_depth
         );
+        println!("bit depth   {}", depth.describe());
         println!("calibration {} fps, {:.4} mm/px", cal.fps, mm);
-        println!("frames      {used} used, {} rejected", rejected.len());
+        let c = &diagnosis.counts;
+        println!(
+            "frames      {used} used, {} rejected (no_ring {}, no_p4 {}, poor_fit {}, read_error {})",
+            rejected.len(),
+            c.no_ring,
+            c.no_p4,
+            c.poor_fit,
+            c.read_error
+        );
+        if let Some(stage) = diagnosis.stage {
+            println!("diagnosis   most frames fail at: {stage:?}");
+            for f in &diagnosis.findings {
+                println!("  seen:     {f}");
+            }
+            for s in &diagnosis.suggestions {
+                println!("  try:      {s}");
+            }
+            if !diagnosis.suggestions.is_empty() {
+                println!("            (JSON fragments go in a file given as --params FILE)");
+            }
+        }
         match &stop {
             Some(s) => println!("t_stop      {:.5} s ({})", s.t_stop_s, s.method),
             None => println!("t_stop      not found"),

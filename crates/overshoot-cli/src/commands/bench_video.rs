@@ -5,13 +5,18 @@
 //! Δx error versus noise, spot loss, blur, shape and clutter on frames with
 //! exact truth, from the imaging test renderer (`--renderer test`) or the
 //! physically traced optics renderer (`--renderer optics`, see
-//! `overshoot_core::synth::accuracy`).
+//! `overshoot_core::synth::accuracy`); with `--matrix`, the condition
+//! matrix of issue 17 (`overshoot_core::imaging::conditions`: bit depth ×
+//! container, noise, spot shape, P1 saturation, clutter, an intermittent
+//! LED, motion blur, vignetting, all combined; RMS and bias of Δx and P1,
+//! frames used, rejection reasons, Cramér–Rao bound, target met or not).
 
 use super::bench::median;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use overshoot_core::imaging::accuracy::standard_sweeps;
 use overshoot_core::imaging::analyze::{default_workers, detect_frames, thread_count};
+use overshoot_core::imaging::conditions::{MatrixRow, run_matrix, standard_conditions};
 use overshoot_core::imaging::mraw::{HeaderKind, MrawWriter};
 use overshoot_core::imaging::testrender::nominal_sequence_at_depth;
 use overshoot_core::imaging::{
@@ -76,6 +81,13 @@ pub struct BenchAccuracyArgs {
     /// Scene of the optics renderer (default: the bundled porcine scene).
     #[arg(long)]
     pub scene: Option<std::path::PathBuf>,
+    /// Run the condition matrix (test renderer, every cell written to its
+    /// container and read back) instead of the sweeps.
+    #[arg(long)]
+    pub matrix: bool,
+    /// Only the matrix cells whose group or label contains this text.
+    #[arg(long)]
+    pub only: Option<String>,
     #[arg(long)]
     pub json: bool,
 }
@@ -277,8 +289,94 @@ fn fmt_list(v: &[f64]) -> String {
         .join(", ")
 }
 
+/// The condition matrix (`--matrix`).
+fn matrix(a: &BenchAccuracyArgs) -> Result<()> {
+    let conds: Vec<_> = standard_conditions()
+        .into_iter()
+        .filter(|c| {
+            a.only
+                .as_deref()
+                .is_none_or(|o| c.group.contains(o) || c.label.contains(o))
+        })
+        .collect();
+    anyhow::ensure!(!conds.is_empty(), "no matrix cell matches --only");
+    let dir = std::env::temp_dir().join(format!("overshoot-matrix-{}", std::process::id()));
+    let t0 = Instant::now();
+    let rows = run_matrix(&conds, a.frames, a.seed, a.mm_per_px, &dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    let rows = rows?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    println!(
+        "bench video-accuracy --matrix: {} frames per cell, seed {}, {} mm/px, imaging::testrender \
+         frames written to their container and read back ({:.0} s)",
+        a.frames,
+        a.seed,
+        a.mm_per_px,
+        t0.elapsed().as_secs_f64()
+    );
+    let mut group = String::new();
+    let o = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.3}"));
+    for r in &rows {
+        if r.group != group {
+            group = r.group.clone();
+            println!("\n{group}");
+            println!(
+                "  {:<58} {:>6} {:>8} {:>8} {:>6} {:>8} {:>8} {:>14} {:>8}",
+                "cell",
+                "used",
+                "RMS Δx",
+                "bias Δx",
+                "CRB",
+                "RMS P1",
+                "bias P1",
+                "no_ring/p4/fit",
+                "target"
+            );
+        }
+        println!(
+            "  {:<58} {:>5.1}% {:>8.3} {:>+8.3} {:>6} {:>8.3} {:>+8.3} {:>14} {:>8}",
+            r.label,
+            100.0 * r.share_used(),
+            r.rms_dx_um,
+            r.bias_dx_um,
+            o(r.crb_dx_um),
+            r.rms_p1_um,
+            r.bias_p1_um,
+            format!(
+                "{}/{}/{}",
+                r.rejections.no_ring, r.rejections.no_p4, r.rejections.poor_fit
+            ),
+            verdict(r)
+        );
+    }
+    let missed = rows.iter().filter(|r| !r.meets_target(0.0)).count();
+    println!(
+        "\n(µm at the eye; CRB = Cramér–Rao bound of Δx, — where P1 clips; targets: clean RMS ≤ 1.5, \
+         |bias| ≤ 0.3, noisy RMS ≤ 1.5 + 2·CRB, combined RMS ≤ 4, all ≥ 95 % used)\n{} of {} cells \
+         meet their target",
+        rows.len() - missed,
+        rows.len()
+    );
+    Ok(())
+}
+
+fn verdict(r: &MatrixRow) -> String {
+    let t = match r.target {
+        overshoot_core::imaging::conditions::Target::Clean => "clean",
+        overshoot_core::imaging::conditions::Target::Noisy => "noisy",
+        overshoot_core::imaging::conditions::Target::Combined => "comb.",
+    };
+    format!("{t} {}", if r.meets_target(0.0) { "ok" } else { "MISS" })
+}
+
 pub fn accuracy(a: BenchAccuracyArgs) -> Result<()> {
     anyhow::ensure!(a.frames >= 1, "--frames must be ≥ 1");
+    if a.matrix {
+        return matrix(&a);
+    }
     let (sweeps, source) = match a.renderer {
         AccuracyRenderer::Test => (
             standard_sweeps(a.frames, a.seed, a.mm_per_px),

@@ -116,6 +116,24 @@ pub fn study_template() -> RenderSpec {
     s
 }
 
+/// Frame `k` of a case: `template` with its own noise seed and a random
+/// sub-pixel placement (P1 centre uniform in ±15 px around the frame
+/// centre, P4 − P1 uniform in ±20 px × ±5 px), and the generator that drew
+/// it (for further random choices of the frame).
+pub fn random_placement(template: &RenderSpec, seed: u64, k: usize) -> (RenderSpec, Rng) {
+    let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37_79B9));
+    let mut spec = template.clone();
+    spec.seed = seed.wrapping_add(k as u64);
+    let (cx, cy) = (spec.width_px as f64 / 2.0, spec.height_px as f64 / 2.0);
+    spec.place(
+        cx + rng.range(-15.0, 15.0),
+        cy + rng.range(-15.0, 15.0),
+        rng.range(-20.0, 20.0),
+        rng.range(-5.0, 5.0),
+    );
+    (spec, rng)
+}
+
 /// Run one case.
 pub fn run_case(
     label: &str,
@@ -130,16 +148,7 @@ pub fn run_case(
     let results: Vec<FrameResult> = (0..frames)
         .into_par_iter()
         .map(|k| {
-            let mut rng = Rng::new(seed ^ (k as u64).wrapping_mul(0x9E37_79B9));
-            let mut spec = template.clone();
-            spec.seed = seed.wrapping_add(k as u64);
-            let (cx, cy) = (spec.width_px as f64 / 2.0, spec.height_px as f64 / 2.0);
-            spec.place(
-                cx + rng.range(-15.0, 15.0),
-                cy + rng.range(-15.0, 15.0),
-                rng.range(-20.0, 20.0),
-                rng.range(-5.0, 5.0),
-            );
+            let (mut spec, mut rng) = random_placement(template, seed, k);
             for ring in [&mut spec.p1, &mut spec.p4] {
                 ring.missing.clear();
                 while ring.missing.len() < missing_per_ring.min(ring.n_leds) {

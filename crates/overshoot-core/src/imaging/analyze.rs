@@ -1,8 +1,11 @@
 //! Whole-recording analysis: stream frames from a [`FrameSource`] through
 //! the ordered parallel pipeline ([`super::pipeline`]) and return one
 //! [`FrameDetection`] per frame, in frame order. Memory: one decoded frame
-//! per worker, whatever the recording length.
+//! per worker, whatever the recording length. The significant bit depth of
+//! 16-bit recordings that do not state it is inferred once, from a few
+//! frames ([`super::depth`]), before the run.
 
+use super::depth::recording_depth;
 use super::detect::{DetectParams, FrameDetection, detect_frame};
 use super::pipeline::detect_range;
 use super::source::FrameSource;
@@ -59,7 +62,13 @@ pub fn analyze_source(
         0 => default_workers(),
         w => w,
     };
-    let detect = |f: &super::Frame| detect_frame(f, &opts.params, opts.keep_spots);
+    // One sample layout for every frame (stated, or inferred once from a
+    // few frames), so that the thresholds do not vary from frame to frame.
+    let mut params = opts.params.clone();
+    if params.spots.sample_layout.is_none() {
+        params.spots.sample_layout = Some(recording_depth(source).layout);
+    }
+    let detect = |f: &super::Frame| detect_frame(f, &params, opts.keep_spots);
     detect_range(
         source,
         first..n,

@@ -10,6 +10,11 @@
 //! ```
 //!
 //! Every key is optional; unknown keys are refused so that typos are caught.
+//! `"significant_bits": 12` states the depth of data in 16-bit frames
+//! (8…16): LSB-aligned values must stay within 0…2^b − 1, MSB-aligned ones
+//! (multiples of 2^(16−b)) are shifted down; 8 turns 16-bit frames into
+//! 8-bit ones. Without it the depth is inferred from the data
+//! ([`super::depth`]).
 
 use super::error::{ImagingError, Result};
 use super::frame::Frame;
@@ -40,28 +45,61 @@ pub struct Sidecar {
     pub description: Option<String>,
 }
 
+/// Key of the sidecar that states the significant bits of 16-bit frames
+/// (read beside [`Sidecar`], which keeps its fields).
+pub const SIGNIFICANT_BITS_KEY: &str = "significant_bits";
+
 impl Sidecar {
     /// Read the sidecar of `dir`, if there is one.
     pub fn find(dir: &Path) -> Result<Option<Sidecar>> {
+        Ok(Sidecar::find_with_depth(dir)?.map(|(s, _)| s))
+    }
+
+    /// Read the sidecar of `dir` and its `significant_bits` (8…16), if any.
+    pub fn find_with_depth(dir: &Path) -> Result<Option<(Sidecar, Option<u8>)>> {
         for name in SIDECAR_NAMES {
             let p = dir.join(name);
             if !p.exists() {
                 continue;
             }
             let text = std::fs::read_to_string(&p).map_err(|e| ImagingError::io(&p, e))?;
-            let parsed: std::result::Result<Sidecar, String> = if name.ends_with(".json") {
-                serde_json::from_str(&text).map_err(|e| {
-                    let line = e.line();
-                    format!("line {line}: {e}")
-                })
-            } else {
-                toml::from_str(&text).map_err(|e| e.to_string())
-            };
-            return parsed.map(Some).map_err(|message| ImagingError::Header {
+            let header = |message: String| ImagingError::Header {
                 path: p.clone(),
                 line: None,
                 message,
-            });
+            };
+            let (bits, parsed) = if name.ends_with(".json") {
+                let mut v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+                    let line = e.line();
+                    header(format!("line {line}: {e}"))
+                })?;
+                let bits = v
+                    .as_object_mut()
+                    .and_then(|o| o.remove(SIGNIFICANT_BITS_KEY))
+                    .map(|b| b.as_u64());
+                (bits, serde_json::from_value(v).map_err(|e| e.to_string()))
+            } else {
+                let mut v: toml::Table =
+                    toml::from_str(&text).map_err(|e| header(e.to_string()))?;
+                let bits = v
+                    .remove(SIGNIFICANT_BITS_KEY)
+                    .map(|b| b.as_integer().and_then(|i| u64::try_from(i).ok()));
+                (
+                    bits,
+                    v.try_into().map_err(|e: toml::de::Error| e.to_string()),
+                )
+            };
+            let sidecar: Sidecar = parsed.map_err(header)?;
+            let bits = match bits {
+                None => None,
+                Some(Some(b @ 8..=16)) => Some(b as u8),
+                Some(_) => {
+                    return Err(header(format!(
+                        "`{SIGNIFICANT_BITS_KEY}` must be an integer in 8..=16"
+                    )));
+                }
+            };
+            return Ok(Some((sidecar, bits)));
         }
         Ok(None)
     }
@@ -80,6 +118,8 @@ pub struct FolderSource {
     dir: PathBuf,
     files: Vec<PathBuf>,
     meta: VideoMetadata,
+    /// The sidecar's `significant_bits`, applied to every 16-bit frame.
+    significant_bits: Option<u8>,
 }
 
 impl FolderSource {
@@ -102,8 +142,8 @@ impl FolderSource {
         if files.is_empty() {
             return Err(ImagingError::Empty { path: dir.into() });
         }
-        let sidecar = Sidecar::find(dir)?.unwrap_or_default();
-        let first = decode_file(&files[0], 0)?;
+        let (sidecar, significant_bits) = Sidecar::find_with_depth(dir)?.unwrap_or_default();
+        let first = apply_depth(decode_file(&files[0], 0)?, significant_bits, &files[0])?;
         let meta = VideoMetadata {
             format: "folder".into(),
             width_px: first.width_px,
@@ -121,6 +161,7 @@ impl FolderSource {
             dir: dir.into(),
             files,
             meta,
+            significant_bits,
         })
     }
 
@@ -145,7 +186,7 @@ impl FrameSource for FolderSource {
             frame: i,
             count: self.files.len(),
         })?;
-        let f = decode_file(path, i)?;
+        let f = apply_depth(decode_file(path, i)?, self.significant_bits, path)?;
         if f.width_px != self.meta.width_px
             || f.height_px != self.meta.height_px
             || f.bit_depth != self.meta.bit_depth
@@ -170,7 +211,53 @@ impl FrameSource for FolderSource {
             dir: self.dir.clone(),
             files: self.files.clone(),
             meta: self.meta.clone(),
+            significant_bits: self.significant_bits,
         }))
+    }
+
+    fn depth_stated(&self) -> bool {
+        self.significant_bits.is_some()
+    }
+}
+
+/// Give a 16-bit frame the sidecar's significant bits: LSB-aligned values
+/// are kept (and must fit), MSB-aligned ones (every value a multiple of
+/// 2^(16−b)) shifted down; 8 bits become 8-bit storage. 8-bit frames and
+/// frames without a stated depth pass unchanged.
+fn apply_depth(frame: Frame, bits: Option<u8>, path: &Path) -> Result<Frame> {
+    let (Some(b), super::frame::Pixels::U16(d)) = (bits, &frame.pixels) else {
+        return Ok(frame);
+    };
+    if b >= 16 {
+        return Ok(frame);
+    }
+    let (max, or) = d.iter().fold((0u16, 0u16), |(m, o), &v| (m.max(v), o | v));
+    let limit = ((1u32 << b) - 1) as u16;
+    let shift = if max <= limit {
+        0
+    } else if or.trailing_zeros() >= 16 - b as u32 {
+        16 - b as u32
+    } else {
+        return Err(ImagingError::CorruptFrame {
+            path: path.into(),
+            frame: frame.index,
+            offset: None,
+            message: format!(
+                "value {max} exceeds the {limit} that `{SIGNIFICANT_BITS_KEY}` = {b} allows \
+                 (and the values are not {b}-bit data shifted up); fix or remove the key"
+            ),
+        });
+    };
+    let (index, w, h) = (frame.index, frame.width_px, frame.height_px);
+    let mut frame = frame;
+    let mut data = frame.take_u16_buffer();
+    if shift > 0 {
+        data.iter_mut().for_each(|v| *v >>= shift);
+    }
+    if b == 8 {
+        Frame::from_u8(index, w, h, data.into_iter().map(|v| v as u8).collect())
+    } else {
+        Frame::from_u16(index, w, h, b, data)
     }
 }
 

@@ -28,10 +28,17 @@
 pub mod accuracy;
 pub mod analyze;
 pub mod circle_fit;
+pub mod conditions;
+pub mod crb;
+pub mod depth;
+#[cfg(test)]
+mod depth_tests;
 pub mod detect;
+pub mod diagnose;
 pub mod error;
 pub mod folder;
 pub mod frame;
+pub mod levels;
 pub mod metadata;
 pub mod mraw;
 pub mod pipeline;

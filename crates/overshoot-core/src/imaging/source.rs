@@ -41,6 +41,14 @@ pub trait FrameSource: Send {
     fn parallel_reader(&self) -> Option<Box<dyn FrameSource>> {
         None
     }
+
+    /// True when the recording states its significant bit depth (an MRAW
+    /// header, a folder sidecar's `significant_bits`), so that 16-bit frames
+    /// with `bit_depth` 16 are genuinely 16-bit and their levels are not
+    /// inferred ([`super::depth`]). Default false.
+    fn depth_stated(&self) -> bool {
+        false
+    }
 }
 
 /// Frames held in memory (tests, benches, rendered recordings); parallel
@@ -151,6 +159,9 @@ impl FrameSource for Overridden {
     }
     fn read_frame_into(&mut self, i: usize, frame: &mut Frame) -> Result<()> {
         self.inner.read_frame_into(i, frame)
+    }
+    fn depth_stated(&self) -> bool {
+        self.inner.depth_stated()
     }
     fn parallel_reader(&self) -> Option<Box<dyn FrameSource>> {
         Some(Box::new(Overridden {

@@ -58,6 +58,7 @@
 //! in digital numbers (DN) above the local background.
 
 use super::frame::{Frame, Pixels};
+use super::levels::{SampleLayout, depth_is_stated};
 use super::rank::{RankScratch, kth_smallest_u16};
 use super::saturated::{CensoredFitParams, FitPixel, fit_censored_gaussian};
 use serde::{Deserialize, Serialize};
@@ -73,7 +74,9 @@ pub struct SpotParams {
     pub tile_blocks: usize,
     /// Detection threshold in noise σ. Default 6.
     pub k_sigma: f64,
-    /// Minimal contrast as a fraction of full scale. Default 0.02.
+    /// Minimal contrast as a fraction of the data's full scale (the clip
+    /// level of their significant bits, stated or inferred:
+    /// [`super::levels`]), never of a wider container's. Default 0.02.
     pub min_contrast: f64,
     /// Centroid level as a fraction of the spot's peak above background. Default 0.15.
     pub level_frac: f64,
@@ -114,6 +117,13 @@ pub struct SpotParams {
     /// The fit also takes a background gradient (a dim neighbour's wing,
     /// e.g. P2 3.3 px beside P1). Default true.
     pub saturated_fit_gradient: bool,
+    /// How the samples of 16-bit frames whose `bit_depth` says 16 fill their
+    /// words (significant bits, shift); `None` = inferred from each frame
+    /// ([`super::levels`]). [`super::analyze_source`] sets it once per
+    /// recording ([`super::depth`]) so that every frame gets the same
+    /// levels. Frames that state their depth (8-bit, or `bit_depth` < 16)
+    /// ignore it. Default `None`.
+    pub sample_layout: Option<SampleLayout>,
 }
 
 impl Default for SpotParams {
@@ -137,6 +147,7 @@ impl Default for SpotParams {
             saturated_margin_px: 1,
             saturated_min_clipped_frac: 0.2,
             saturated_fit_gradient: true,
+            sample_layout: None,
         }
     }
 }
@@ -165,6 +176,16 @@ pub struct SpotStats {
     pub noise_dn: f64,
     /// Windows examined at full resolution.
     pub windows: usize,
+    /// Clip level used [DN] (the data's full scale, [`super::levels`]).
+    #[serde(default)]
+    pub clip_dn: u32,
+    /// Detection contrast above the local background [DN]:
+    /// max(`k_sigma`·σ, `min_contrast`·clip level).
+    #[serde(default)]
+    pub contrast_dn: f64,
+    /// Largest pixel value of the frame [DN].
+    #[serde(default)]
+    pub max_dn: u32,
 }
 
 /// Find spots in a frame.
@@ -182,12 +203,17 @@ impl Px for u16 {}
 
 fn find_spots_in<T: Px>(data: &[T], frame: &Frame, p: &SpotParams) -> (Vec<Spot>, SpotStats) {
     let (w, h) = (frame.width_px as usize, frame.height_px as usize);
-    let full = frame.max_value();
     let b = p.block_px.max(1);
-    let noise = noise_sigma(data, w, h, p.noise_row_step.max(1), full);
-    let contrast = (p.min_contrast * full as f64).max(p.k_sigma * noise);
+    let (noise, or_bits) = noise_sigma(data, w, h, p.noise_row_step.max(1), frame.max_value());
     let (cw, ch) = (w.div_ceil(b), h.div_ceil(b));
     let coarse = block_max(data, w, h, b);
+    let max_dn = coarse.iter().copied().max().unwrap_or(0) as u32;
+    let layout = frame_layout(frame, p, max_dn, or_bits);
+    // Clip level and thresholds from the data's significant bits, and a
+    // noise floor of half a quantisation step (MSB-aligned data step by 2^s).
+    let full = layout.clip_dn();
+    let noise = noise.max(0.5 * layout.step_dn() as f64);
+    let contrast = (p.min_contrast * full as f64).max(p.k_sigma * noise);
     let bg = tile_background(&coarse, cw, ch, p.tile_blocks.max(1));
     let tb = p.tile_blocks.max(1);
     let mut mask = vec![false; cw * ch];
@@ -229,19 +255,43 @@ fn find_spots_in<T: Px>(data: &[T], frame: &Frame, p: &SpotParams) -> (Vec<Spot>
         SpotStats {
             noise_dn: noise,
             windows: rects.len(),
+            clip_dn: full,
+            contrast_dn: contrast,
+            max_dn,
         },
     )
 }
 
-/// Robust noise σ from horizontal differences (histogram median, interpolated).
-fn noise_sigma<T: Px>(data: &[T], w: usize, h: usize, step: usize, full: u32) -> f64 {
+/// How the frame's samples fill their words: stated by the frame (8-bit, or
+/// `bit_depth` < 16), by the parameters, or inferred from its largest value
+/// `max_dn` and the OR of its sampled values.
+pub(crate) fn frame_layout(
+    frame: &Frame,
+    p: &SpotParams,
+    max_dn: u32,
+    or_bits: u32,
+) -> SampleLayout {
+    let sixteen = matches!(frame.pixels, Pixels::U16(_));
+    if depth_is_stated(frame.bit_depth, sixteen) {
+        return SampleLayout::stated(frame.bit_depth);
+    }
+    p.sample_layout
+        .unwrap_or_else(|| SampleLayout::infer(max_dn, or_bits, frame.bit_depth))
+}
+
+/// Robust noise σ from horizontal differences (histogram median,
+/// interpolated), and the bitwise OR of the values visited (for the
+/// quantisation step, [`super::levels`]).
+fn noise_sigma<T: Px>(data: &[T], w: usize, h: usize, step: usize, full: u32) -> (f64, u32) {
     let nb = (full as usize + 1).min(4096);
     // Four interleaved counters per bin: consecutive differences, mostly in
     // the same few bins, then do not wait on each other's increments.
     let mut lanes = vec![[0u32; 4]; nb];
     let mut n = 0u64;
+    let mut or_bits = 0u32;
     for y in (0..h).step_by(step) {
         let row = &data[y * w..(y + 1) * w];
+        or_bits |= row.iter().fold(0u32, |a, &v| a | v.into());
         for (j, pair) in row.windows(2).enumerate() {
             let d = (pair[1].into() as i64 - pair[0].into() as i64).unsigned_abs() as usize;
             lanes[d.min(nb - 1)][j & 3] += 1;
@@ -249,7 +299,7 @@ fn noise_sigma<T: Px>(data: &[T], w: usize, h: usize, step: usize, full: u32) ->
         n += w.saturating_sub(1) as u64;
     }
     if n == 0 {
-        return 0.5;
+        return (0.5, or_bits);
     }
     let hist: Vec<u32> = lanes.iter().map(|l| l.iter().sum()).collect();
     let half = n as f64 / 2.0;
@@ -266,7 +316,7 @@ fn noise_sigma<T: Px>(data: &[T], w: usize, h: usize, step: usize, full: u32) ->
         }
         acc += c;
     }
-    (1.4826 * med / std::f64::consts::SQRT_2).max(0.5)
+    ((1.4826 * med / std::f64::consts::SQRT_2).max(0.5), or_bits)
 }
 
 /// Maxima over b×b blocks (edge blocks may be partial). Each block row is

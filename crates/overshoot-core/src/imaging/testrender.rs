@@ -17,6 +17,14 @@
 //! Clutter: P2 (a dim copy of the P1 ring at 0.85 of its radius), P3 (a large
 //! dim blurred ring at 1.8× radius), and stray reflections.
 //!
+//! Camera conditions (issue 17): motion blur — every spot drawn at
+//! `motion_steps` evenly spaced positions along the segment ± `motion_px`/2
+//! about its centre, each with 1/steps of its amplitude (the mean position,
+//! i.e. the truth, stays the centre); vignetting — background and signal
+//! multiplied by V = 1 − v·ρ², ρ the distance from the frame centre over the
+//! half-diagonal, before the noise (shot noise follows the attenuated
+//! signal).
+//!
 //! Units: pixels and DN.
 
 use super::frame::Frame;
@@ -101,6 +109,12 @@ pub struct RenderSpec {
     /// Shot-noise variance per DN of signal.
     pub shot_gain: f64,
     pub seed: u64,
+    /// Motion of every spot during the exposure [px] (x, y); (0, 0) = none.
+    #[serde(default)]
+    pub motion_px: (f64, f64),
+    /// Vignetting v: relative loss at the frame corners (0 = none).
+    #[serde(default)]
+    pub vignetting: f64,
 }
 
 /// Exact truth of a rendered frame.
@@ -159,6 +173,8 @@ impl RenderSpec {
             read_noise_dn: 2.0,
             shot_gain: 0.05,
             seed: 1,
+            motion_px: (0.0, 0.0),
+            vignetting: 0.0,
         }
     }
 
@@ -335,52 +351,85 @@ fn add_disc(
     }
 }
 
-/// Render one frame and its truth.
-pub fn render(spec: &RenderSpec, index: usize) -> (Frame, RenderTruth) {
+/// Draw a spot, smeared over the exposure when the spec moves (see the
+/// module doc).
+fn add_moving_spot(
+    canvas: &mut [f64],
+    spec: &RenderSpec,
+    cx: f64,
+    cy: f64,
+    amp: f64,
+    shape: SpotShape,
+) {
     let (w, h) = (spec.width_px as usize, spec.height_px as usize);
-    let mut canvas = vec![0.0f64; w * h];
     let blur = spec.blur_sigma_px.max(0.0);
+    let (mx, my) = spec.motion_px;
+    let steps = motion_steps(mx.hypot(my));
+    for k in 0..steps {
+        let t = (k as f64 + 0.5) / steps as f64 - 0.5;
+        add_spot(
+            canvas,
+            w,
+            h,
+            cx + t * mx,
+            cy + t * my,
+            amp / steps as f64,
+            shape,
+            blur,
+        );
+    }
+}
+
+/// Positions a smear of `length_px` is drawn at (4 per pixel, ≥ 1).
+fn motion_steps(length_px: f64) -> usize {
+    if length_px > 0.0 {
+        (4.0 * length_px).ceil() as usize + 1
+    } else {
+        1
+    }
+}
+
+/// The noise-free signal of one ring (spots above background, before
+/// vignetting) [DN], on the spec's frame.
+pub fn ring_signal_dn(spec: &RenderSpec, ring: &RingSpec) -> Vec<f64> {
+    let mut canvas = vec![0.0f64; spec.width_px as usize * spec.height_px as usize];
+    for (x, y) in ring.spot_centres() {
+        add_moving_spot(&mut canvas, spec, x, y, ring.amplitude_dn, ring.shape);
+    }
+    canvas
+}
+
+/// The noise-free signal of everything drawn (rings, P2, P3, strays),
+/// before background and vignetting [DN].
+pub fn signal_dn(spec: &RenderSpec) -> Vec<f64> {
+    let mut canvas = vec![0.0f64; spec.width_px as usize * spec.height_px as usize];
     for ring in [&spec.p1, &spec.p4] {
         for (x, y) in ring.spot_centres() {
-            add_spot(&mut canvas, w, h, x, y, ring.amplitude_dn, ring.shape, blur);
+            add_moving_spot(&mut canvas, spec, x, y, ring.amplitude_dn, ring.shape);
         }
     }
-    if spec.p2_factor > 0.0 {
-        let mut p2 = spec.p1.clone();
-        p2.radius_px *= 0.85;
-        p2.center_x_px += 0.7;
-        p2.missing.clear();
-        for (x, y) in p2.spot_centres() {
-            let shape = SpotShape::Gaussian { sigma_px: 1.5 };
-            add_spot(
-                &mut canvas,
-                w,
-                h,
-                x,
-                y,
-                spec.p1.amplitude_dn * spec.p2_factor,
-                shape,
-                blur,
-            );
+    let clutter = [
+        (spec.p2_factor, 0.85, (0.7, 0.0), 1.5),
+        (spec.p3_factor, 1.8, (5.0, -3.0), 6.0),
+    ];
+    for (factor, scale, (ox, oy), sigma_px) in clutter {
+        if factor <= 0.0 {
+            continue;
         }
-    }
-    if spec.p3_factor > 0.0 {
-        let mut p3 = spec.p1.clone();
-        p3.radius_px *= 1.8;
-        p3.center_x_px += 5.0;
-        p3.center_y_px -= 3.0;
-        p3.missing.clear();
-        for (x, y) in p3.spot_centres() {
-            let shape = SpotShape::Gaussian { sigma_px: 6.0 };
-            add_spot(
+        let mut c = spec.p1.clone();
+        c.radius_px *= scale;
+        c.center_x_px += ox;
+        c.center_y_px += oy;
+        c.missing.clear();
+        for (x, y) in c.spot_centres() {
+            let amp = spec.p1.amplitude_dn * factor;
+            add_moving_spot(
                 &mut canvas,
-                w,
-                h,
+                spec,
                 x,
                 y,
-                spec.p1.amplitude_dn * spec.p3_factor,
-                shape,
-                blur,
+                amp,
+                SpotShape::Gaussian { sigma_px },
             );
         }
     }
@@ -388,26 +437,56 @@ pub fn render(spec: &RenderSpec, index: usize) -> (Frame, RenderTruth) {
         let shape = SpotShape::Gaussian {
             sigma_px: s.sigma_px,
         };
-        add_spot(
-            &mut canvas,
-            w,
-            h,
-            s.x_px,
-            s.y_px,
-            s.amplitude_dn,
-            shape,
-            blur,
-        );
+        add_moving_spot(&mut canvas, spec, s.x_px, s.y_px, s.amplitude_dn, shape);
     }
+    canvas
+}
+
+/// Vignetting factor V of pixel (x, y) (1 without vignetting).
+pub fn vignetting_at(spec: &RenderSpec, x: usize, y: usize) -> f64 {
+    if spec.vignetting == 0.0 {
+        return 1.0;
+    }
+    let (cx, cy) = (
+        (spec.width_px as f64 - 1.0) / 2.0,
+        (spec.height_px as f64 - 1.0) / 2.0,
+    );
+    let rho2 = ((x as f64 - cx).powi(2) + (y as f64 - cy).powi(2)) / (cx * cx + cy * cy).max(1.0);
+    1.0 - spec.vignetting * rho2
+}
+
+/// Noise-free expected value of pixel `i` given its signal `s` [DN]
+/// (background, gradient, vignetting; before noise and clipping).
+pub fn expected_dn(spec: &RenderSpec, i: usize, s: f64) -> f64 {
+    let w = spec.width_px as usize;
+    let (x, y) = (i % w, i / w);
+    vignetting_at(spec, x, y) * (spec.background_dn + spec.gradient_dn_per_px * x as f64 + s)
+}
+
+/// Noise variance of a pixel whose expected value holds `signal_dn` of
+/// spot signal (after vignetting) [DN²].
+pub fn noise_variance(spec: &RenderSpec, signal_dn: f64) -> f64 {
+    spec.read_noise_dn.powi(2) + spec.shot_gain * signal_dn.max(0.0)
+}
+
+/// Render one frame and its truth.
+pub fn render(spec: &RenderSpec, index: usize) -> (Frame, RenderTruth) {
+    let w = spec.width_px as usize;
+    let canvas = signal_dn(spec);
     let full = ((1u32 << spec.bit_depth) - 1) as f64;
     let mut rng = Rng::new(spec.seed.wrapping_mul(0x2545_F491_4F6C_DD1D) ^ index as u64);
     let noisy = spec.read_noise_dn > 0.0 || spec.shot_gain > 0.0;
     let values = canvas.iter().enumerate().map(|(i, &s)| {
         let x = (i % w) as f64;
         let mut v = spec.background_dn + spec.gradient_dn_per_px * x + s;
+        let mut s = s;
+        if spec.vignetting != 0.0 {
+            let g = vignetting_at(spec, i % w, i / w);
+            v *= g;
+            s *= g;
+        }
         if noisy {
-            let var = spec.read_noise_dn.powi(2) + spec.shot_gain * s.max(0.0);
-            v += var.sqrt() * rng.normal();
+            v += noise_variance(spec, s).sqrt() * rng.normal();
         }
         v.round().clamp(0.0, full)
     });

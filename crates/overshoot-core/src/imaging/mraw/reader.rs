@@ -204,6 +204,11 @@ impl FrameSource for MrawSource {
         &self.meta
     }
 
+    /// The header's effective bit depth states it.
+    fn depth_stated(&self) -> bool {
+        true
+    }
+
     fn read_frame(&mut self, i: usize) -> Result<Frame> {
         let mut f = Frame::empty();
         self.read_frame_into(i, &mut f)?;
