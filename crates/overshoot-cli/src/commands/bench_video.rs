@@ -368,6 +368,7 @@ fn verdict(r: &MatrixRow) -> String {
         overshoot_core::imaging::conditions::Target::Clean => "clean",
         overshoot_core::imaging::conditions::Target::Noisy => "noisy",
         overshoot_core::imaging::conditions::Target::Combined => "comb.",
+        overshoot_core::imaging::conditions::Target::Stress => "stress",
     };
     format!("{t} {}", if r.meets_target(0.0) { "ok" } else { "MISS" })
 }
