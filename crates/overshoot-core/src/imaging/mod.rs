@@ -29,6 +29,8 @@ pub mod accuracy;
 pub mod analyze;
 pub mod circle_fit;
 pub mod conditions;
+#[cfg(test)]
+mod conditions_tests;
 pub mod crb;
 pub mod depth;
 #[cfg(test)]
