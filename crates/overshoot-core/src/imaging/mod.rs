@@ -21,6 +21,16 @@
 //! thread, results put back in frame order. [`testrender`] draws frames with
 //! exact truth and [`accuracy`] measures the detector on them.
 //!
+//! Levels follow the data, not the container ([`levels`], [`depth`]): the
+//! clip level and the contrast threshold come from the significant bits —
+//! stated by an MRAW header or a folder sidecar's `significant_bits`, else
+//! inferred once per recording from a few frames — so 12-bit data in 16-bit
+//! words analyse like 8-bit ones. [`diagnose`] says why most frames of a
+//! recording were rejected and which parameter would help; [`crb`] bounds
+//! Δx on test-renderer frames and [`conditions`] runs issue 17's condition
+//! matrix (bit depth × container, noise, shape, saturation, clutter,
+//! intermittent LED, motion blur, vignetting).
+//!
 //! Coordinates: pixel centres at integer (x, y), x to the right, y down, in
 //! image pixels (`_px`); millimetres at the eye (`_mm`) through
 //! [`Calibration::mm_per_px`].
