@@ -370,7 +370,7 @@ pub fn frame_spec(c: &Condition, seed: u64, k: usize) -> RenderSpec {
     s.p1.missing.clear();
     s.p4.missing.clear();
     if let Some((every, led)) = c.missing_every
-        && k % every.max(1) == 0
+        && k.is_multiple_of(every.max(1))
     {
         s.p1.missing.push(led);
         s.p4.missing.push(led);

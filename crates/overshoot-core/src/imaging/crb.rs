@@ -86,11 +86,7 @@ pub fn ring_centre_x_crb_px(spec: &RenderSpec, which: Ring) -> Option<f64> {
             }
         }
     }
-    for a in 0..5 {
-        for b in 0..a {
-            fisher[a][b] = fisher[b][a];
-        }
-    }
+    symmetrise(&mut fisher);
     let inv = invert5(fisher)?;
     (inv[0][0] > 0.0).then(|| inv[0][0].sqrt())
 }
@@ -100,6 +96,16 @@ pub fn dx_crb_px(spec: &RenderSpec) -> Option<f64> {
     let a = ring_centre_x_crb_px(spec, Ring::P1)?;
     let b = ring_centre_x_crb_px(spec, Ring::P4)?;
     Some(a.hypot(b))
+}
+
+/// Copy the upper triangle into the lower one.
+#[allow(clippy::needless_range_loop)] // pairs (a, b) and (b, a) of one matrix
+fn symmetrise(m: &mut [[f64; 5]; 5]) {
+    for a in 1..5 {
+        for b in 0..a {
+            m[a][b] = m[b][a];
+        }
+    }
 }
 
 /// Gauss–Jordan inverse with partial pivoting; `None` if singular.
