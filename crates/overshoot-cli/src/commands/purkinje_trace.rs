@@ -85,33 +85,16 @@ impl HeaderCsv {
 
     /// All values of column `name`; an error names the file, line and column.
     pub fn column(&self, name: &str) -> Result<Vec<f64>> {
-        let Some(k) = self.header.iter().position(|h| h == name) else {
-            bail!(
-                "{}: no column `{name}` (header: {})",
-                self.path.display(),
-                self.header.join(",")
-            );
-        };
-        self.rows
-            .iter()
-            .map(|(line, fields)| {
-                let v = fields.get(k).map(String::as_str).unwrap_or("");
-                match v.parse::<f64>() {
-                    Ok(x) if x.is_finite() => Ok(x),
-                    _ => bail!(
-                        "{}:{line}: column `{name}` holds `{v}`, expected a finite number",
-                        self.path.display()
-                    ),
-                }
-            })
-            .collect()
+        self.parse_column(name, false)
     }
-}
 
-impl HeaderCsv {
     /// Column `name` with empty fields read as NaN (missing samples, e.g.
     /// the rejected frames of `analyze-video`'s trace.csv).
     pub fn column_or_nan(&self, name: &str) -> Result<Vec<f64>> {
+        self.parse_column(name, true)
+    }
+
+    fn parse_column(&self, name: &str, empty_is_nan: bool) -> Result<Vec<f64>> {
         let Some(k) = self.header.iter().position(|h| h == name) else {
             bail!(
                 "{}: no column `{name}` (header: {})",
@@ -123,13 +106,13 @@ impl HeaderCsv {
             .iter()
             .map(|(line, fields)| {
                 let v = fields.get(k).map(String::as_str).unwrap_or("");
-                if v.is_empty() {
+                if empty_is_nan && v.is_empty() {
                     return Ok(f64::NAN);
                 }
                 match v.parse::<f64>() {
                     Ok(x) if x.is_finite() => Ok(x),
                     _ => bail!(
-                        "{}:{line}: column `{name}` holds `{v}`, expected a number or nothing",
+                        "{}:{line}: column `{name}` holds `{v}`, expected a finite number",
                         self.path.display()
                     ),
                 }

@@ -95,7 +95,7 @@ mod project;
 mod sequences;
 mod stepper;
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 use std::time::Instant;
 

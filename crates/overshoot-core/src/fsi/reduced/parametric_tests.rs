@@ -2,31 +2,14 @@
 //! normal suite, the porcine scene across a 20× box in release
 //! (`cargo test --release -p overshoot-core -- --ignored parametric`).
 
-use crate::fsi::benchmarks::eye_checks;
-use crate::fsi::params::{DampingParams, FsiParams, Material, RegionPrestress};
+use crate::fsi::params::{FsiParams, Material, RegionPrestress};
 use crate::fsi::rotation::RotationProfile;
 use crate::fsi::{FsiSolver, NoControl};
-use crate::mesh::TriMesh;
 use crate::study::history_deviation::{CameraSampling, pose_deviation};
 
 use super::parametric::{ParameterBox, ParametricModel, ParametricOptions, ParametricPoint};
-
-/// A deterministic spread of points in [0, 1)^d (Halton, bases 2, 3, 5, 7, 11).
-pub(crate) fn halton(index: usize, dims: usize) -> Vec<f64> {
-    const BASES: [usize; 5] = [2, 3, 5, 7, 11];
-    (0..dims)
-        .map(|d| {
-            let b = BASES[d % BASES.len()];
-            let (mut f, mut r, mut i) = (1.0, 0.0, index + 1);
-            while i > 0 {
-                f /= b as f64;
-                r += f * (i % b) as f64;
-                i /= b;
-            }
-            r
-        })
-        .collect()
-}
+use super::tests::damped_toy_eye;
+use crate::model::fast::halton;
 
 /// A point of `bounds` from unit coordinates `u` (modulus log-uniform,
 /// pretension uniform, the damping curve's values scaled log-uniformly).
@@ -74,18 +57,6 @@ fn full_params(params: &FsiParams, point: &ParametricPoint, zonules: &str) -> Fs
     }
     p.rotation = point.rotation.clone();
     p
-}
-
-fn damped_toy_eye() -> (TriMesh, FsiParams) {
-    let mesh = eye_checks::toy_eye_mesh(8);
-    let mut params = eye_checks::toy_eye_params(
-        eye_checks::lens_material(),
-        RotationProfile::default(),
-        0.15,
-        0.5,
-    );
-    params.damping = Some(DampingParams::paper_table3(vec!["zonules".into()]));
-    (mesh, params)
 }
 
 /// Measured: see the println.

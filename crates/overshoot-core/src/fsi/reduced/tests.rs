@@ -11,7 +11,7 @@ use super::{ReducedOptions, ReducedSolver};
 
 /// The toy eye turned by the paper's trapezoid (90°, 1700 °/s), damping
 /// C(t) of Table 3 on its zonule band, to 0.15 s.
-fn damped_toy_eye() -> (TriMesh, FsiParams) {
+pub(crate) fn damped_toy_eye() -> (TriMesh, FsiParams) {
     let mesh = eye_checks::toy_eye_mesh(8);
     let mut params = eye_checks::toy_eye_params(
         eye_checks::lens_material(),
