@@ -29,7 +29,7 @@ fn porcine_box() -> Vec<KeyRange> {
 }
 
 #[test]
-#[ignore = "slow: 5 full FE porcine runs (≈ 2 min in release)"]
+#[ignore = "slow: the fast model build and 5 full FE porcine runs (282 s in release under load 3–4)"]
 fn fast_model_follows_the_full_fe_model_across_the_porcine_box() {
     let base = Scene::porcine_default();
     let ranges = porcine_box();
