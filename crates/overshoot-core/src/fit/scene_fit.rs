@@ -13,12 +13,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::fsi::output::LensPose;
 use crate::fsi::reduced::parametric::{ParametricBuild, ParametricOptions};
 use crate::model::fast::{KeyRange, training_scenes};
-use crate::model::{
-    FastModel, ForwardOverrides, ForwardRequest, ModelError, Motion, fast_supports,
-};
+use crate::model::{FastModel, ForwardOverrides, ForwardRequest, ModelError, fast_supports};
 use crate::progress::Progress;
 use crate::scene::Scene;
 use crate::scene::keys::{get_si, set_si};
@@ -132,19 +129,6 @@ fn check_params(scene: &Scene, params: &[ParamSpec]) -> Result<Vec<ParamSpec>, S
     Ok(out)
 }
 
-fn lens_poses(m: &Motion) -> Vec<LensPose> {
-    m.times_s
-        .iter()
-        .zip(m.dec_mm.iter().zip(&m.tilt_deg))
-        .map(|(&t_s, (&d, &tilt_deg))| LensPose {
-            t_s,
-            dec_mm: -d,
-            axial_mm: 0.0,
-            tilt_deg,
-        })
-        .collect()
-}
-
 /// Runs the fit of `request` (see the module doc).
 pub fn fit_scene(
     request: &SceneFitRequest,
@@ -235,8 +219,8 @@ pub fn fit_scene(
         let fast_motion = model.motion_of(&scene)?;
         let full = full_motion(&scene, request.scene_dir.clone(), &request.overrides)?;
         let deviation = pose_deviation(
-            &lens_poses(&fast_motion),
-            &lens_poses(&full),
+            &fast_motion.lens_poses(),
+            &full.lens_poses(),
             CameraSampling::default(),
         );
         let worst = deviation.map_or(f64::NAN, |d| {

@@ -68,17 +68,7 @@ fn fast_model_follows_the_full_fe_model_across_the_porcine_box() {
         let full =
             run_forward(&ForwardRequest::new(scene.clone()), &NoControl, &mut |_| {}).unwrap();
         full.completed().unwrap();
-        let fast_pose: Vec<_> = motion
-            .times_s
-            .iter()
-            .zip(motion.dec_mm.iter().zip(&motion.tilt_deg))
-            .map(|(&t_s, (&d, &tilt_deg))| crate::fsi::output::LensPose {
-                t_s,
-                dec_mm: -d,
-                axial_mm: 0.0,
-                tilt_deg,
-            })
-            .collect();
+        let fast_pose = motion.lens_poses();
         let dev = pose_deviation(
             &fast_pose,
             &full.output.lens_pose,

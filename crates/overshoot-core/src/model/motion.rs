@@ -10,6 +10,7 @@
 
 use serde::Serialize;
 
+use crate::fsi::output::LensPose;
 use crate::fsi::{FsiOutput, RotationProfile};
 use crate::optics::EyePose;
 
@@ -93,6 +94,22 @@ impl Motion {
             }
         }
         Ok(())
+    }
+
+    /// The motion as the solver's lens-pose history (decentration back to
+    /// the solver's sense, `LensPose::dec_mm = −dec_plus_x`; no axial part),
+    /// e.g. for `study::history_deviation`.
+    pub fn lens_poses(&self) -> Vec<LensPose> {
+        self.times_s
+            .iter()
+            .zip(self.dec_mm.iter().zip(&self.tilt_deg))
+            .map(|(&t_s, (&dec_plus_x_mm, &tilt_deg))| LensPose {
+                t_s,
+                dec_mm: -dec_plus_x_mm,
+                axial_mm: 0.0,
+                tilt_deg,
+            })
+            .collect()
     }
 
     /// The optics' pose of sample `i`.

@@ -793,14 +793,20 @@ fn damping_levels(params: &FsiParams, opts: &ReducedOptions) -> Result<Vec<f64>,
     // (coarse, 24 states, shift 12 Δt), the ends alone (5, 400 Pa·s) gave
     // 1.9 / 2.1 / 1.5 % (dec / tilt / eq. 4), three levels (5, 45, 400)
     // 0.6 / 0.2 / 0.8 %
+    Ok(levels_between(lo, hi))
+}
+
+/// Damping levels from `lo` to `hi` (Pa·s), one per factor 10, both ends
+/// included (`lo` at least 10⁻³ `hi`); `[0]` without damping.
+fn levels_between(lo: f64, hi: f64) -> Vec<f64> {
     if !(hi > 0.0) {
-        return Ok(vec![0.0]);
+        return vec![0.0];
     }
     let lo = lo.max(1e-3 * hi);
     let intervals = ((hi / lo).log10().ceil() as usize).max(1);
-    Ok((0..=intervals)
+    (0..=intervals)
         .map(|k| lo * (hi / lo).powf(k as f64 / intervals as f64))
-        .collect())
+        .collect()
 }
 
 /// The largest |ω| of the run's rotation (sampled at every step).

@@ -58,11 +58,11 @@ use crate::mesh::TriMesh;
 use super::super::error::FsiError;
 use super::super::operators::Operators;
 use super::super::output::{FsiOutput, NoControl, RunControl, RunStats};
-use super::super::params::{DampingParams, FsiParams, Material, RegionPrestress};
+use super::super::params::{FsiParams, Material, RegionPrestress};
 use super::super::rotation::RotationProfile;
 use super::super::solver::FsiSolver;
 use super::project::{ReducedOperators, project_stiffness};
-use super::{ReducedOptions, ReducedSolver, ReducedState, damping_levels, krylov_vectors};
+use super::{ReducedOptions, ReducedSolver, ReducedState, krylov_vectors, levels_between};
 
 /// The box of parameters one build serves.
 #[derive(Clone, Debug, PartialEq)]
@@ -222,20 +222,7 @@ impl ParametricModel {
         let s_ref = bounds.zonule_pretension_pa.0;
         let s_hi = bounds.zonule_pretension_pa.1;
         let c_box = bounds.damping_pa_s;
-        let damping_levels_pa_s = {
-            let mut p = params.clone();
-            p.damping = Some(DampingParams {
-                control_points: vec![(0.0, c_box.0), (1.0, c_box.1)],
-                ..params.damping.clone().unwrap_or_else(|| DampingParams {
-                    regions: zonules.to_vec(),
-                    control_points: Vec::new(),
-                    level_tolerance: 0.5,
-                    fixed_level_pa_s: None,
-                })
-            });
-            p.time.end_s = p.time.end_s.max(1.0);
-            damping_levels(&p, &ReducedOptions::default())?
-        };
+        let damping_levels_pa_s = levels_between(c_box.0, c_box.1);
         let base_opts = ReducedOptions {
             states_per_sequence: opts.states_per_sequence,
             damping_levels_pa_s: damping_levels_pa_s.clone(),
