@@ -40,6 +40,8 @@ enum Command {
     AnalyzeVideo(commands::analyze_video::AnalyzeVideoArgs),
     /// Fit scene values (zonular modulus, damping, ...) to a recorded Δx trace.
     Fit(commands::fit::FitArgs),
+    /// Diagnose the sim-to-real gap: where, which effect term, how much.
+    Diagnose(commands::diagnose::DiagnoseArgs),
     /// Run the FSI solver on a scene or a case file and write CSV/JSON/ParaView output.
     Simulate(commands::simulate::SimulateArgs),
     /// Benchmarks printing medians (`bench optics`, `bench video`, `bench video-accuracy`, ...).
@@ -59,6 +61,7 @@ fn main() -> std::process::ExitCode {
         Command::Mesh(args) => commands::mesh::run(args),
         Command::AnalyzeVideo(args) => commands::analyze_video::run(args),
         Command::Fit(args) => commands::fit::run(args),
+        Command::Diagnose(args) => commands::diagnose::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Bench(args) => commands::bench::run(args),
     };

@@ -22,6 +22,8 @@ pub enum BenchWhat {
     Mesh(super::bench_mesh::BenchMeshArgs),
     /// FSI solver: assembly, factorisation, refactorisation and step times at three mesh sizes.
     Fsi(Box<super::bench_fsi::BenchFsiArgs>),
+    /// A fit of the bundled synthetic recording end to end: build, evaluations, time per evaluation.
+    Fit(super::bench_fit::BenchFitArgs),
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
@@ -31,6 +33,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         BenchWhat::VideoAccuracy(a) => super::bench_video::accuracy(a),
         BenchWhat::Mesh(a) => super::bench_mesh::run(a),
         BenchWhat::Fsi(a) => super::bench_fsi::run(*a),
+        BenchWhat::Fit(a) => super::bench_fit::run(a),
     }
 }
 

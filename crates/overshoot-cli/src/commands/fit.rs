@@ -17,6 +17,7 @@ use clap::Args;
 use overshoot_core::fit::scene_fit::{RecordedTarget, SceneFitRequest, SceneFitResult, fit_scene};
 use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
 use overshoot_core::fit::{FitOptions, ParamSpec};
+use overshoot_core::fsi::reduced::parametric::ParametricOptions;
 use overshoot_core::imaging::{
     AnalyzeOptions, Calibration, MetadataOverrides, RecordedTraces, analyze_source, open_video,
 };
@@ -59,7 +60,7 @@ pub struct FitArgs {
     pub json: bool,
 }
 
-fn parse_window(text: &str) -> Result<(f64, f64)> {
+pub(crate) fn parse_window(text: &str) -> Result<(f64, f64)> {
     let (a, b) = text.split_once("..").with_context(|| {
         format!("--window-s {text}: expected A..B in seconds, e.g. -0.005..0.15")
     })?;
@@ -78,7 +79,7 @@ fn parse_window(text: &str) -> Result<(f64, f64)> {
 }
 
 /// The recorded trace on the stop axis.
-fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget> {
+pub(crate) fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget> {
     let is_csv = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
@@ -135,7 +136,7 @@ fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget> {
     })
 }
 
-fn fit_json(result: &SceneFitResult) -> Value {
+pub(crate) fn fit_json(result: &SceneFitResult) -> Value {
     let r = &result.report;
     let entry = |p: &overshoot_core::fit::ParamReport| {
         json!({
@@ -172,6 +173,7 @@ fn fit_json(result: &SceneFitResult) -> Value {
         "dof": r.dof,
         "correlation": r.correlation,
         "evaluations": r.evaluations,
+        "evaluation_times": result.evaluation_times,
         "wall_s": result.wall_s,
         "fit_wall_s": r.wall_s,
         "model": result.model,
@@ -197,7 +199,7 @@ fn residuals_csv(result: &SceneFitResult) -> String {
 }
 
 /// Writes `text` to `path` through a temporary file and a rename.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = path.with_extension("part");
     std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))
@@ -238,6 +240,7 @@ pub fn run(args: FitArgs) -> Result<()> {
         refine_above: 0.02,
         full_check: !args.no_full_check,
         options: FitOptions::default(),
+        fast_options: ParametricOptions::default(),
     };
     let report = |f: f64, stage: &str| {
         if !stage.is_empty() {

@@ -103,36 +103,109 @@ fn frame(img: &mut RgbImage, p: &Panel) {
 
 /// Writes the plot of `result` to `path`.
 pub fn write_fit_png(path: &Path, result: &SceneFitResult) -> Result<()> {
+    write_traces_png(
+        path,
+        &result.times_from_stop_s,
+        &result.data_mm,
+        &result.sigma_mm,
+        &[(&result.fitted_mm, [30, 90, 220])],
+    )
+}
+
+/// Data (dots) and any number of model traces (lines, one colour each) on
+/// the stop axis, and below them each trace's residual `(model − data)/σ`
+/// in its colour.
+pub fn write_traces_png(
+    path: &Path,
+    t: &[f64],
+    data_mm: &[f64],
+    sigma_mm: &[f64],
+    lines: &[(&[f64], [u8; 3])],
+) -> Result<()> {
     let mut img = RgbImage::from_pixel(W, H, Rgb([255, 255, 255]));
-    let t = &result.times_from_stop_s;
     let x = range(t.iter().copied());
     let top = Panel {
         x,
-        y: range(result.data_mm.iter().chain(&result.fitted_mm).copied()),
+        y: range(
+            data_mm
+                .iter()
+                .chain(lines.iter().flat_map(|(l, _)| l.iter()))
+                .copied(),
+        ),
         top: MARGIN / 2,
         bottom: SPLIT,
     };
-    let residual: Vec<f64> = (0..t.len())
-        .map(|i| (result.fitted_mm[i] - result.data_mm[i]) / result.sigma_mm[i])
+    let residuals: Vec<Vec<f64>> = lines
+        .iter()
+        .map(|(l, _)| {
+            (0..t.len())
+                .map(|i| (l[i] - data_mm[i]) / sigma_mm[i])
+                .collect()
+        })
         .collect();
     let bottom = Panel {
         x,
-        y: range(residual.iter().copied()),
+        y: range(residuals.iter().flatten().copied()),
         top: SPLIT + 30,
         bottom: H - MARGIN / 2,
     };
     frame(&mut img, &top);
     frame(&mut img, &bottom);
     for i in 0..t.len() {
-        dot(&mut img, top.px(t[i], result.data_mm[i]), Rgb([30, 30, 30]));
-        dot(&mut img, bottom.px(t[i], residual[i]), Rgb([200, 60, 40]));
-        if i > 0 {
-            line(
-                &mut img,
-                top.px(t[i - 1], result.fitted_mm[i - 1]),
-                top.px(t[i], result.fitted_mm[i]),
-                Rgb([30, 90, 220]),
-            );
+        dot(&mut img, top.px(t[i], data_mm[i]), Rgb([30, 30, 30]));
+        for ((l, c), r) in lines.iter().zip(&residuals) {
+            dot(&mut img, bottom.px(t[i], r[i]), Rgb(*c));
+            if i > 0 {
+                line(
+                    &mut img,
+                    top.px(t[i - 1], l[i - 1]),
+                    top.px(t[i], l[i]),
+                    Rgb(*c),
+                );
+            }
+        }
+    }
+    img.save(path)
+        .with_context(|| format!("writing {}", path.display()))
+}
+
+/// A bar per labelled value (e.g. a phase's residual z), positive up,
+/// red where `flagged`.
+pub fn write_bars_png(path: &Path, bars: &[(String, f64, bool)]) -> Result<()> {
+    const BW: u32 = 800;
+    const BH: u32 = 400;
+    let mut img = RgbImage::from_pixel(BW, BH, Rgb([255, 255, 255]));
+    let max = bars
+        .iter()
+        .map(|b| b.1.abs())
+        .filter(|v| v.is_finite())
+        .fold(1.0, f64::max);
+    let zero = BH / 2;
+    let n = bars.len().max(1) as u32;
+    let slot = (BW - 2 * MARGIN) / n;
+    for x in MARGIN..BW - MARGIN {
+        img.put_pixel(x, zero, Rgb([120, 120, 120]));
+    }
+    for (k, (_, v, flagged)) in bars.iter().enumerate() {
+        if !v.is_finite() {
+            continue;
+        }
+        let h = ((v.abs() / max) * (zero - MARGIN) as f64) as u32;
+        let (y0, y1) = if *v >= 0.0 {
+            (zero - h, zero)
+        } else {
+            (zero, zero + h)
+        };
+        let c = if *flagged {
+            Rgb([200, 60, 40])
+        } else {
+            Rgb([90, 120, 200])
+        };
+        let x0 = MARGIN + k as u32 * slot + slot / 5;
+        for x in x0..x0 + 3 * slot / 5 {
+            for y in y0..=y1.min(BH - 1) {
+                img.put_pixel(x, y, c);
+            }
         }
     }
     img.save(path)

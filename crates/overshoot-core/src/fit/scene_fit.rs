@@ -24,7 +24,9 @@ use crate::study::history_deviation::{CameraSampling, HistoryDeviation, pose_dev
 use super::param::{ParamSpec, Scale};
 use super::report::FitReport;
 use super::run::{FitError, FitOptions, fit};
-use super::scene_model::{BASELINE_KEY, Engine, STOP_OFFSET_KEY, SceneTraceModel, full_motion};
+use super::scene_model::{
+    BASELINE_KEY, Engine, EvaluationTimes, STOP_OFFSET_KEY, SceneTraceModel, full_motion,
+};
 use super::target::{Target, TargetError};
 
 /// A recorded Δx trace on the stop axis.
@@ -59,6 +61,8 @@ pub struct SceneFitRequest {
     /// `false`: no closing full run (the report says so).
     pub full_check: bool,
     pub options: FitOptions,
+    /// How the fast model is built (when it is used).
+    pub fast_options: ParametricOptions,
 }
 
 /// The closing full FE run at the optimum.
@@ -89,6 +93,9 @@ pub struct SceneFitResult {
     pub data_mm: Vec<f64>,
     pub sigma_mm: Vec<f64>,
     pub fitted_mm: Vec<f64>,
+    /// The evaluations of the fit's model (the refining model's when
+    /// refined), with their time split into motion and optics.
+    pub evaluation_times: EvaluationTimes,
     pub wall_s: f64,
 }
 
@@ -129,26 +136,55 @@ fn check_params(scene: &Scene, params: &[ParamSpec]) -> Result<Vec<ParamSpec>, S
     Ok(out)
 }
 
-/// Runs the fit of `request` (see the module doc).
-pub fn fit_scene(
-    request: &SceneFitRequest,
-    progress: &Progress,
-) -> Result<SceneFitResult, SceneFitError> {
-    let clock = Instant::now();
+/// The model a fit runs on, and why.
+pub struct EngineChoice {
+    pub engine: Engine,
+    /// Why the full model was chosen, when it was.
+    pub full_model_reason: Option<String>,
+    pub fast_build: Option<ParametricBuild>,
+}
+
+/// The fit's parameters checked against the scene, and its target
+/// windowed: the parts of [`fit_scene`] before the model.
+fn checked_inputs(request: &SceneFitRequest) -> Result<(Vec<ParamSpec>, Target), SceneFitError> {
     let params = check_params(&request.scene, &request.params)?;
     let t = &request.target;
     let mut target = Target::trace(&t.times_from_stop_s, &t.dx_mm, &t.sigma_mm)?;
     if let Some((a, b)) = request.window_s {
         target = target.window(a, b)?;
     }
-    let times: Vec<f64> = target.times_s().expect("a trace target").to_vec();
-    let keys: Vec<String> = params.iter().map(|p| p.key.clone()).collect();
+    Ok((params, target))
+}
+
+/// Chooses (and builds) the model of `request`: the fast parametric model
+/// for the box of its scene keys when it represents every one of them
+/// and `allow_fast`, else the full FE model (with the reason).
+pub fn choose_engine(
+    request: &SceneFitRequest,
+    progress: &Progress,
+) -> Result<EngineChoice, SceneFitError> {
+    let params = check_params(&request.scene, &request.params)?;
     let scene_keys: Vec<&ParamSpec> = params.iter().filter(|p| !p.nuisance).collect();
     let unsupported: Vec<&str> = scene_keys
         .iter()
         .filter(|p| !fast_supports(&p.key))
         .map(|p| p.key.as_str())
         .collect();
+    let full = |reason: String| EngineChoice {
+        engine: Engine::Full(request.overrides.clone()),
+        full_model_reason: Some(reason),
+        fast_build: None,
+    };
+    if !request.allow_fast {
+        return Ok(full("the fast model was switched off".to_string()));
+    }
+    if !unsupported.is_empty() {
+        return Ok(full(format!(
+            "the fast model does not represent {}",
+            unsupported.join(", ")
+        )));
+    }
+    progress.report(0.0, "building the fast model");
     let base_request = ForwardRequest {
         scene: request.scene.clone(),
         scene_dir: request.scene_dir.clone(),
@@ -156,48 +192,65 @@ pub fn fit_scene(
         overrides: request.overrides.clone(),
         model: crate::model::ModelKind::Full,
     };
-    let (engine, full_model_reason, fast_build) = if !request.allow_fast {
-        (
-            Engine::Full(request.overrides.clone()),
-            Some("the fast model was switched off".to_string()),
-            None,
-        )
-    } else if !unsupported.is_empty() {
-        (
-            Engine::Full(request.overrides.clone()),
-            Some(format!(
-                "the fast model does not represent {}",
-                unsupported.join(", ")
-            )),
-            None,
-        )
-    } else {
-        progress.report(0.0, "building the fast model");
-        let ranges: Vec<KeyRange> = scene_keys
-            .iter()
-            .map(|p| KeyRange {
-                key: p.key.clone(),
-                lo_si: p.lo_si,
-                hi_si: p.hi_si,
-                log: p.scale == Scale::Log,
-            })
-            .collect();
-        let training =
-            training_scenes(&request.scene, &ranges, 2 + 2 * ranges.len()).map_err(|e| {
-                SceneFitError::BadParam {
-                    key: e.to_string(),
-                    reason: "while making the training scenes".into(),
-                }
-            })?;
-        let fast = FastModel::build(
-            &base_request,
-            &training,
-            &ParametricOptions::default(),
-            &crate::fsi::NoControl,
-        )?;
-        let build = fast.parametric().build.clone();
-        (Engine::Fast(Box::new(fast)), None, Some(build))
-    };
+    let ranges: Vec<KeyRange> = scene_keys
+        .iter()
+        .map(|p| KeyRange {
+            key: p.key.clone(),
+            lo_si: p.lo_si,
+            hi_si: p.hi_si,
+            log: p.scale == Scale::Log,
+        })
+        .collect();
+    let training = training_scenes(&request.scene, &ranges, 2 + 2 * ranges.len()).map_err(|e| {
+        SceneFitError::BadParam {
+            key: e.to_string(),
+            reason: "while making the training scenes".into(),
+        }
+    })?;
+    let fast = FastModel::build(
+        &base_request,
+        &training,
+        &request.fast_options,
+        &crate::fsi::NoControl,
+    )?;
+    let build = fast.parametric().build.clone();
+    Ok(EngineChoice {
+        engine: Engine::Fast(std::sync::Arc::new(fast)),
+        full_model_reason: None,
+        fast_build: Some(build),
+    })
+}
+
+/// Runs the fit of `request` (see the module doc).
+pub fn fit_scene(
+    request: &SceneFitRequest,
+    progress: &Progress,
+) -> Result<SceneFitResult, SceneFitError> {
+    let clock = Instant::now();
+    checked_inputs(request)?;
+    let choice = choose_engine(request, progress)?;
+    let mut result = fit_scene_with(request, choice, progress)?;
+    result.wall_s = clock.elapsed().as_secs_f64();
+    Ok(result)
+}
+
+/// The fit of `request` on a model already chosen ([`choose_engine`]);
+/// `wall_s` of the result counts from here.
+pub fn fit_scene_with(
+    request: &SceneFitRequest,
+    choice: EngineChoice,
+    progress: &Progress,
+) -> Result<SceneFitResult, SceneFitError> {
+    let clock = Instant::now();
+    let (params, target) = checked_inputs(request)?;
+    let t = &request.target;
+    let times: Vec<f64> = target.times_s().expect("a trace target").to_vec();
+    let keys: Vec<String> = params.iter().map(|p| p.key.clone()).collect();
+    let EngineChoice {
+        engine,
+        full_model_reason,
+        fast_build,
+    } = choice;
     let is_fast = matches!(engine, Engine::Fast(_));
     let model = SceneTraceModel::new(
         request.scene.clone(),
@@ -265,6 +318,7 @@ pub fn fit_scene(
     }
     let last = refined_model.as_ref().unwrap_or(&model);
     let fitted_scene = last.scene_at(&report.x_si)?;
+    let evaluation_times = last.times();
     let (fitted_mm, _) = last.predict(&report.x_si)?;
     Ok(SceneFitResult {
         report,
@@ -277,6 +331,7 @@ pub fn fit_scene(
         data_mm: target.values().to_vec(),
         sigma_mm: target.sigma().to_vec(),
         fitted_mm,
+        evaluation_times,
         wall_s: clock.elapsed().as_secs_f64(),
     })
 }

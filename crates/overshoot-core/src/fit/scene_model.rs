@@ -40,7 +40,7 @@ pub const BASELINE_KEY: &str = "dx_baseline";
 /// What runs the motion of a parameter point.
 pub enum Engine {
     /// The fast parametric model (built for the fit's box).
-    Fast(Box<FastModel>),
+    Fast(std::sync::Arc<FastModel>),
     /// The full FE forward model with these overrides (preset, Δt, ...).
     Full(ForwardOverrides),
 }
@@ -57,6 +57,19 @@ pub struct SceneTraceModel {
     times_from_stop_s: Vec<f64>,
     exposure_s: f64,
     evaluations: Cell<usize>,
+    /// Wall time spent in the motion (the engine) and in the optics.
+    motion_s: Cell<f64>,
+    optics_s: Cell<f64>,
+}
+
+/// Where a model's evaluations spent their time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct EvaluationTimes {
+    pub evaluations: usize,
+    /// Total wall time of the motions (fast or full model), s.
+    pub motion_s: f64,
+    /// Total wall time of the exact optics of the samples, s.
+    pub optics_s: f64,
 }
 
 impl SceneTraceModel {
@@ -81,12 +94,23 @@ impl SceneTraceModel {
             times_from_stop_s,
             exposure_s,
             evaluations: Cell::new(0),
+            motion_s: Cell::new(0.0),
+            optics_s: Cell::new(0.0),
         })
     }
 
     /// Model evaluations so far.
     pub fn evaluations(&self) -> usize {
         self.evaluations.get()
+    }
+
+    /// Evaluations so far and where their time went.
+    pub fn times(&self) -> EvaluationTimes {
+        EvaluationTimes {
+            evaluations: self.evaluations.get(),
+            motion_s: self.motion_s.get(),
+            optics_s: self.optics_s.get(),
+        }
     }
 
     pub fn engine(&self) -> &Engine {
@@ -143,12 +167,17 @@ impl SceneTraceModel {
     /// The predictions at `x_si`, and the motion behind them.
     pub fn predict(&self, x_si: &[f64]) -> Result<(Vec<f64>, Motion), ModelError> {
         let scene = self.scene_at(x_si)?;
+        let clock = std::time::Instant::now();
         let motion = self.motion_of(&scene)?;
+        let between = clock.elapsed().as_secs_f64();
         let dx = self.trace_of(
             &motion,
             self.nuisance(x_si, STOP_OFFSET_KEY),
             self.nuisance(x_si, BASELINE_KEY),
         );
+        self.motion_s.set(self.motion_s.get() + between);
+        self.optics_s
+            .set(self.optics_s.get() + clock.elapsed().as_secs_f64() - between);
         Ok((dx, motion))
     }
 }

@@ -261,7 +261,7 @@ impl RotationProfile {
             };
         }
         let mut cuts = vec![t0];
-        cuts.extend(self.breakpoints().into_iter().filter(|&b| b > t0 && b < t1));
+        cuts.extend(self.breakpoints_within(t0, t1));
         cuts.push(t1);
         // Gauss–Legendre 4-point nodes and weights on [−1, 1]
         const X: [f64; 4] = [
@@ -289,6 +289,27 @@ impl RotationProfile {
             alpha_rad_s2: (self.omega_rad_s(t1) - self.omega_rad_s(t0)) / dt,
             omega_sq_rad2_s2: integral / dt,
         }
+    }
+
+    /// Times strictly inside `(t0, t1)` where ω is not smooth (kinks of
+    /// the trapezoid, sample knots), in order.
+    fn breakpoints_within(&self, t0: f64, t1: f64) -> Vec<f64> {
+        let inside = |b: &f64| *b > t0 && *b < t1;
+        match self {
+            Self::Sampled { t_s, .. } => {
+                // the knots are increasing: a slice, not a copy of all of them
+                let from = t_s.partition_point(|&b| b <= t0);
+                let to = t_s.partition_point(|&b| b < t1);
+                t_s[from..to.max(from)].to_vec()
+            }
+            _ => self.breakpoints().into_iter().filter(inside).collect(),
+        }
+    }
+
+    /// Times where ω has a kink (the trapezoid's phase boundaries; the
+    /// knots of a sampled profile).
+    pub fn kink_times(&self) -> Vec<f64> {
+        self.breakpoints()
     }
 
     /// Times where ω is not smooth (kinks of the trapezoid, sample knots).

@@ -7,7 +7,10 @@
 //! layer maps scenes onto its points: `zonules.youngs_modulus`,
 //! `zonules.pretension`, the damping control points
 //! (`damping.points[i].time|value`) and the trapezoidal rotation
-//! (`rotation.angle|peak_velocity|acceleration|deceleration|start_time`).
+//! (`rotation.angle|peak_velocity|acceleration|deceleration|start_time`)
+//! and the rotation effects (`effects.stage_overshoot*`,
+//! `effects.globe_*`: they change only the time coefficients of the
+//! rotation's loads, `model::effects::rotation`).
 //! The box is the range the training scenes span (so they must include
 //! its corners); a scene outside it is refused with the key and range.
 
@@ -19,6 +22,7 @@ use crate::fsi::reduced::parametric::{
 use crate::mesh::TriMesh;
 use crate::scene::{RotationParams, Scene};
 
+use super::effects::effective_rotation;
 use super::error::ModelError;
 use super::motion::Motion;
 use super::request::ForwardRequest;
@@ -32,7 +36,12 @@ pub fn fast_supports(key: &str) -> bool {
         .is_some_and(|(i, field)| i.parse::<usize>().is_ok() && matches!(field, "time" | "value"));
     matches!(
         key,
-        "zonules.youngs_modulus"
+        "effects.stage_overshoot"
+            | "effects.stage_overshoot_frequency"
+            | "effects.stage_overshoot_damping_ratio"
+            | "effects.globe_natural_frequency"
+            | "effects.globe_damping_ratio"
+            | "zonules.youngs_modulus"
             | "zonules.pretension"
             | "rotation.angle"
             | "rotation.peak_velocity"
@@ -49,8 +58,10 @@ pub struct FastModel {
     mesh: std::sync::Arc<TriMesh>,
 }
 
-fn point_of(scene: &Scene) -> Result<ParametricPoint, ModelError> {
-    let rotation = match &scene.rotation {
+/// The point of `scene` (its rotation with the scene's effects, sampled
+/// to `until_s`) and the nominal stop (the commanded profile's end).
+fn point_of(scene: &Scene, until_s: f64) -> Result<(ParametricPoint, f64), ModelError> {
+    let commanded = match &scene.rotation {
         RotationParams::Trapezoidal { .. } => {
             trapezoid_profile(&scene.rotation).expect("a trapezoid")
         }
@@ -62,7 +73,9 @@ fn point_of(scene: &Scene) -> Result<ParametricPoint, ModelError> {
             });
         }
     };
-    Ok(ParametricPoint {
+    let t_stop_s = commanded.end_s();
+    let rotation = effective_rotation(&commanded, &scene.effects, until_s)?;
+    let point = ParametricPoint {
         zonule_modulus_pa: scene.zonules.youngs_modulus.si(),
         zonule_pretension_pa: scene.zonules.pretension.si(),
         damping_points: scene
@@ -72,7 +85,8 @@ fn point_of(scene: &Scene) -> Result<ParametricPoint, ModelError> {
             .map(|p| (p.time.si(), p.value.si()))
             .collect(),
         rotation,
-    })
+    };
+    Ok((point, t_stop_s))
 }
 
 /// The box the points span.
@@ -110,9 +124,10 @@ impl FastModel {
             .filter(|r| r.name.to_lowercase().contains("zonule"))
             .map(|r| r.name.clone())
             .collect();
-        let mut points = vec![point_of(&request.scene)?];
+        let until_s = params.time.end_s;
+        let mut points = vec![point_of(&request.scene, until_s)?.0];
         for s in training {
-            points.push(point_of(s)?);
+            points.push(point_of(s, until_s)?.0);
         }
         let bounds = span(&points);
         let model =
@@ -138,12 +153,19 @@ impl FastModel {
         &self.base
     }
 
+    /// The parametric point of `scene` (its rotation with the effects).
+    pub fn point(&self, scene: &Scene) -> Result<ParametricPoint, ModelError> {
+        let until_s = self.model.reference_params().time.end_s;
+        Ok(point_of(scene, until_s)?.0)
+    }
+
     /// The motion of `scene` (the base with supported keys changed).
     pub fn motion(&self, scene: &Scene) -> Result<Motion, ModelError> {
-        let point = point_of(scene)?;
+        let until_s = self.model.reference_params().time.end_s;
+        let (point, t_stop_s) = point_of(scene, until_s)?;
         let output = self.model.evaluate_quiet(&point)?;
-        let (t_stop_s, target_rad) = match &scene.rotation {
-            RotationParams::Trapezoidal { angle, .. } => (point.rotation.end_s(), angle.si()),
+        let target_rad = match &scene.rotation {
+            RotationParams::Trapezoidal { angle, .. } => angle.si(),
             RotationParams::Measured { .. } => unreachable!("refused by point_of"),
         };
         Motion::from_output(

@@ -26,6 +26,9 @@
 //!   each frame's pose averaged over the exposure, traced exactly
 //!   (`optics::trace_pattern`, circles fitted through the LED spots), as
 //!   `signal::Trace`s of Δx_P4−P1 and P1 (mm) at the camera's frame times.
+//! * [`effects`] — the effect terms beyond the study's model (the registry
+//!   of the diagnosis) and the one implementation of the rotation effects
+//!   (stage overshoot, globe compliance) every model runs.
 //!
 //! ## Time axes (the one alignment rule)
 //!
@@ -39,6 +42,7 @@
 //! stop-time offset as a nuisance parameter for what that estimate misses.
 
 pub mod camera;
+pub mod effects;
 pub mod error;
 pub mod fast;
 #[cfg(test)]

@@ -109,6 +109,11 @@ pub fn params_for(
         crate::scene::RotationParams::Measured { .. } => nominal_rotation(&params.rotation),
     };
     request.overrides.apply(&mut params)?;
+    params.rotation = super::effects::effective_rotation(
+        &params.rotation,
+        &request.scene.effects,
+        params.time.end_s,
+    )?;
     Ok((params, t_stop_s, target_rad))
 }
 

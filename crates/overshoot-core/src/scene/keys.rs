@@ -173,8 +173,20 @@ fn slot(value: &toml::Value, key: &str) -> Result<Slot, KeyError> {
     }
 }
 
+/// The scene as a TOML value, with every optional section present (a
+/// section left out of files at its defaults, like `[effects]`, still has
+/// keys).
 fn scene_value(scene: &Scene) -> toml::Value {
-    toml::Value::try_from(scene).expect("a scene always serialises")
+    let mut v = toml::Value::try_from(scene).expect("a scene always serialises");
+    if let Some(t) = v.as_table_mut()
+        && !t.contains_key("effects")
+    {
+        t.insert(
+            "effects".into(),
+            toml::Value::try_from(&scene.effects).expect("the effects serialise"),
+        );
+    }
+    v
 }
 
 /// The value at `key` in SI units.

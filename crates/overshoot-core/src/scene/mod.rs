@@ -3,7 +3,9 @@
 //! A scene (`format = 1`) holds the geometry of the eye, the materials, the
 //! zonules, the humors, the IOP, the rotation profile, the damping function
 //! C(t), the optics (indices, illuminator, camera), the mesh settings and the
-//! rendered-frame settings (`[render]`, optional: defaults when absent).
+//! rendered-frame settings (`[render]`, optional: defaults when absent) and
+//! the effects beyond the study's model (`[effects]`, optional: neutral
+//! when absent).
 //! Dimensioned values are strings with their unit (`"950 kPa"`, see
 //! [`quantity`]); dimensionless ones are plain numbers.
 //!
@@ -13,6 +15,7 @@
 //! geometry that cannot be built. [`Scene::to_toml`] writes a scene back so that
 //! load → save → load gives an identical [`Scene`].
 
+mod effects;
 mod error;
 mod geometry;
 pub mod keys;
@@ -24,6 +27,7 @@ pub mod quantity;
 mod render;
 mod validate;
 
+pub use effects::EffectsParams;
 pub use error::{Location, SceneError};
 pub use geometry::GeometryParams;
 pub use materials::{FluidMaterial, Fluids, Materials, PressureParams, SolidMaterial, Zonules};
@@ -67,6 +71,9 @@ pub struct Scene {
     /// Rendered camera frames; absent in a file means the defaults.
     #[serde(default)]
     pub render: RenderParams,
+    /// Effects beyond the study's model (`[effects]`); absent = all neutral.
+    #[serde(default, skip_serializing_if = "EffectsParams::is_default")]
+    pub effects: EffectsParams,
 }
 
 impl Scene {
@@ -147,6 +154,7 @@ impl Scene {
         self.camera.validate(&mut v);
         self.mesh.validate(&mut v);
         self.render.validate(&mut v);
+        self.effects.validate(&mut v);
         v.finish()?;
         // Values in range may still not build an eye together (the built-in
         // geometry is skipped when the scene imports a Gmsh mesh).

@@ -88,6 +88,9 @@
 mod basis;
 mod dense;
 mod divergence;
+mod lean;
+#[cfg(test)]
+mod lean_tests;
 pub mod parametric;
 #[cfg(test)]
 pub(crate) mod parametric_tests;

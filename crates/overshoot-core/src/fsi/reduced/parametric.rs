@@ -39,8 +39,9 @@
 //! **Evaluation** ([`ParametricModel::evaluate`]): the affine stiffness at
 //! the point, the point's C(t) and rotation, and the θ-scheme of
 //! [`super::ReducedSolver`] (same damping-level bands, same loads) on the
-//! r₂-dimensional system; the result is the lens-pose history (and the
-//! energy budget) of an `FsiOutput`. No field frames: the fast model is for
+//! r₂-dimensional system, run lean (`super::lean`: the same scheme without
+//! the per-step energy record); the result is the lens-pose history of an
+//! `FsiOutput`. No field frames: the fast model is for
 //! fits; the GUI and the closing check of a fit use the full model.
 //!
 //! **Scope.** What the reduced model refuses (convection, geometric
@@ -94,7 +95,11 @@ impl Default for ParametricOptions {
         Self {
             states_per_sequence: 16,
             moduli: 0,
-            pod_tolerance: 1e-10,
+            // measured on the porcine coarse box (BENCHMARKS.md, fits):
+            // 1e-10 keeps 217 of 416 dimensions (0.29 % off the full
+            // model, ~0.5–0.9 s per evaluation), 1e-6 keeps 34 (≤ 1.0 %
+            // off, 18 ms under load 5)
+            pod_tolerance: 1e-6,
             threads: 0,
         }
     }
@@ -342,14 +347,12 @@ impl ParametricModel {
             let mut rom = model
                 .at(point)
                 .map_err(|e| FsiError::Reduced(e.to_string()))?;
-            let n_steps = (rom.params.time.end_s / rom.params.time.dt_s).round() as usize;
-            for step in 1..=n_steps {
-                rom.step()?;
+            rom.run_lean_observed(&NoControl, &mut |step, a, b| {
                 if step % 2 == 0 {
-                    snaps_a.push(rom.state.a.clone());
-                    snaps_b.push(rom.state.b.clone());
+                    snaps_a.push(a.clone());
+                    snaps_b.push(b.clone());
                 }
-            }
+            })?;
             control.progress(
                 (moduli.len() as f64 + (k + 1) as f64 / training.len() as f64)
                     / (moduli.len() + 2) as f64,
@@ -478,8 +481,9 @@ impl ParametricModel {
         })
     }
 
-    /// Runs the model at `point`: the lens-pose history, probes and energy
-    /// budget of the reference's time span (no field frames).
+    /// Runs the model at `point`: the lens-pose and probe histories of the
+    /// reference's time span (the lean run: no energy records, no field
+    /// frames).
     pub fn evaluate(
         &self,
         point: &ParametricPoint,
@@ -488,7 +492,17 @@ impl ParametricModel {
         let mut rom = self
             .at(point)
             .map_err(|e| FsiError::Reduced(e.to_string()))?;
-        rom.run(control, None)
+        rom.run_lean(control)
+    }
+
+    /// As [`evaluate`](Self::evaluate) on the recorded stepper (with the
+    /// per-step energy budget): the reference the lean run is measured
+    /// against (`overshoot-cli bench fit --evaluations-only`).
+    pub fn evaluate_recorded(&self, point: &ParametricPoint) -> Result<FsiOutput, FsiError> {
+        let mut rom = self
+            .at(point)
+            .map_err(|e| FsiError::Reduced(e.to_string()))?;
+        rom.run(&NoControl, None)
     }
 
     /// As [`evaluate`](Self::evaluate) without progress or cancel.

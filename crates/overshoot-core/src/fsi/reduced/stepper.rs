@@ -118,7 +118,7 @@ impl ReducedSolver {
         Ok(rec)
     }
 
-    fn diverged(&self, t_s: f64, reason: String) -> FsiError {
+    pub(super) fn diverged(&self, t_s: f64, reason: String) -> FsiError {
         FsiError::Diverged {
             t_s,
             step: self.state.step + 1,

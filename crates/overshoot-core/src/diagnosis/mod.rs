@@ -1,0 +1,57 @@
+//! # diagnosis — where the model and a recording part, which unmodelled
+//! effect explains it, and how much of the gap it closes
+//!
+//! ```text
+//! recording ─► baseline fit (fast model; by default E_z and C_min free,
+//!              plus the stop offset and Δx baseline nuisances)
+//!   ─► noise scale from the data (noise::noise_scale)
+//!   ─► where: the residual by phase, χ² and a significance test (phases)
+//!   ─► which: every registry term (model::effects) refitted with the
+//!      baseline's parameters, ranked by ΔBIC; the best pair when no
+//!      single term explains the data; Ljung–Box whiteness before/after
+//!   ─► verdict: a term | a pair | "none" | "unexplained"
+//!   ─► how much: the gap before/after on the fitted recording and on
+//!      held-out recordings (physical values fixed, nuisances refitted)
+//! ```
+//!
+//! **Noise.** The detector's per-frame σ is a model of the noise, not a
+//! measurement of it: χ² of a correct model is only ≈ n if that σ is
+//! right. Every χ² here is in units of the *measured* noise, `σ·s` with
+//! `s` read from the second differences of the baseline's normalised
+//! residual (robust, blind to smooth misfit; `noise`). A hypothesis is
+//! *consistent with noise* when `χ² ≤ ν + 3√(2ν)` and its residual passes
+//! Ljung–Box at p ≥ 0.001.
+//!
+//! **Decision.** `BIC = χ² + k ln n`; a term is named when it gains
+//! `ΔBIC ≥ 10` over the baseline (Kass & Raftery's "very strong") **and**
+//! leaves a residual consistent with noise; "none" when the baseline is
+//! consistent with noise and no term gains 10; otherwise "unexplained",
+//! with the phases where the misfit is. The confidence is the BIC weight
+//! `exp(−BIC/2)` of the verdict's hypothesis among all fitted.
+//!
+//! **Scope of this version** (said in every report, `untested`): only the
+//! terms the fast parametric model represents are fitted (stage
+//! overshoot, globe compliance, zonular pretension); terms that need the
+//! full FE model are listed as untested. The P1/globe channel is not used
+//! yet (the fit target holds Δx only); the feature split of "where" is not
+//! done yet.
+
+pub mod hypothesis;
+pub mod noise;
+pub mod phases;
+pub mod run;
+
+pub use run::{Candidate, Diagnosis, DiagnosisRequest, Verdict, diagnose};
+
+/// Why a diagnosis could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum DiagnosisError {
+    #[error("effect term `{name}`: {reason}")]
+    Term { name: String, reason: String },
+    #[error("target: {0}")]
+    Target(#[from] crate::fit::TargetError),
+    #[error("model: {0}")]
+    Model(#[from] crate::model::ModelError),
+    #[error("fit: {0}")]
+    Fit(#[from] crate::fit::FitError),
+}

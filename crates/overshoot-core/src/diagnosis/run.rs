@@ -1,0 +1,624 @@
+//! The diagnosis driver: baseline fit → where → which → how much.
+
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::fit::scene_fit::RecordedTarget;
+use crate::fit::{FitOptions, ParamSpec, Scale};
+use crate::fsi::from_scene::trapezoid_profile;
+use crate::fsi::reduced::parametric::{ParametricBuild, ParametricOptions};
+use crate::model::effects::{EffectTerm, REGISTRY, term};
+use crate::model::fast::{KeyRange, training_scenes};
+use crate::model::{FastModel, ForwardOverrides, ForwardRequest, ModelKind, fast_supports};
+use crate::progress::Progress;
+use crate::scene::Scene;
+
+use super::DiagnosisError;
+use super::hypothesis::{
+    Fitted, ParamValue, fit_hypothesis, held_out_fit, nuisances, param_values, term_specs,
+    trace_target,
+};
+use super::noise::{Whiteness, ljung_box, noise_scale};
+use super::phases::{PhaseResidual, phases, where_table};
+
+/// What to diagnose.
+pub struct DiagnosisRequest {
+    pub scene: Scene,
+    /// The baseline's free physical parameters (the nuisances are added).
+    pub baseline: Vec<ParamSpec>,
+    pub target: RecordedTarget,
+    /// Recordings of the same eye not used to fit (the "how much" check).
+    pub held_out: Vec<RecordedTarget>,
+    /// Stop-axis window of the samples used (s).
+    pub window_s: Option<(f64, f64)>,
+    /// Preset, Δt, end time of the model runs.
+    pub overrides: ForwardOverrides,
+    /// Registry names to test; empty = every term.
+    pub candidates: Vec<String>,
+    pub fast_options: ParametricOptions,
+    /// Interior training points of the fast model (beyond the two corners).
+    pub training_interior: usize,
+    /// ΔBIC a term must gain to be named (default 10: "very strong").
+    pub delta_bic_threshold: f64,
+}
+
+impl DiagnosisRequest {
+    /// The defaults of the study's fit: the zonular modulus and the
+    /// damping minimum free, every registry term a candidate.
+    pub fn new(scene: Scene, target: RecordedTarget) -> Self {
+        Self {
+            baseline: vec![
+                ParamSpec::parse("zonules.youngs_modulus=10kPa..2MPa").expect("valid"),
+                ParamSpec::parse("damping.points[1].value=0.5..50 Pa*s").expect("valid"),
+            ],
+            scene,
+            target,
+            held_out: Vec::new(),
+            window_s: Some((-0.005, f64::INFINITY)),
+            overrides: ForwardOverrides::default(),
+            candidates: Vec::new(),
+            fast_options: ParametricOptions::default(),
+            training_interior: 8,
+            delta_bic_threshold: 10.0,
+        }
+    }
+}
+
+/// A fitted hypothesis in the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct Candidate {
+    /// Registry name (`a+b` for a pair).
+    pub effect: String,
+    pub params: BTreeMap<String, ParamValue>,
+    /// χ² in units of the measured noise (σ scaled by `noise_scale`).
+    pub chi2: f64,
+    pub n_params: usize,
+    /// BIC of the baseline minus this hypothesis' (positive = better).
+    pub delta_bic: f64,
+    pub gap_before_um: f64,
+    pub gap_after_um: f64,
+    pub shrink_pct: f64,
+    pub phases_improved: Vec<&'static str>,
+    pub whiteness: Option<Whiteness>,
+    /// Whether what is left is consistent with noise.
+    pub consistent_with_noise: bool,
+    pub evaluations: usize,
+    pub wall_s: f64,
+}
+
+/// A candidate the diagnosis could not test, and why.
+#[derive(Clone, Debug, Serialize)]
+pub struct Untested {
+    pub effect: String,
+    pub reason: String,
+}
+
+/// The verdict.
+#[derive(Clone, Debug, Serialize)]
+pub struct Verdict {
+    /// A registry name, `a+b`, "none" or "unexplained".
+    pub effect: String,
+    pub params: BTreeMap<String, ParamValue>,
+    /// BIC weight of the verdict's hypothesis among those fitted (0…1).
+    pub confidence: f64,
+    pub reason: String,
+}
+
+/// The gap on the held-out recordings.
+#[derive(Clone, Debug, Serialize)]
+pub struct HeldOut {
+    pub recordings: usize,
+    /// Medians over the recordings (µm).
+    pub gap_before_um: f64,
+    pub gap_after_um: f64,
+    pub per_recording: Vec<[f64; 2]>,
+}
+
+/// The traces behind the report's plots (stop axis).
+#[derive(Clone, Debug, Serialize)]
+pub struct DiagnosisTraces {
+    pub tau_s: Vec<f64>,
+    pub data_mm: Vec<f64>,
+    pub sigma_mm: Vec<f64>,
+    pub baseline_mm: Vec<f64>,
+    /// The verdict's (or, when unexplained, the best candidate's) fit.
+    pub best_mm: Vec<f64>,
+    pub best_effect: String,
+}
+
+/// Everything a diagnosis found.
+#[derive(Clone, Debug, Serialize)]
+pub struct Diagnosis {
+    pub n_data: usize,
+    /// σ_true / σ_detector read from the data (`noise::noise_scale`).
+    pub noise_scale: f64,
+    pub baseline: Candidate,
+    #[serde(rename = "where")]
+    pub where_: Vec<PhaseResidual>,
+    pub ranking: Vec<Candidate>,
+    pub untested: Vec<Untested>,
+    pub verdict: Verdict,
+    pub held_out: Option<HeldOut>,
+    pub fast_build: ParametricBuild,
+    pub evaluations: usize,
+    pub wall_s: f64,
+    pub traces: DiagnosisTraces,
+}
+
+fn key_range(p: &ParamSpec) -> KeyRange {
+    KeyRange {
+        key: p.key.clone(),
+        lo_si: p.lo_si,
+        hi_si: p.hi_si,
+        log: p.scale == Scale::Log,
+    }
+}
+
+/// The systematic part of a residual: `√max(0, ⟨r²⟩ − ⟨σ²⟩)` (µm).
+fn gap_um(data: &[f64], model: &[f64], sigma: &[f64]) -> f64 {
+    let (mut r2, mut s2, mut n) = (0.0, 0.0, 0usize);
+    for i in 0..data.len() {
+        if data[i].is_finite() && model[i].is_finite() {
+            r2 += (data[i] - model[i]).powi(2);
+            s2 += sigma[i] * sigma[i];
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return f64::NAN;
+    }
+    1e3 * ((r2 - s2) / n as f64).max(0.0).sqrt()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Shared context of the hypotheses of one diagnosis.
+struct Context {
+    fast: Arc<FastModel>,
+    target: crate::fit::Target,
+    tau: Vec<f64>,
+    data: Vec<f64>,
+    sigma_eff: Vec<f64>,
+    s: f64,
+    n: f64,
+}
+
+impl Context {
+    fn summarise(
+        &self,
+        effect: &str,
+        fitted: &Fitted,
+        keys: &[String],
+        baseline: Option<(&Fitted, &[PhaseResidual], f64)>,
+        spans: &[super::phases::PhaseSpan],
+        wall_s: f64,
+    ) -> Candidate {
+        let pred = &fitted.prediction_mm;
+        let chi2 = fitted.report.chi2 / (self.s * self.s);
+        let k = fitted.report.n_params;
+        let bic = chi2 + k as f64 * self.n.ln();
+        let z: Vec<f64> = (0..self.data.len())
+            .map(|i| (self.data[i] - pred[i]) / self.sigma_eff[i])
+            .collect();
+        let whiteness = ljung_box(&z, 20);
+        let dof = (self.n - k as f64).max(1.0);
+        let consistent =
+            chi2 <= dof + 3.0 * (2.0 * dof).sqrt() && whiteness.is_none_or(|w| w.p_value >= 1e-3);
+        let gap_after = gap_um(&self.data, pred, &self.sigma_eff);
+        let residual: Vec<f64> = (0..self.data.len())
+            .map(|i| self.data[i] - pred[i])
+            .collect();
+        let table = where_table(spans, &self.tau, &residual, &self.sigma_eff, "dx_p4_p1");
+        let (delta_bic, gap_before, phases_improved) = match baseline {
+            None => (0.0, gap_after, Vec::new()),
+            Some((b, before, bic_b)) => {
+                let gap_b = gap_um(&self.data, &b.prediction_mm, &self.sigma_eff);
+                let improved = before
+                    .iter()
+                    .filter(|p| p.significant)
+                    .filter(|p| {
+                        table
+                            .iter()
+                            .find(|q| q.phase == p.phase)
+                            .is_some_and(|q| !q.significant || q.z < 0.5 * p.z)
+                    })
+                    .map(|p| p.phase.name())
+                    .collect();
+                (bic_b - bic, gap_b, improved)
+            }
+        };
+        Candidate {
+            effect: effect.to_string(),
+            params: param_values(&fitted.report, keys),
+            chi2,
+            n_params: k,
+            delta_bic,
+            gap_before_um: gap_before,
+            gap_after_um: gap_after,
+            shrink_pct: if gap_before > 0.0 {
+                100.0 * (1.0 - gap_after / gap_before)
+            } else {
+                0.0
+            },
+            phases_improved,
+            whiteness,
+            consistent_with_noise: consistent,
+            evaluations: fitted.report.evaluations,
+            wall_s,
+        }
+    }
+}
+
+/// `specs` started at the baseline optimum where it has their key.
+fn started_at(specs: &[ParamSpec], baseline: &Fitted) -> Vec<ParamSpec> {
+    specs
+        .iter()
+        .map(|p| match baseline.report.param(&p.key) {
+            Some(r) => p.clone().with_start(r.value).unwrap_or_else(|_| p.clone()),
+            None => p.clone(),
+        })
+        .collect()
+}
+
+/// The fit settings of the candidates: a smaller multi-start than a
+/// stand-alone fit (the baseline's values are the start), no profiles
+/// (Wald intervals in the ranking).
+fn candidate_options(n_params: usize) -> FitOptions {
+    FitOptions {
+        profile: false,
+        global: Some(crate::fit::GlobalOptions {
+            n_seeds: 16 + 8 * n_params,
+            n_refine: 2,
+            seed: 0,
+        }),
+        ..FitOptions::default()
+    }
+}
+
+/// Runs the diagnosis of `request` (see the module doc of `diagnosis`).
+pub fn diagnose(
+    request: &DiagnosisRequest,
+    progress: &Progress,
+) -> Result<Diagnosis, DiagnosisError> {
+    let clock = Instant::now();
+    let base = &request.scene;
+    // the candidates: registry terms, fast ones tested, the rest listed
+    let names: Vec<&str> = if request.candidates.is_empty() {
+        REGISTRY.iter().map(|t| t.name).collect()
+    } else {
+        request.candidates.iter().map(String::as_str).collect()
+    };
+    let mut tested: Vec<&'static EffectTerm> = Vec::new();
+    let mut untested = Vec::new();
+    for name in names {
+        let t = term(name).ok_or_else(|| DiagnosisError::Term {
+            name: name.into(),
+            reason: format!(
+                "not in the registry (known: {})",
+                REGISTRY
+                    .iter()
+                    .map(|t| t.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        })?;
+        if t.fast {
+            tested.push(t);
+        } else {
+            untested.push(Untested {
+                effect: t.name.into(),
+                reason: "needs the full FE model; this version tests the terms the fast model represents only".into(),
+            });
+        }
+    }
+    for p in &request.baseline {
+        if !fast_supports(&p.key) {
+            return Err(DiagnosisError::Term {
+                name: p.key.clone(),
+                reason: "a baseline parameter the fast model does not represent (the diagnosis runs on the fast model)".into(),
+            });
+        }
+    }
+    // one fast model for the baseline's and every tested term's box
+    let mut ranges: Vec<KeyRange> = request.baseline.iter().map(key_range).collect();
+    let mut term_params: Vec<Vec<ParamSpec>> = Vec::new();
+    for t in &tested {
+        let specs = term_specs(t, base)?;
+        ranges.extend(specs.iter().map(key_range));
+        term_params.push(specs);
+    }
+    progress.report(0.0, "diagnosis: building the fast model");
+    let training = training_scenes(base, &ranges, request.training_interior).map_err(|e| {
+        DiagnosisError::Term {
+            name: "training scenes".into(),
+            reason: e.to_string(),
+        }
+    })?;
+    let forward = ForwardRequest {
+        scene: base.clone(),
+        scene_dir: None,
+        mesh: None,
+        overrides: request.overrides.clone(),
+        model: ModelKind::Full,
+    };
+    let fast = Arc::new(FastModel::build(
+        &forward,
+        &training,
+        &request.fast_options,
+        &crate::fsi::NoControl,
+    )?);
+    let fast_build = fast.parametric().build.clone();
+    // the target and the noise
+    let target = trace_target(&request.target, request.window_s)?;
+    let tau = target.times_s().expect("a trace").to_vec();
+    let data = target.values().to_vec();
+    let sigma = target.sigma().to_vec();
+    let exposure = request.target.exposure_s;
+    let options = FitOptions {
+        profile: false,
+        ..FitOptions::default()
+    };
+    progress.report(0.1, "diagnosis: baseline fit");
+    let mut baseline_params = request.baseline.clone();
+    baseline_params.extend(nuisances());
+    let t0 = Instant::now();
+    let base_fit = fit_hypothesis(
+        base,
+        &fast,
+        &baseline_params,
+        &target,
+        exposure,
+        &options,
+        progress,
+    )?;
+    let base_wall = t0.elapsed().as_secs_f64();
+    let z0: Vec<f64> = (0..data.len())
+        .map(|i| (data[i] - base_fit.prediction_mm[i]) / sigma[i])
+        .collect();
+    let s = noise_scale(&z0).unwrap_or(1.0).max(1e-3);
+    let ctx = Context {
+        fast: fast.clone(),
+        target,
+        sigma_eff: sigma.iter().map(|v| v * s).collect(),
+        tau,
+        data,
+        s,
+        n: z0.iter().filter(|v| v.is_finite()).count() as f64,
+    };
+    // where
+    let commanded = trapezoid_profile(&base.rotation).ok_or_else(|| DiagnosisError::Term {
+        name: "rotation".into(),
+        reason: "the diagnosis needs the trapezoidal profile (its phases)".into(),
+    })?;
+    let spans = phases(
+        &commanded,
+        commanded.end_s(),
+        &ctx.tau,
+        &base_fit.prediction_mm,
+    );
+    let residual0: Vec<f64> = (0..ctx.data.len())
+        .map(|i| ctx.data[i] - base_fit.prediction_mm[i])
+        .collect();
+    let where_ = where_table(&spans, &ctx.tau, &residual0, &ctx.sigma_eff, "dx_p4_p1");
+    let baseline_keys: Vec<String> = request.baseline.iter().map(|p| p.key.clone()).collect();
+    let baseline = ctx.summarise(
+        "baseline",
+        &base_fit,
+        &baseline_keys,
+        None,
+        &spans,
+        base_wall,
+    );
+    let bic_base = baseline.chi2 + baseline.n_params as f64 * ctx.n.ln();
+    // which: every tested term, then the best pair
+    let mut ranking: Vec<(Candidate, Fitted)> = Vec::new();
+    let total = tested.len() + 1;
+    for (k, (t, specs)) in tested.iter().zip(&term_params).enumerate() {
+        progress.report(
+            0.15 + 0.7 * k as f64 / total as f64,
+            &format!("diagnosis: candidate {}", t.name),
+        );
+        let mut params = request.baseline.clone();
+        params.extend(specs.iter().cloned());
+        params.extend(nuisances());
+        let params = started_at(&params, &base_fit);
+        let keys: Vec<String> = params
+            .iter()
+            .filter(|p| !p.nuisance)
+            .map(|p| p.key.clone())
+            .collect();
+        let c = Instant::now();
+        let options = candidate_options(params.len());
+        let fitted = fit_hypothesis(
+            base,
+            &ctx.fast,
+            &params,
+            &ctx.target,
+            exposure,
+            &options,
+            progress,
+        )?;
+        let cand = ctx.summarise(
+            t.name,
+            &fitted,
+            &keys,
+            Some((&base_fit, &where_, bic_base)),
+            &spans,
+            c.elapsed().as_secs_f64(),
+        );
+        ranking.push((cand, fitted));
+    }
+    ranking.sort_by(|a, b| b.0.delta_bic.total_cmp(&a.0.delta_bic));
+    let best_single_ok = ranking.first().is_some_and(|(c, _)| {
+        c.delta_bic >= request.delta_bic_threshold && c.consistent_with_noise
+    });
+    if !best_single_ok && ranking.len() >= 2 && ranking[1].0.delta_bic > 0.0 {
+        let (a, b) = (ranking[0].0.effect.clone(), ranking[1].0.effect.clone());
+        progress.report(0.85, &format!("diagnosis: pair {a}+{b}"));
+        let mut params = request.baseline.clone();
+        for name in [&a, &b] {
+            let t = term(name).expect("a registry term");
+            params.extend(term_specs(t, base)?);
+        }
+        params.extend(nuisances());
+        let params = started_at(&params, &base_fit);
+        let keys: Vec<String> = params
+            .iter()
+            .filter(|p| !p.nuisance)
+            .map(|p| p.key.clone())
+            .collect();
+        let c = Instant::now();
+        let options = candidate_options(params.len());
+        let fitted = fit_hypothesis(
+            base,
+            &ctx.fast,
+            &params,
+            &ctx.target,
+            exposure,
+            &options,
+            progress,
+        )?;
+        let cand = ctx.summarise(
+            &format!("{a}+{b}"),
+            &fitted,
+            &keys,
+            Some((&base_fit, &where_, bic_base)),
+            &spans,
+            c.elapsed().as_secs_f64(),
+        );
+        ranking.push((cand, fitted));
+        ranking.sort_by(|a, b| b.0.delta_bic.total_cmp(&a.0.delta_bic));
+    }
+    // the verdict
+    let bics: Vec<f64> = std::iter::once(0.0)
+        .chain(ranking.iter().map(|(c, _)| -c.delta_bic))
+        .collect();
+    let best_bic = bics.iter().cloned().fold(f64::INFINITY, f64::min);
+    let weights: Vec<f64> = bics.iter().map(|b| (-(b - best_bic) / 2.0).exp()).collect();
+    let wsum: f64 = weights.iter().sum();
+    let thr = request.delta_bic_threshold;
+    let named = ranking
+        .iter()
+        .enumerate()
+        .find(|(_, (c, _))| c.delta_bic >= thr && c.consistent_with_noise);
+    let verdict = if let Some((i, (c, _))) = named {
+        Verdict {
+            effect: c.effect.clone(),
+            params: c.params.clone(),
+            confidence: weights[i + 1] / wsum,
+            reason: format!(
+                "ΔBIC {:.1} over the baseline; the residual left is consistent with noise (χ² {:.0} for {} samples)",
+                c.delta_bic, c.chi2, ctx.n
+            ),
+        }
+    } else if baseline.consistent_with_noise
+        && ranking.first().is_none_or(|(c, _)| c.delta_bic < thr)
+    {
+        Verdict {
+            effect: "none".into(),
+            params: baseline.params.clone(),
+            confidence: weights[0] / wsum,
+            reason: format!(
+                "the baseline fit is consistent with noise (χ² {:.0} for {} samples) and no term gains ΔBIC ≥ {thr}",
+                baseline.chi2, ctx.n
+            ),
+        }
+    } else {
+        let left: Vec<String> = where_
+            .iter()
+            .filter(|p| p.significant)
+            .map(|p| format!("{} ({:.1} µm RMS)", p.phase.name(), p.rms_um))
+            .collect();
+        let best = ranking.first().map_or("no candidate".to_string(), |(c, _)| {
+            format!(
+                "the best, {}, gains ΔBIC {:.1} and shrinks the gap by {:.0} % but leaves a residual that is not noise",
+                c.effect, c.delta_bic, c.shrink_pct
+            )
+        });
+        Verdict {
+            effect: "unexplained".into(),
+            params: BTreeMap::new(),
+            confidence: f64::NAN,
+            reason: format!(
+                "no term or pair brings the residual to the noise: {best}; significant misfit in {}",
+                if left.is_empty() {
+                    "no single phase".to_string()
+                } else {
+                    left.join(", ")
+                }
+            ),
+        }
+    };
+    // how much, on held-out recordings
+    let best = ranking
+        .iter()
+        .find(|(c, _)| c.effect == verdict.effect)
+        .or(ranking.first());
+    let held_out = if request.held_out.is_empty() {
+        None
+    } else {
+        progress.report(0.9, "diagnosis: held-out recordings");
+        let after_scene = match (&verdict.effect[..], best) {
+            ("none", _) | ("unexplained", _) | (_, None) => base_fit.scene.clone(),
+            (_, Some((_, f))) => f.scene.clone(),
+        };
+        let mut per = Vec::new();
+        for rec in &request.held_out {
+            let t = trace_target(rec, request.window_s)?;
+            let s_eff: Vec<f64> = t.sigma().iter().map(|v| v * s).collect();
+            let before = held_out_fit(&base_fit.scene, &fast, &t, rec.exposure_s, progress)?;
+            let after = held_out_fit(&after_scene, &fast, &t, rec.exposure_s, progress)?;
+            per.push([
+                gap_um(t.values(), &before.prediction_mm, &s_eff),
+                gap_um(t.values(), &after.prediction_mm, &s_eff),
+            ]);
+        }
+        Some(HeldOut {
+            recordings: per.len(),
+            gap_before_um: median(per.iter().map(|p| p[0]).collect()),
+            gap_after_um: median(per.iter().map(|p| p[1]).collect()),
+            per_recording: per,
+        })
+    };
+    let evaluations =
+        baseline.evaluations + ranking.iter().map(|(c, _)| c.evaluations).sum::<usize>();
+    let traces = DiagnosisTraces {
+        tau_s: ctx.tau.clone(),
+        data_mm: ctx.data.clone(),
+        sigma_mm: ctx.sigma_eff.clone(),
+        baseline_mm: base_fit.prediction_mm.clone(),
+        best_mm: best.map_or(base_fit.prediction_mm.clone(), |(_, f)| {
+            f.prediction_mm.clone()
+        }),
+        best_effect: best.map_or("baseline".into(), |(c, _)| c.effect.clone()),
+    };
+    Ok(Diagnosis {
+        n_data: ctx.n as usize,
+        noise_scale: s,
+        baseline,
+        where_,
+        ranking: ranking.into_iter().map(|(c, _)| c).collect(),
+        untested,
+        verdict,
+        held_out,
+        fast_build,
+        evaluations,
+        wall_s: clock.elapsed().as_secs_f64(),
+        traces,
+    })
+}

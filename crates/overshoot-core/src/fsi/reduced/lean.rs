@@ -1,0 +1,183 @@
+//! The lean run of the reduced θ-scheme: the same scheme as
+//! [`super::stepper`], step for step, for callers that need only the lens
+//! pose and probe histories (a fit's evaluations).
+//!
+//! What it leaves out, and why that keeps the numbers:
+//!
+//! * no energy record per step: the kinetic and elastic energies are
+//!   computed at the output steps only, for the same divergence guard
+//!   (`energy_growth`) against the same accumulated body work (the work
+//!   of the Euler, centrifugal and Coriolis loads, an `O(r)` dot product
+//!   per step);
+//! * no allocation per step: every vector lives in [`Workspace`];
+//! * the products the scheme needs are formed once: `A_r b`, `D_r b` (used
+//!   both by the implicit part and the explicit damping remainder),
+//!   `K_r w` and, while the globe turns, `G_r b*` — four `r × r` products
+//!   and one Cholesky solve per step instead of the nine of the recorded
+//!   step.
+//!
+//! The two runs agree to round-off (tested in `lean_tests`); the recorded
+//! run stays the reference, with its energy budget.
+
+use nalgebra::DVector;
+
+use super::super::error::FsiError;
+use super::super::output::{FsiOutput, RunControl};
+use super::ReducedSolver;
+use super::stepper::step_matrix;
+
+/// The vectors of one lean run (length r each).
+struct Workspace {
+    b_star: DVector<f64>,
+    ab: DVector<f64>,
+    db: DVector<f64>,
+    w: DVector<f64>,
+    kw: DVector<f64>,
+    force: DVector<f64>,
+    gb: DVector<f64>,
+    rhs: DVector<f64>,
+    ka: DVector<f64>,
+}
+
+impl Workspace {
+    fn new(r: usize) -> Self {
+        let z = || DVector::zeros(r);
+        Self {
+            b_star: z(),
+            ab: z(),
+            db: z(),
+            w: z(),
+            kw: z(),
+            force: z(),
+            gb: z(),
+            rhs: z(),
+            ka: z(),
+        }
+    }
+}
+
+impl ReducedSolver {
+    /// Runs to `time.end_s` as [`run`](Self::run) does without a sink, but
+    /// leaner (see the module doc): the output has the lens pose and probe
+    /// histories and the run statistics, and **no energy records**.
+    pub fn run_lean(&mut self, control: &dyn RunControl) -> Result<FsiOutput, FsiError> {
+        self.run_lean_observed(control, &mut |_, _, _| {})
+    }
+
+    /// As [`run_lean`](Self::run_lean), calling `observe(step, a, b)` with
+    /// the reduced displacement and velocity coordinates after every step
+    /// (the fast model's training snapshots).
+    pub fn run_lean_observed(
+        &mut self,
+        control: &dyn RunControl,
+        observe: &mut dyn FnMut(usize, &DVector<f64>, &DVector<f64>),
+    ) -> Result<FsiOutput, FsiError> {
+        let clock = std::time::Instant::now();
+        let tp = self.params.time.clone();
+        let (dt, th) = (tp.dt_s, tp.theta);
+        let n_steps = ((tp.end_s - self.state.t_s) / dt).round().max(0.0) as usize;
+        let every = ((tp.output_interval_s / dt).round() as usize).max(1);
+        let r = self.state.b.len();
+        let mut ws = Workspace::new(r);
+        if self.state.step == 0 {
+            self.record();
+        }
+        for k in 1..=n_steps {
+            self.lean_step(&mut ws, dt, th)?;
+            observe(self.state.step, &self.state.a, &self.state.b);
+            if self.state.step.is_multiple_of(every) || k == n_steps {
+                self.lean_energy_check(&mut ws)?;
+                self.record();
+                control.progress(k as f64 / n_steps as f64, self.state.t_s);
+                if control.cancelled() {
+                    return Err(FsiError::Cancelled {
+                        t_s: self.state.t_s,
+                        step: self.state.step,
+                    });
+                }
+            }
+        }
+        self.output.stats.total_s += clock.elapsed().as_secs_f64();
+        self.output.stats.step_s += clock.elapsed().as_secs_f64();
+        Ok(self.output.clone())
+    }
+
+    /// One step of the scheme of [`step`](Self::step), into the workspace.
+    fn lean_step(&mut self, ws: &mut Workspace, dt: f64, th: f64) -> Result<(), FsiError> {
+        let t0 = self.state.t_s;
+        let t1 = t0 + dt;
+        let tth = t0 + th * dt;
+        let omega = self.params.rotation.omega_rad_s(tth);
+        let means = self.params.rotation.step_means(t0, t1);
+        let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
+        if let Some(d) = self.params.damping.as_ref().filter(|_| !self.fixed_level)
+            && (eta > self.eta_level || eta < self.eta_level / (1.0 + d.level_tolerance))
+        {
+            self.eta_level = eta * (1.0 + 0.5 * d.level_tolerance);
+            let c = std::time::Instant::now();
+            self.step_factor = step_matrix(&self.ops, dt, th, self.eta_level)?;
+            self.output.stats.factor_s += c.elapsed().as_secs_f64();
+            self.output.stats.factorisations += 1;
+        }
+        let ops = &self.ops;
+        let st = &mut self.state;
+        let eta_l = self.eta_level;
+        // b* = b + θ (b − b_prev), b at the first step
+        ws.b_star.copy_from(&st.b);
+        if st.step > 0 {
+            ws.b_star.axpy(th, &st.b, 1.0);
+            ws.b_star.axpy(-th, &st.b_prev, 1.0);
+        }
+        // body loads: ᾱ f_α + ω²‾ f_c + ω G b*
+        ws.force.copy_from(&ops.f_alpha);
+        ws.force *= means.alpha_rad_s2;
+        ws.force
+            .axpy(means.omega_sq_rad2_s2, &ops.f_centrifugal, 1.0);
+        if omega != 0.0 {
+            ws.gb.gemv(1.0, &ops.g, &ws.b_star, 0.0);
+            ws.force.axpy(omega, &ws.gb, 1.0);
+        }
+        ws.ab.gemv(1.0, &ops.a, &st.b, 0.0);
+        ws.db.gemv(1.0, &ops.d, &st.b, 0.0);
+        ws.w.copy_from(&st.a);
+        ws.w.axpy(th * (1.0 - th) * dt, &st.b, 1.0);
+        ws.kw.gemv(1.0, &ops.k, &ws.w, 0.0);
+        // rhs = b/Δt − (1−θ)(A b + η_l D b) − K w + f − (η − η_l) D b
+        ws.rhs.copy_from(&st.b);
+        ws.rhs /= dt;
+        ws.rhs.axpy(-(1.0 - th), &ws.ab, 1.0);
+        ws.rhs
+            .axpy(-((1.0 - th) * eta_l + (eta - eta_l)), &ws.db, 1.0);
+        ws.rhs.axpy(-1.0, &ws.kw, 1.0);
+        ws.rhs.axpy(1.0, &ws.force, 1.0);
+        self.step_factor.solve_mut(&mut ws.rhs);
+        if ws.rhs.iter().any(|x| !x.is_finite()) {
+            return Err(self.diverged(t1, "NaN or infinity in the reduced solution".into()));
+        }
+        let st = &mut self.state;
+        // b_θ = θ b¹ + (1−θ) b (into w), a¹ = a + Δt b_θ
+        ws.w.copy_from(&ws.rhs);
+        ws.w *= th;
+        ws.w.axpy(1.0 - th, &st.b, 1.0);
+        st.a.axpy(dt, &ws.w, 1.0);
+        self.energy_in_j += (dt * ws.w.dot(&ws.force)).abs();
+        std::mem::swap(&mut st.b_prev, &mut st.b);
+        std::mem::swap(&mut st.b, &mut ws.rhs);
+        st.t_s = t1;
+        st.step += 1;
+        self.output.stats.steps += 1;
+        Ok(())
+    }
+
+    /// The divergence guard of the recorded step, at an output step.
+    fn lean_energy_check(&self, ws: &mut Workspace) -> Result<(), FsiError> {
+        let st = &self.state;
+        ws.ka.gemv(1.0, &self.ops.k, &st.a, 0.0);
+        let total = 0.5 * st.b.dot(&st.b) + 0.5 * st.a.dot(&ws.ka);
+        let input = self.energy0_j + self.energy_in_j;
+        match super::super::solver::energy_growth(total, input, self.params.energy_growth_limit) {
+            Some(why) => Err(self.diverged(st.t_s, why)),
+            None => Ok(()),
+        }
+    }
+}
