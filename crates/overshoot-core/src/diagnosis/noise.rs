@@ -63,7 +63,7 @@ pub fn ljung_box(z: &[f64], lags: usize) -> Option<Whiteness> {
     let m = lags.clamp(1, n / 4);
     let mean = x.iter().sum::<f64>() / n as f64;
     let c0: f64 = x.iter().map(|v| (v - mean) * (v - mean)).sum();
-    if !(c0 > 0.0) {
+    if c0.is_nan() || c0 <= 0.0 {
         return None;
     }
     let mut q = 0.0;

@@ -26,6 +26,9 @@ use super::super::output::{FsiOutput, RunControl};
 use super::ReducedSolver;
 use super::stepper::step_matrix;
 
+/// What a lean run calls after every step: `(step, a, b)`.
+pub type StepObserver<'a> = dyn FnMut(usize, &DVector<f64>, &DVector<f64>) + 'a;
+
 /// The vectors of one lean run (length r each).
 struct Workspace {
     b_star: DVector<f64>,
@@ -70,7 +73,7 @@ impl ReducedSolver {
     pub fn run_lean_observed(
         &mut self,
         control: &dyn RunControl,
-        observe: &mut dyn FnMut(usize, &DVector<f64>, &DVector<f64>),
+        observe: &mut StepObserver,
     ) -> Result<FsiOutput, FsiError> {
         let clock = std::time::Instant::now();
         let tp = self.params.time.clone();

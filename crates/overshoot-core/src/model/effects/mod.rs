@@ -256,7 +256,7 @@ impl TermParam {
             TermRange::Absolute { lo_si, hi_si } => Ok((lo_si, hi_si)),
             TermRange::Relative { lo, hi } => {
                 let v = get_si(base, self.key).map_err(|e| e.to_string())?;
-                if !(v > 0.0) {
+                if v.is_nan() || v <= 0.0 {
                     return Err(format!(
                         "{}: a relative range needs a positive base value (got {v})",
                         self.key
