@@ -118,8 +118,12 @@ impl<'a> Pchip<'a> {
         if b <= a || self.x.is_empty() {
             return 0.0;
         }
-        let mut cuts = vec![a];
-        cuts.extend(self.x.iter().copied().filter(|&v| v > a && v < b));
+        // the knots inside (a, b): a slice of the increasing knots
+        let from = self.x.partition_point(|&v| v <= a);
+        let to = self.x.partition_point(|&v| v < b).max(from);
+        let mut cuts = Vec::with_capacity(to - from + 2);
+        cuts.push(a);
+        cuts.extend_from_slice(&self.x[from..to]);
         cuts.push(b);
         // 3-point Gauss–Legendre on [0, 1]: exact for the cubic pieces
         let d = 0.5 * (0.6f64).sqrt();

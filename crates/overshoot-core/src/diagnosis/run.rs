@@ -60,7 +60,13 @@ impl DiagnosisRequest {
             window_s: Some((-0.005, f64::INFINITY)),
             overrides: ForwardOverrides::default(),
             candidates: Vec::new(),
-            fast_options: ParametricOptions::default(),
+            // looser than the fits' verified 1e-10 for speed (1e-6 was up
+            // to 2.1 % off the full model on the porcine test's box; 1e-8
+            // is not measured yet)
+            fast_options: ParametricOptions {
+                pod_tolerance: 1e-8,
+                ..ParametricOptions::default()
+            },
             training_interior: 8,
             delta_bic_threshold: 10.0,
         }

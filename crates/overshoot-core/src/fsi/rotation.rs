@@ -241,6 +241,34 @@ impl RotationProfile {
         }
     }
 
+    /// θ at each of the increasing times `t_s` (rad): for a sampled
+    /// profile by adding the integral over each interval to the last
+    /// angle (linear in the knots overall instead of quadratic), for the
+    /// others [`angle_rad`](Self::angle_rad) at each time.
+    pub fn angles_at(&self, t_s: &[f64]) -> Vec<f64> {
+        match self {
+            Self::Sampled {
+                t_s: knots,
+                omega_rad_s,
+            } => {
+                let p = Pchip::new(knots, omega_rad_s);
+                let mut out = Vec::with_capacity(t_s.len());
+                let (mut last_t, mut angle) = (0.0, 0.0);
+                for &t in t_s {
+                    if t >= last_t {
+                        angle += p.integral(last_t, t);
+                    } else {
+                        angle = p.integral(0.0, t);
+                    }
+                    last_t = t;
+                    out.push(angle);
+                }
+                out
+            }
+            _ => t_s.iter().map(|&t| self.angle_rad(t)).collect(),
+        }
+    }
+
     /// Means of α and ω² over the step `[t0, t1]`, for the step's load.
     ///
     /// The Euler and centrifugal forces are linear in α and ω², so their
@@ -347,6 +375,26 @@ impl RotationProfile {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn angles_at_adds_up_to_the_angle_of_each_time() {
+        let t: Vec<f64> = (0..=400).map(|k| k as f64 * 1e-3).collect();
+        let w: Vec<f64> = t.iter().map(|&x| (20.0 * x).sin() * 10.0).collect();
+        let p = RotationProfile::Sampled {
+            t_s: t,
+            omega_rad_s: w,
+        };
+        let times: Vec<f64> = (0..50).map(|k| 0.003 + k as f64 * 0.0077).collect();
+        let fast = p.angles_at(&times);
+        for (a, &t) in fast.iter().zip(&times) {
+            assert!((a - p.angle_rad(t)).abs() < 1e-12, "t {t}");
+        }
+        let trap = RotationProfile::default();
+        assert_eq!(
+            trap.angles_at(&[0.01, 0.05]),
+            vec![trap.angle_rad(0.01), trap.angle_rad(0.05)]
+        );
+    }
 
     #[test]
     fn paper_trapezoid_timing_and_angle() {

@@ -52,9 +52,10 @@ impl Motion {
             times_s: poses.iter().map(|p| p.t_s).collect(),
             dec_mm: poses.iter().map(|p| p.dec_plus_x_mm()).collect(),
             tilt_deg: poses.iter().map(|p| p.tilt_deg).collect(),
-            globe_deg: poses
-                .iter()
-                .map(|p| (rotation.angle_rad(p.t_s) - target_rad).to_degrees())
+            globe_deg: rotation
+                .angles_at(&poses.iter().map(|p| p.t_s).collect::<Vec<_>>())
+                .into_iter()
+                .map(|a| (a - target_rad).to_degrees())
                 .collect(),
             t_stop_s,
             source,

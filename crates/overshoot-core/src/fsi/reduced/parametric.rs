@@ -95,11 +95,13 @@ impl Default for ParametricOptions {
         Self {
             states_per_sequence: 16,
             moduli: 0,
-            // measured on the porcine coarse box (BENCHMARKS.md, fits):
-            // 1e-10 keeps 217 of 416 dimensions (0.29 % off the full
-            // model, ~0.5–0.9 s per evaluation), 1e-6 keeps 34 (≤ 1.0 %
-            // off, 18 ms under load 5)
-            pod_tolerance: 1e-6,
+            // measured on the porcine coarse boxes (BENCHMARKS.md, fits):
+            // 1e-10 keeps 217 of 416 dimensions (≤ 0.29 % off the full
+            // model, 0.5–0.9 s per evaluation); 1e-6 keeps 30–34 (18 ms
+            // under load 5) but is 2.1 % off at one point of the porcine
+            // test's box (over its 2 % bound), so the verified value stays
+            // the default; callers may trade accuracy for speed
+            pod_tolerance: 1e-10,
             threads: 0,
         }
     }
