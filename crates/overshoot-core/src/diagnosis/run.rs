@@ -432,6 +432,38 @@ pub fn diagnose(
     );
     let bic_base = baseline.chi2 + baseline.n_params as f64 * ctx.n.ln();
     // which: every tested term, then the best pair
+    let fit_candidate =
+        |name: &str, term_specs: &[ParamSpec]| -> Result<(Candidate, Fitted), DiagnosisError> {
+            let mut params = request.baseline.clone();
+            params.extend(term_specs.iter().cloned());
+            params.extend(nuisances());
+            let params = started_at(&params, &base_fit);
+            let keys: Vec<String> = params
+                .iter()
+                .filter(|p| !p.nuisance)
+                .map(|p| p.key.clone())
+                .collect();
+            let c = Instant::now();
+            let options = candidate_options(params.len());
+            let fitted = fit_hypothesis(
+                base,
+                &ctx.fast,
+                &params,
+                &ctx.target,
+                exposure,
+                &options,
+                progress,
+            )?;
+            let cand = ctx.summarise(
+                name,
+                &fitted,
+                &keys,
+                Some((&base_fit, &where_, bic_base)),
+                &spans,
+                c.elapsed().as_secs_f64(),
+            );
+            Ok((cand, fitted))
+        };
     let mut ranking: Vec<(Candidate, Fitted)> = Vec::new();
     let total = tested.len() + 1;
     for (k, (t, specs)) in tested.iter().zip(&term_params).enumerate() {
@@ -439,35 +471,7 @@ pub fn diagnose(
             0.15 + 0.7 * k as f64 / total as f64,
             &format!("diagnosis: candidate {}", t.name),
         );
-        let mut params = request.baseline.clone();
-        params.extend(specs.iter().cloned());
-        params.extend(nuisances());
-        let params = started_at(&params, &base_fit);
-        let keys: Vec<String> = params
-            .iter()
-            .filter(|p| !p.nuisance)
-            .map(|p| p.key.clone())
-            .collect();
-        let c = Instant::now();
-        let options = candidate_options(params.len());
-        let fitted = fit_hypothesis(
-            base,
-            &ctx.fast,
-            &params,
-            &ctx.target,
-            exposure,
-            &options,
-            progress,
-        )?;
-        let cand = ctx.summarise(
-            t.name,
-            &fitted,
-            &keys,
-            Some((&base_fit, &where_, bic_base)),
-            &spans,
-            c.elapsed().as_secs_f64(),
-        );
-        ranking.push((cand, fitted));
+        ranking.push(fit_candidate(t.name, specs)?);
     }
     ranking.sort_by(|a, b| b.0.delta_bic.total_cmp(&a.0.delta_bic));
     let best_single_ok = ranking.first().is_some_and(|(c, _)| {
@@ -476,38 +480,12 @@ pub fn diagnose(
     if !best_single_ok && ranking.len() >= 2 && ranking[1].0.delta_bic > 0.0 {
         let (a, b) = (ranking[0].0.effect.clone(), ranking[1].0.effect.clone());
         progress.report(0.85, &format!("diagnosis: pair {a}+{b}"));
-        let mut params = request.baseline.clone();
+        let mut specs = Vec::new();
         for name in [&a, &b] {
             let t = term(name).expect("a registry term");
-            params.extend(term_specs(t, base)?);
+            specs.extend(term_specs(t, base)?);
         }
-        params.extend(nuisances());
-        let params = started_at(&params, &base_fit);
-        let keys: Vec<String> = params
-            .iter()
-            .filter(|p| !p.nuisance)
-            .map(|p| p.key.clone())
-            .collect();
-        let c = Instant::now();
-        let options = candidate_options(params.len());
-        let fitted = fit_hypothesis(
-            base,
-            &ctx.fast,
-            &params,
-            &ctx.target,
-            exposure,
-            &options,
-            progress,
-        )?;
-        let cand = ctx.summarise(
-            &format!("{a}+{b}"),
-            &fitted,
-            &keys,
-            Some((&base_fit, &where_, bic_base)),
-            &spans,
-            c.elapsed().as_secs_f64(),
-        );
-        ranking.push((cand, fitted));
+        ranking.push(fit_candidate(&format!("{a}+{b}"), &specs)?);
         ranking.sort_by(|a, b| b.0.delta_bic.total_cmp(&a.0.delta_bic));
     }
     // the verdict
