@@ -14,7 +14,8 @@
 //! Gaussian-windowed centroids in the candidate windows, a censored fit for
 //! saturated spots in `saturated`) → [`rings`] (MSAC triplet search with a flux gate, LED
 //! angle-grid check, P1/P4 labelling by brightness and arc orientation, joint
-//! leave-one-out reassignment) → [`circle_fit`] (Taubin, then geometric
+//! leave-one-out reassignment, members merged with a foreign spot left out
+//! by their flux and size in `merged`) → [`circle_fit`] (Taubin, then geometric
 //! Levenberg–Marquardt with centre standard errors) → [`detect`] (Δx, σ_Δx,
 //! confidence, or a [`Rejection`]). [`analyze`] streams a whole recording
 //! through [`pipeline`]: one reader and one reused frame buffer per worker
@@ -51,6 +52,7 @@ pub mod error;
 pub mod folder;
 pub mod frame;
 pub mod levels;
+mod merged;
 pub mod metadata;
 pub mod mraw;
 pub mod pipeline;

@@ -29,10 +29,14 @@
 //!    are reassigned to the ring whose circle and angle grid they fit best,
 //!    and both rings refitted (guards against coincidences where a spot of
 //!    one ring lies near the other's circle).
+//! 5. Merged members ([`super::merged`]): members whose flux or RMS radius
+//!    stand out above their ring's median (a foreign spot merged with
+//!    them) are left out and the ring refitted.
 //!
 //! Units: pixels.
 
 use super::circle_fit::{fit_circle, residuals};
+use super::merged::merged_members;
 use super::spots::Spot;
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +74,16 @@ pub struct RingParams {
     pub led_step_deg: f64,
     /// Largest deviation of a spot from the LED angle grid [deg]. Default 6.
     pub angle_tol_deg: f64,
+    /// Merged-member test ([`super::merged`]): a member whose ln flux or RMS
+    /// radius exceeds the ring's median by more than `merged_k` robust σ
+    /// (and the floors below) is left out of the circle fit; 0 disables.
+    /// Default 4.
+    pub merged_k: f64,
+    /// Smallest ln-flux excess counted as merged (0.12 ≈ +13 %). Default 0.12.
+    pub merged_flux_excess_ln: f64,
+    /// Smallest RMS-radius excess counted as merged, as a fraction of the
+    /// ring's median. Default 0.1.
+    pub merged_rms_excess_frac: f64,
 }
 
 impl Default for RingParams {
@@ -89,6 +103,9 @@ impl Default for RingParams {
             p4_inverted: true,
             led_step_deg: 30.0,
             angle_tol_deg: 6.0,
+            merged_k: 4.0,
+            merged_flux_excess_ln: 0.12,
+            merged_rms_excess_frac: 0.1,
         }
     }
 }
@@ -497,9 +514,27 @@ pub fn find_rings(spots: &[Spot], p: &RingParams) -> Rings {
             }
         }
     }
+    let p1 = without_merged(spots, p1, p);
+    let p4 = p4.map(|r| without_merged(spots, r, p));
     Rings {
         p1: Some(p1),
         p4,
         others: rings,
     }
+}
+
+/// The ring refitted without its members merged with a foreign spot
+/// ([`super::merged`]); unchanged when none is.
+fn without_merged(spots: &[Spot], ring: RingFit, p: &RingParams) -> RingFit {
+    let drop = merged_members(spots, &ring.spots, p);
+    if drop.is_empty() {
+        return ring;
+    }
+    let kept = ring
+        .spots
+        .iter()
+        .copied()
+        .filter(|i| !drop.contains(i))
+        .collect();
+    ring_from_members(spots, kept).unwrap_or(ring)
 }

@@ -4,8 +4,10 @@
 //! `overshoot-cli analyze-video` and for the fits' targets.
 //!
 //! `t_k = start_time_s + index_k / fps`; `Δx_k = dx_px · mm_per_px`,
-//! `σ_k = sigma_dx_px · mm_per_px`, `P1_k = x(P1 centre) · mm_per_px`;
-//! a rejected frame is NaN in every column (confidence 0).
+//! `σ_k = sigma_dx_px · mm_per_px`, `P1_k = x(P1 centre) · mm_per_px`
+//! (likewise y, and P4's centre); a rejected frame is NaN in Δx and σ
+//! (confidence 0), while a ring found in it keeps its centre (P1 whenever
+//! its ring is found, e.g. in a frame rejected for P4).
 
 use serde::Serialize;
 
@@ -24,6 +26,9 @@ pub struct RecordedTraces {
     pub p1_x: Trace,
     /// y of the P1 circle centre (mm).
     pub p1_y_mm: Vec<f64>,
+    /// x and y of the P4 circle centre (mm; NaN where no P4 ring).
+    pub p4_x_mm: Vec<f64>,
+    pub p4_y_mm: Vec<f64>,
     /// The detector's confidence per frame (0…1).
     pub confidence: Vec<f64>,
 }
@@ -50,11 +55,15 @@ impl RecordedTraces {
         let sigma = col(&|d| if accepted(d) { d.sigma_dx_px } else { None });
         let p1_x = col(&|d| d.p1.as_ref().map(|r| r.center_x_px));
         let p1_y = col(&|d| d.p1.as_ref().map(|r| r.center_y_px));
+        let p4_x = col(&|d| d.p4.as_ref().map(|r| r.center_x_px));
+        let p4_y = col(&|d| d.p4.as_ref().map(|r| r.center_y_px));
         Ok(RecordedTraces {
             dx: Trace::new(t_s.clone(), dx)?,
             sigma_dx_mm: sigma,
             p1_x: Trace::new(t_s, p1_x)?,
             p1_y_mm: p1_y,
+            p4_x_mm: p4_x,
+            p4_y_mm: p4_y,
             confidence: detections.iter().map(|d| d.confidence).collect(),
         })
     }
@@ -90,5 +99,6 @@ mod tests {
         assert!((t.sigma_dx_mm[2] - 0.002).abs() < 1e-12);
         assert_eq!(t.confidence, vec![0.9, 0.0, 0.9]);
         assert!(t.p1_x.value_mm.iter().all(|v| v.is_nan()));
+        assert!(t.p4_x_mm.iter().chain(&t.p4_y_mm).all(|v| v.is_nan()));
     }
 }
