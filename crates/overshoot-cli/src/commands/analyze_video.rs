@@ -22,8 +22,8 @@ use clap::Args;
 use overshoot_core::imaging::depth::{DepthOrigin, recording_depth};
 use overshoot_core::imaging::diagnose::diagnose;
 use overshoot_core::imaging::{
-    AnalyzeOptions, Calibration, DetectParams, FrameDetection, MetadataOverrides, Rejection,
-    analyze_source, open_video,
+    AnalyzeOptions, Calibration, DetectParams, FrameDetection, MetadataOverrides, RecordedTraces,
+    Rejection, analyze_source, open_video,
 };
 use overshoot_core::optics::{Prescription, SolverParams, globe_sensitivity};
 use overshoot_core::scene::Scene;
@@ -109,24 +109,11 @@ fn repeat_features(
     let (cal, _) = Calibration::from_metadata(source.metadata());
     cal.validate()?;
     let dets = analyze_source(source.as_mut(), opts, &mut |_, _| {}, None);
-    let mm = cal.mm_per_px();
-    let t: Vec<f64> = dets.iter().map(|d| cal.frame_time_s(d.index)).collect();
-    let dx = Trace::new(
-        t.clone(),
-        dets.iter()
-            .map(|d| d.dx_px.map_or(f64::NAN, |v| v * mm))
-            .collect(),
-    )?;
-    let p1 = Trace::new(
-        t,
-        dets.iter()
-            .map(|d| d.p1.as_ref().map_or(f64::NAN, |r| r.center_x_px * mm))
-            .collect(),
-    )?;
-    let stop = stop_from_p1(&p1, &P1StopParams::default())
+    let traces = RecordedTraces::from_detections(&dets, &cal)?;
+    let stop = stop_from_p1(&traces.p1_x, &P1StopParams::default())
         .ok()
         .map(|s| s.t_stop_s);
-    compute_features(&dx, stop, &FeatureParams::default())
+    compute_features(&traces.dx, stop, &FeatureParams::default())
         .with_context(|| format!("features of {}", path.display()))
 }
 
@@ -189,19 +176,8 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
         );
     }
     let mm = cal.mm_per_px();
-    let times: Vec<f64> = dets.iter().map(|d| cal.frame_time_s(d.index)).collect();
-    let dx = Trace::new(
-        times.clone(),
-        dets.iter()
-            .map(|d| d.dx_px.map_or(f64::NAN, |v| v * mm))
-            .collect(),
-    )?;
-    let p1x = Trace::new(
-        times.clone(),
-        dets.iter()
-            .map(|d| d.p1.as_ref().map_or(f64::NAN, |r| r.center_x_px * mm))
-            .collect(),
-    )?;
+    let traces = RecordedTraces::from_detections(&dets, &cal)?;
+    let (dx, p1x, times) = (&traces.dx, &traces.p1_x, &traces.dx.t_s);
     // Alignment.
     let stop: Option<StopEstimate> = if let Some(t) = args.t_stop_s {
         Some(StopEstimate {
@@ -215,7 +191,7 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
         s.t_stop_s += args.stage_offset_s;
         Some(s)
     } else {
-        match stop_from_p1(&p1x, &P1StopParams::default()) {
+        match stop_from_p1(p1x, &P1StopParams::default()) {
             Ok(s) => Some(s),
             Err(e) => {
                 if !quiet {
@@ -228,22 +204,22 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
     let t_ref = stop.as_ref().map(|s| s.t_stop_s);
     let slopes = globe_slopes(args.scene.as_deref())?;
     // the globe at rest over the features' baseline window (last 50 ms)
-    let globe = separate_globe(&p1x, &dx, slopes, 0.05, t_ref);
+    let globe = separate_globe(p1x, dx, slopes, 0.05, t_ref);
     if let (Err(e), false) = (&globe, quiet) {
         eprintln!("note: no globe track ({e})");
     }
     let globe = globe.ok();
     if let Some(out) = &args.out {
-        write_csv(out, &dets, &times, t_ref, mm, globe.as_ref())?;
+        write_csv(out, &dets, &traces, t_ref, globe.as_ref())?;
     }
     let fp = FeatureParams::default();
-    let features = compute_features(&dx, t_ref, &fp);
+    let features = compute_features(dx, t_ref, &fp);
     let lens_features = globe.as_ref().map(|g| {
         Trace::new(times.clone(), g.dx_lens_mm.clone())
             .and_then(|tr| compute_features(&tr, t_ref, &fp))
     });
     let unc = match (&features, args.bootstrap) {
-        (Ok(_), n) if n >= 2 => bootstrap(&dx, t_ref, &fp, n, 3, 1).ok(),
+        (Ok(_), n) if n >= 2 => bootstrap(dx, t_ref, &fp, n, 3, 1).ok(),
         _ => None,
     };
     let mut all_features: Vec<overshoot_core::signal::Features> =
@@ -396,9 +372,8 @@ fn opt(v: Option<f64>) -> String {
 fn write_csv(
     path: &PathBuf,
     dets: &[FrameDetection],
-    times: &[f64],
+    traces: &RecordedTraces,
     t_ref: Option<f64>,
-    mm: f64,
     globe: Option<&GlobeSeparation>,
 ) -> Result<()> {
     let f = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
@@ -407,36 +382,41 @@ fn write_csv(
         w,
         "frame,t_s,t_from_stop_s,dx_mm,sigma_dx_mm,p1_x_mm,p1_y_mm,p4_x_mm,p4_y_mm,n_p1,n_p4,confidence,status,globe_deg,dx_lens_mm"
     )?;
-    let finite = |v: f64| v.is_finite().then_some(v);
-    let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
-    for (k, (d, &t)) in dets.iter().zip(times).enumerate() {
-        let globe_deg = globe.and_then(|g| finite(g.globe_deg[k]));
-        let dx_lens = globe.and_then(|g| finite(g.dx_lens_mm[k]));
+    // NaN (not measured) is an empty field.
+    let o = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.6}")
+        } else {
+            String::new()
+        }
+    };
+    for (k, d) in dets.iter().enumerate() {
+        let t = traces.dx.t_s[k];
         let status = match &d.rejection {
-            None => "ok".to_string(),
-            Some(Rejection::ReadError(_)) => "read_error".into(),
-            Some(Rejection::NoRing) => "no_ring".into(),
-            Some(Rejection::NoP4) => "no_p4".into(),
-            Some(Rejection::PoorFit { .. }) => "poor_fit".into(),
+            None => "ok",
+            Some(Rejection::ReadError(_)) => "read_error",
+            Some(Rejection::NoRing) => "no_ring",
+            Some(Rejection::NoP4) => "no_p4",
+            Some(Rejection::PoorFit { .. }) => "poor_fit",
         };
         writeln!(
             w,
             "{},{:.7},{},{},{},{},{},{},{},{},{},{:.4},{},{},{}",
             d.index,
             t,
-            o(t_ref.map(|r| t - r)),
-            o(d.dx_px.map(|v| v * mm)),
-            o(d.sigma_dx_px.map(|v| v * mm)),
-            o(d.p1.as_ref().map(|r| r.center_x_px * mm)),
-            o(d.p1.as_ref().map(|r| r.center_y_px * mm)),
-            o(d.p4.as_ref().map(|r| r.center_x_px * mm)),
-            o(d.p4.as_ref().map(|r| r.center_y_px * mm)),
+            t_ref.map_or(String::new(), |r| o(t - r)),
+            o(traces.dx.value_mm[k]),
+            o(traces.sigma_dx_mm[k]),
+            o(traces.p1_x.value_mm[k]),
+            o(traces.p1_y_mm[k]),
+            o(traces.p4_x_mm[k]),
+            o(traces.p4_y_mm[k]),
             d.p1.as_ref().map_or(0, |r| r.spots.len()),
             d.p4.as_ref().map_or(0, |r| r.spots.len()),
-            d.confidence,
+            traces.confidence[k],
             status,
-            o(globe_deg),
-            o(dx_lens)
+            globe.map_or(String::new(), |g| o(g.globe_deg[k])),
+            globe.map_or(String::new(), |g| o(g.dx_lens_mm[k]))
         )?;
     }
     w.flush()?;

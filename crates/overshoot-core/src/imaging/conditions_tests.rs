@@ -9,25 +9,20 @@ use super::conditions::{MatrixRow, run_matrix, standard_conditions};
 /// Frames per cell in these tests.
 const FRAMES: usize = 20;
 
-/// Cells that miss the accuracy target with this detector
-/// (BENCHMARKS.md, "Condition matrix", 100 frames: RMS Δx 2.7 / 4.5 / 2.6 /
-/// 9.6 µm): P2 and P3, whose brightness the test renderer ties to P1's,
-/// come within reach of P4's spots and bias them. Held here to ≥ 80 % of
-/// the frames used and a finite RMS only, their figures printed, until the
-/// detector is fixed for them; the bench prints them as MISS.
-///
-/// Marginal, same cause: the ring, the middle-LED-off and the 5 px motion
-/// cells meet the target over 100 frames (seed 1: 0.96 / 0.88 / 1.01 µm)
-/// but miss it over these 20 frames (seed 17: 1.56 / 1.51 / 1.56 µm RMS,
-/// bias −0.7…−0.8 µm) where P2 crosses P4 in a few frames.
+/// Cells that miss the accuracy target over these 20 frames (seed
+/// 17), held here to ≥ 80 % of the frames used and a finite RMS only; the
+/// bench prints misses as MISS. The P1-saturation, P3/P2-clutter and
+/// combined cells are held to their targets since merged and foreign ring
+/// members are left out of the circle fit ([`super::merged`]). Still
+/// marginal, same cause at a weaker level: the nominal P2 (16 DN at 8-bit
+/// scale) merging with P4's end spots adds less than the merged-member
+/// test's floors (+13 % flux, +10 % RMS radius), so over these 20 frames
+/// the ring and the middle-LED-off cells stay at 1.56 / 1.51 µm RMS, bias
+/// −0.8 / −0.7 µm (over 100 frames, seed 1, they meet it: BENCHMARKS.md).
 const KNOWN_MISSES: &[&str] = &[
     "ring (doughnut) r 2–4 px",
     "the middle LED off in every 3rd frame",
     "motion blur (5, 1) px in the exposure",
-    "P1 peak 2× full scale",
-    "P1 peak 6× full scale",
-    "large P3-like blobs 0.3, P2 0.2",
-    "all at once: 4 DN noise, rings, P1 2× full scale, clutter, strays, LED off every 3rd, motion 3 px, vignetting 0.4",
 ];
 
 fn check_group(group: &str) -> Vec<MatrixRow> {

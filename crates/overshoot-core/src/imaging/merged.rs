@@ -14,12 +14,19 @@
 //! +15…+45 % RMS radius and sat 0.2–0.7 px off, which biased Δx by
 //! ≈ −1 µm; without them the circle fit was unbiased.
 //!
-//! Test, one-sided (merging only adds light), per member i, with m the
-//! ring's median and s = 1.4826·MAD its robust spread:
+//! The same test catches foreign members: a spot of another image that
+//! happens to lie on the ring's circle and angle grid (P2's arc crosses
+//! P4's circle when Δx is small; with P1 at 6× full scale P2's spots are
+//! as bright as P4's and pass the flux gate) has its own size (measured:
+//! RMS radius 1.65 px among P4 spots of 2.15 px).
+//!
+//! Test per member i, with m the ring's median and s = 1.4826·MAD its
+//! robust spread — flux one-sided (merging adds light; a dimmer member may
+//! be a dimmer LED), size both ways:
 //!
 //! ```text
 //! ln Fᵢ − m(ln F) > max(k·s(ln F), merged_flux_excess_ln)      or
-//! rᵢ − m(r)       > max(k·s(r),    merged_rms_excess_frac·m(r))
+//! |rᵢ − m(r)|     > max(k·s(r),    merged_rms_excess_frac·m(r))
 //! ```
 //!
 //! (F flux, r RMS radius, k = `merged_k`): the robust spread follows how
@@ -66,7 +73,12 @@ pub(super) fn merged_members(spots: &[Spot], members: &[usize], p: &RingParams) 
     let rms: Vec<f64> = members.iter().map(|&i| spots[i].rms_radius_px).collect();
     let rms_floor = p.merged_rms_excess_frac * median(rms.clone());
     let ef = excess(&ln_flux, p.merged_k, p.merged_flux_excess_ln);
-    let er = excess(&rms, p.merged_k, rms_floor);
+    // Size both ways: a smaller member is another surface's image (P2's
+    // spots lying on P4's circle), a larger one a merged spot.
+    let er: Vec<f64> = excess(&rms, p.merged_k, rms_floor)
+        .into_iter()
+        .map(f64::abs)
+        .collect();
     let mut flagged: Vec<(f64, usize)> = members
         .iter()
         .zip(ef.iter().zip(&er))
@@ -104,7 +116,8 @@ mod tests {
         assert!(merged_members(&s, &all, &p).is_empty());
         s[0] = spot(1250.0, 2.16); // a foreign spot on top of it: flux only
         s[6] = spot(1020.0, 2.9); // one beside it: wider
-        assert_eq!(merged_members(&s, &all, &p), vec![6, 0]);
+        s[3] = spot(800.0, 1.65); // another image on the circle: smaller
+        assert_eq!(merged_members(&s, &all, &p), vec![6, 3, 0]);
         // Never below `min_spots`.
         let four = [0, 1, 2, 6];
         assert!(merged_members(&s, &four, &p).is_empty());

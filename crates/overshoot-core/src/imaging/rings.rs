@@ -433,7 +433,10 @@ fn resolve(
         };
         if ca <= cb { ma.push(i) } else { mb.push(i) }
     }
-    for &i in free {
+    // The caller's pool of free candidates is not updated between rounds:
+    // a candidate taken into either ring in an earlier round is no longer
+    // free (else it would enter the ring twice).
+    for &i in free.iter().filter(|i| !all.contains(i)) {
         let (ca, da, aa) = cost(a, sa, i);
         let (cb, db, ab) = (cost(b, sb, i).0, cost(b, sb, i).1, cost(b, sb, i).2);
         if ca <= cb && da <= 3.0 && aa <= 1.0 {
@@ -469,7 +472,9 @@ pub fn find_rings(spots: &[Spot], p: &RingParams) -> Rings {
         let Some(members) = search(spots, &pool, p) else {
             break;
         };
-        match refine(spots, members.clone(), &pool, p) {
+        // Members unlike the rest of their ring go back to the pool: they
+        // may belong to another image whose circle crosses this one.
+        match refine(spots, members.clone(), &pool, p).map(|r| without_merged(spots, r, p)) {
             Some(r) => {
                 pool.retain(|i| !r.spots.contains(i));
                 rings.push(r);
