@@ -29,10 +29,14 @@
 //!    are reassigned to the ring whose circle and angle grid they fit best,
 //!    and both rings refitted (guards against coincidences where a spot of
 //!    one ring lies near the other's circle).
+//! 5. Merged members ([`super::merged`]): members whose flux or RMS radius
+//!    stand out above their ring's median (a foreign spot merged with
+//!    them) are left out and the ring refitted.
 //!
 //! Units: pixels.
 
 use super::circle_fit::{fit_circle, residuals};
+use super::merged::merged_members;
 use super::spots::Spot;
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +74,16 @@ pub struct RingParams {
     pub led_step_deg: f64,
     /// Largest deviation of a spot from the LED angle grid [deg]. Default 6.
     pub angle_tol_deg: f64,
+    /// Merged-member test ([`super::merged`]): a member whose ln flux or RMS
+    /// radius exceeds the ring's median by more than `merged_k` robust σ
+    /// (and the floors below) is left out of the circle fit; 0 disables.
+    /// Default 4.
+    pub merged_k: f64,
+    /// Smallest ln-flux excess counted as merged (0.12 ≈ +13 %). Default 0.12.
+    pub merged_flux_excess_ln: f64,
+    /// Smallest RMS-radius excess counted as merged, as a fraction of the
+    /// ring's median. Default 0.1.
+    pub merged_rms_excess_frac: f64,
 }
 
 impl Default for RingParams {
@@ -89,6 +103,9 @@ impl Default for RingParams {
             p4_inverted: true,
             led_step_deg: 30.0,
             angle_tol_deg: 6.0,
+            merged_k: 4.0,
+            merged_flux_excess_ln: 0.12,
+            merged_rms_excess_frac: 0.1,
         }
     }
 }
@@ -416,7 +433,10 @@ fn resolve(
         };
         if ca <= cb { ma.push(i) } else { mb.push(i) }
     }
-    for &i in free {
+    // The caller's pool of free candidates is not updated between rounds:
+    // a candidate taken into either ring in an earlier round is no longer
+    // free (else it would enter the ring twice).
+    for &i in free.iter().filter(|i| !all.contains(i)) {
         let (ca, da, aa) = cost(a, sa, i);
         let (cb, db, ab) = (cost(b, sb, i).0, cost(b, sb, i).1, cost(b, sb, i).2);
         if ca <= cb && da <= 3.0 && aa <= 1.0 {
@@ -452,7 +472,9 @@ pub fn find_rings(spots: &[Spot], p: &RingParams) -> Rings {
         let Some(members) = search(spots, &pool, p) else {
             break;
         };
-        match refine(spots, members.clone(), &pool, p) {
+        // Members unlike the rest of their ring go back to the pool: they
+        // may belong to another image whose circle crosses this one.
+        match refine(spots, members.clone(), &pool, p).map(|r| without_merged(spots, r, p)) {
             Some(r) => {
                 pool.retain(|i| !r.spots.contains(i));
                 rings.push(r);
@@ -497,9 +519,27 @@ pub fn find_rings(spots: &[Spot], p: &RingParams) -> Rings {
             }
         }
     }
+    let p1 = without_merged(spots, p1, p);
+    let p4 = p4.map(|r| without_merged(spots, r, p));
     Rings {
         p1: Some(p1),
         p4,
         others: rings,
     }
+}
+
+/// The ring refitted without its members merged with a foreign spot
+/// ([`super::merged`]); unchanged when none is.
+fn without_merged(spots: &[Spot], ring: RingFit, p: &RingParams) -> RingFit {
+    let drop = merged_members(spots, &ring.spots, p);
+    if drop.is_empty() {
+        return ring;
+    }
+    let kept = ring
+        .spots
+        .iter()
+        .copied()
+        .filter(|i| !drop.contains(i))
+        .collect();
+    ring_from_members(spots, kept).unwrap_or(ring)
 }
