@@ -32,8 +32,12 @@ pub fn noise_scale(z: &[f64]) -> Option<f64> {
     Some(1.4826 * mad / 6f64.sqrt())
 }
 
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
+/// Median of the finite values of `v` (NaN when there are none).
+pub(super) fn median(v: &[f64]) -> f64 {
+    let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+    if s.is_empty() {
+        return f64::NAN;
+    }
     s.sort_by(f64::total_cmp);
     let n = s.len();
     if n % 2 == 1 {

@@ -21,7 +21,7 @@ use super::hypothesis::{
     Fitted, ParamValue, fit_hypothesis, held_out_fit, nuisances, param_values, term_specs,
     trace_target,
 };
-use super::noise::{Whiteness, ljung_box, noise_scale};
+use super::noise::{Whiteness, ljung_box, median, noise_scale};
 use super::phases::{PhaseResidual, phases, where_table};
 
 /// What to diagnose.
@@ -177,20 +177,6 @@ fn gap_um(data: &[f64], model: &[f64], sigma: &[f64]) -> f64 {
         return f64::NAN;
     }
     1e3 * ((r2 - s2) / n as f64).max(0.0).sqrt()
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 /// Shared context of the hypotheses of one diagnosis.
@@ -574,8 +560,8 @@ pub fn diagnose(
         }
         Some(HeldOut {
             recordings: per.len(),
-            gap_before_um: median(per.iter().map(|p| p[0]).collect()),
-            gap_after_um: median(per.iter().map(|p| p[1]).collect()),
+            gap_before_um: median(&per.iter().map(|p| p[0]).collect::<Vec<_>>()),
+            gap_after_um: median(&per.iter().map(|p| p[1]).collect::<Vec<_>>()),
             per_recording: per,
         })
     };

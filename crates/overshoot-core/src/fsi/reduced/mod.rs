@@ -202,6 +202,19 @@ struct ReducedState {
     a: DVector<f64>,
 }
 
+impl ReducedState {
+    /// At rest at t = 0 in `r` coordinates.
+    fn at_rest(r: usize) -> Self {
+        Self {
+            t_s: 0.0,
+            step: 0,
+            b: DVector::zeros(r),
+            b_prev: DVector::zeros(r),
+            a: DVector::zeros(r),
+        }
+    }
+}
+
 /// A reduced-order run of a linear FSI scene (see the module doc).
 pub struct ReducedSolver {
     params: FsiParams,
@@ -376,13 +389,7 @@ impl ReducedSolver {
     /// Back to t = 0 with empty histories (the build's statistics kept).
     fn reset(mut self) -> Self {
         let r = self.state.b.len();
-        self.state = ReducedState {
-            t_s: 0.0,
-            step: 0,
-            b: DVector::zeros(r),
-            b_prev: DVector::zeros(r),
-            a: DVector::zeros(r),
-        };
+        self.state = ReducedState::at_rest(r);
         self.eta_level = self.eta_level0;
         self.step_factor = self.step_factor0.clone();
         let stats = RunStats {
@@ -579,20 +586,13 @@ impl ReducedSolver {
             stats,
             ..Default::default()
         };
-        let zero = DVector::zeros(r);
         let rom = Self {
             params,
             ops,
             step_factor,
             eta_level,
             fixed_level,
-            state: ReducedState {
-                t_s: 0.0,
-                step: 0,
-                b: zero.clone(),
-                b_prev: zero.clone(),
-                a: zero,
-            },
+            state: ReducedState::at_rest(r),
             lens,
             probes,
             vertex_rows,

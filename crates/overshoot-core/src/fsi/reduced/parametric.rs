@@ -441,7 +441,6 @@ impl ParametricModel {
         let step_factor = super::stepper::step_matrix(&ops, dt, th, eta_level)
             .map_err(|_| PointError::BadDamping)?;
         let r = base.dimension();
-        let zero = DVector::zeros(r);
         let mut output = FsiOutput {
             probes: base.output.probes.clone(),
             stats: RunStats {
@@ -462,13 +461,7 @@ impl ParametricModel {
             eta_level,
             eta_level0: eta_level,
             fixed_level,
-            state: ReducedState {
-                t_s: 0.0,
-                step: 0,
-                b: zero.clone(),
-                b_prev: zero.clone(),
-                a: zero,
-            },
+            state: ReducedState::at_rest(r),
             lens: base.lens.clone(),
             probes: base.probes.clone(),
             vertex_rows: DMatrix::zeros(0, r),
@@ -542,13 +535,7 @@ impl ParametricModel {
         rom.vertex_rows = DMatrix::zeros(0, w.ncols());
         rom.vertex_pressure = DMatrix::zeros(0, w.ncols());
         let r = w.ncols();
-        rom.state = ReducedState {
-            t_s: 0.0,
-            step: 0,
-            b: DVector::zeros(r),
-            b_prev: DVector::zeros(r),
-            a: DVector::zeros(r),
-        };
+        rom.state = ReducedState::at_rest(r);
     }
 }
 
