@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
+use crate::fit::param::lookup_unit;
 use crate::fit::scene_fit::RecordedTarget;
 use crate::fit::scene_model::{BASELINE_KEY, Engine, STOP_OFFSET_KEY, SceneTraceModel};
 use crate::fit::{FitOptions, FitReport, ParamSpec, Target, fit};
@@ -15,7 +16,7 @@ use crate::model::FastModel;
 use crate::model::effects::EffectTerm;
 use crate::progress::Progress;
 use crate::scene::Scene;
-use crate::scene::keys::set_si;
+use crate::scene::keys::{set_si, si_unit};
 
 use super::DiagnosisError;
 
@@ -41,7 +42,13 @@ pub fn term_specs(term: &EffectTerm, base: &Scene) -> Result<Vec<ParamSpec>, Dia
                 reason,
             })?;
             let scale = if p.log && lo > 0.0 { "log" } else { "linear" };
-            ParamSpec::parse(&format!("{}={lo:e}..{hi:e},{scale}", p.key)).map_err(|e| {
+            // the SI unit of the scene's quantity, so reports carry it
+            let unit = si_unit(base, p.key).unwrap_or("");
+            let unit = match lookup_unit(unit) {
+                Some(_) if !unit.is_empty() => format!(" {unit}"),
+                _ => String::new(),
+            };
+            ParamSpec::parse(&format!("{}={lo:e}..{hi:e}{unit},{scale}", p.key)).map_err(|e| {
                 DiagnosisError::Term {
                     name: term.name.into(),
                     reason: e.to_string(),

@@ -267,12 +267,35 @@ fn started_at(specs: &[ParamSpec], baseline: &Fitted) -> Vec<ParamSpec> {
         .collect()
 }
 
+/// The Levenberg–Marquardt stops of a diagnosis' fits: looser than a
+/// stand-alone fit's (1e-10/1e-12), because a hypothesis is compared by
+/// its χ², and a relative χ² change of 1e-8 is 10⁻⁶ of the ΔBIC threshold
+/// at these χ² (≈ n = 10²…10³).
+fn screening_lm() -> crate::fit::LmOptions {
+    crate::fit::LmOptions {
+        gtol: 1e-6,
+        xtol: 1e-8,
+        ftol: 1e-8,
+        ..crate::fit::LmOptions::default()
+    }
+}
+
+/// The baseline's fit settings: the default multi-start, no profiles.
+fn baseline_options() -> FitOptions {
+    FitOptions {
+        profile: false,
+        lm: screening_lm(),
+        ..FitOptions::default()
+    }
+}
+
 /// The fit settings of the candidates: a smaller multi-start than a
 /// stand-alone fit (the baseline's values are the start), no profiles
 /// (Wald intervals in the ranking).
 fn candidate_options(n_params: usize) -> FitOptions {
     FitOptions {
         profile: false,
+        lm: screening_lm(),
         global: Some(crate::fit::GlobalOptions {
             n_seeds: 16 + 8 * n_params,
             n_refine: 2,
@@ -361,10 +384,7 @@ pub fn diagnose(
     let data = target.values().to_vec();
     let sigma = target.sigma().to_vec();
     let exposure = request.target.exposure_s;
-    let options = FitOptions {
-        profile: false,
-        ..FitOptions::default()
-    };
+    let options = baseline_options();
     progress.report(0.1, "diagnosis: baseline fit");
     let mut baseline_params = request.baseline.clone();
     baseline_params.extend(nuisances());

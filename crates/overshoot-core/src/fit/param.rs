@@ -18,7 +18,8 @@
 //! Units (factor to SI; tables shared with the scene files' `Quantity`):
 //! pressure Pa, kPa, MPa, GPa, mmHg → Pa; time s, ms, us, µs → s; viscosity
 //! `Pa*s`, `Pa s`, `Pa·s`, `Pa.s`, `mPa*s`, cP → Pa·s; angle rad, deg, ° → rad;
-//! length m, cm, mm, um, µm, nm → m; a bare number is dimensionless.
+//! length m, cm, mm, um, µm, nm → m; frequency Hz, kHz → Hz; a bare number
+//! is dimensionless.
 //!
 //! Scale: a box with `lo > 0` is searched on `u = ln x` unless `linear` is
 //! given, any other box on `u = x`. The optimiser itself works on the unit
@@ -30,7 +31,7 @@
 //! The key is not checked against any scene: the caller does that and, if it
 //! knows the key's dimension, calls [`ParamSpec::check_dimension`].
 
-use crate::scene::quantity::{Angle, Dimension, Length, Pressure, Time, Viscosity};
+use crate::scene::quantity::{Angle, Dimension, Frequency, Length, Pressure, Time, Viscosity};
 use serde::Serialize;
 use std::fmt;
 
@@ -43,6 +44,7 @@ pub enum UnitDimension {
     Viscosity,
     Angle,
     Length,
+    Frequency,
     Dimensionless,
 }
 
@@ -55,6 +57,7 @@ impl UnitDimension {
             UnitDimension::Viscosity => "Pa*s",
             UnitDimension::Angle => "rad",
             UnitDimension::Length => "m",
+            UnitDimension::Frequency => "Hz",
             UnitDimension::Dimensionless => "1",
         }
     }
@@ -66,16 +69,18 @@ impl UnitDimension {
             UnitDimension::Viscosity => Viscosity::UNITS,
             UnitDimension::Angle => Angle::UNITS,
             UnitDimension::Length => Length::UNITS,
+            UnitDimension::Frequency => Frequency::UNITS,
             UnitDimension::Dimensionless => &[],
         }
     }
 
-    const ALL: [UnitDimension; 5] = [
+    const ALL: [UnitDimension; 6] = [
         UnitDimension::Pressure,
         UnitDimension::Time,
         UnitDimension::Viscosity,
         UnitDimension::Angle,
         UnitDimension::Length,
+        UnitDimension::Frequency,
     ];
 }
 
@@ -87,6 +92,7 @@ impl fmt::Display for UnitDimension {
             UnitDimension::Viscosity => Viscosity::NAME,
             UnitDimension::Angle => Angle::NAME,
             UnitDimension::Length => Length::NAME,
+            UnitDimension::Frequency => Frequency::NAME,
             UnitDimension::Dimensionless => "dimensionless",
         };
         f.write_str(name)
@@ -479,6 +485,8 @@ mod tests {
         );
         assert!(close(s.hi_si, 50e-6));
         assert!(close(ParamSpec::parse("x=1..2µm").unwrap().lo_si, 1e-6));
+        let s = ParamSpec::parse("f=5..500 Hz").unwrap();
+        assert_eq!((s.dimension, s.hi_si), (UnitDimension::Frequency, 500.0));
         assert_eq!(
             ParamSpec::parse("ratio=0.1..0.9").unwrap().dimension,
             UnitDimension::Dimensionless

@@ -18,8 +18,13 @@
 //! `dx_baseline` (b, a length in SI like every fit value: the offset
 //! between the model's and the eye's Δx at rest — geometry the model does
 //! not know). Either may be left out (0).
+//!
+//! The motions of the last two physical points are kept: an evaluation
+//! that moves only the nuisances (the Jacobian's nuisance columns) costs
+//! the optics alone.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
+use std::rc::Rc;
 
 use crate::fsi::NoControl;
 use crate::model::camera::exposed_pose;
@@ -28,7 +33,7 @@ use crate::model::{
 };
 use crate::optics::{Prescription, PurkinjeImage, SolverParams, trace_pattern};
 use crate::scene::Scene;
-use crate::scene::keys::set_si;
+use crate::scene::keys::set_si_all;
 
 use super::model::{FitModel, FitModelError};
 
@@ -60,6 +65,12 @@ pub struct SceneTraceModel {
     /// Wall time spent in the motion (the engine) and in the optics.
     motion_s: Cell<f64>,
     optics_s: Cell<f64>,
+    /// The last two physical points (bits of their non-nuisance values)
+    /// and their motions, the latest first: a central-difference Jacobian
+    /// returns to its centre after each physical column.
+    last_motions: RefCell<Vec<(Vec<u64>, Rc<Motion>)>>,
+    /// Evaluations that reused a kept motion.
+    motion_reuses: Cell<usize>,
 }
 
 /// Where a model's evaluations spent their time.
@@ -70,6 +81,8 @@ pub struct EvaluationTimes {
     pub motion_s: f64,
     /// Total wall time of the exact optics of the samples, s.
     pub optics_s: f64,
+    /// Evaluations that moved only nuisances and reused the last motion.
+    pub motion_reuses: usize,
 }
 
 impl SceneTraceModel {
@@ -96,6 +109,8 @@ impl SceneTraceModel {
             evaluations: Cell::new(0),
             motion_s: Cell::new(0.0),
             optics_s: Cell::new(0.0),
+            last_motions: RefCell::new(Vec::new()),
+            motion_reuses: Cell::new(0),
         })
     }
 
@@ -110,6 +125,7 @@ impl SceneTraceModel {
             evaluations: self.evaluations.get(),
             motion_s: self.motion_s.get(),
             optics_s: self.optics_s.get(),
+            motion_reuses: self.motion_reuses.get(),
         }
     }
 
@@ -119,18 +135,18 @@ impl SceneTraceModel {
 
     /// The scene at `x_si` (nuisance keys skipped).
     pub fn scene_at(&self, x_si: &[f64]) -> Result<Scene, ModelError> {
-        let mut scene = self.base.clone();
-        for (key, &v) in self.keys.iter().zip(x_si) {
-            if key == STOP_OFFSET_KEY || key == BASELINE_KEY {
-                continue;
-            }
-            scene = set_si(&scene, key, v).map_err(|e| ModelError::BadOverride {
-                name: "fit parameter",
-                value: v,
-                reason: e.to_string(),
-            })?;
-        }
-        Ok(scene)
+        let values: Vec<(&str, f64)> = self
+            .keys
+            .iter()
+            .zip(x_si)
+            .filter(|(key, _)| *key != STOP_OFFSET_KEY && *key != BASELINE_KEY)
+            .map(|(key, &v)| (key.as_str(), v))
+            .collect();
+        set_si_all(&self.base, &values).map_err(|e| ModelError::BadOverride {
+            name: "fit parameter",
+            value: values.last().map_or(f64::NAN, |v| v.1),
+            reason: e.to_string(),
+        })
     }
 
     fn nuisance(&self, x_si: &[f64], key: &str) -> f64 {
@@ -165,10 +181,9 @@ impl SceneTraceModel {
     }
 
     /// The predictions at `x_si`, and the motion behind them.
-    pub fn predict(&self, x_si: &[f64]) -> Result<(Vec<f64>, Motion), ModelError> {
-        let scene = self.scene_at(x_si)?;
+    pub fn predict(&self, x_si: &[f64]) -> Result<(Vec<f64>, Rc<Motion>), ModelError> {
         let clock = std::time::Instant::now();
-        let motion = self.motion_of(&scene)?;
+        let motion = self.physical_motion(x_si)?;
         let between = clock.elapsed().as_secs_f64();
         let dx = self.trace_of(
             &motion,
@@ -179,6 +194,34 @@ impl SceneTraceModel {
         self.optics_s
             .set(self.optics_s.get() + clock.elapsed().as_secs_f64() - between);
         Ok((dx, motion))
+    }
+
+    /// The motion of `x_si`'s physical values: the last one when only the
+    /// nuisances moved.
+    fn physical_motion(&self, x_si: &[f64]) -> Result<Rc<Motion>, ModelError> {
+        let key: Vec<u64> = self
+            .keys
+            .iter()
+            .zip(x_si)
+            .filter(|(k, _)| *k != STOP_OFFSET_KEY && *k != BASELINE_KEY)
+            .map(|(_, v)| v.to_bits())
+            .collect();
+        let hit = self
+            .last_motions
+            .borrow()
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(_, m)| m.clone());
+        if let Some(motion) = hit {
+            self.motion_reuses.set(self.motion_reuses.get() + 1);
+            return Ok(motion);
+        }
+        let scene = self.scene_at(x_si)?;
+        let motion = Rc::new(self.motion_of(&scene)?);
+        let mut kept = self.last_motions.borrow_mut();
+        kept.insert(0, (key, motion.clone()));
+        kept.truncate(2);
+        Ok(motion)
     }
 }
 

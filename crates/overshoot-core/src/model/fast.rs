@@ -56,11 +56,34 @@ pub struct FastModel {
     model: ParametricModel,
     base: Scene,
     mesh: std::sync::Arc<TriMesh>,
+    /// The last effective rotation: a fit's Jacobian columns of the
+    /// zonules and the damping share their point's rotation, and sampling
+    /// a stage overshoot or a compliant globe costs as much as a tenth of
+    /// an evaluation.
+    last_rotation: std::sync::Mutex<Option<RotationKey>>,
+}
+
+/// What an effective rotation depends on, and the rotation.
+struct RotationKey {
+    rotation: RotationParams,
+    effects: crate::scene::EffectsParams,
+    until_s: f64,
+    profile: crate::fsi::rotation::RotationProfile,
 }
 
 /// The point of `scene` (its rotation with the scene's effects, sampled
 /// to `until_s`) and the nominal stop (the commanded profile's end).
 fn point_of(scene: &Scene, until_s: f64) -> Result<(ParametricPoint, f64), ModelError> {
+    point_with(scene, until_s, None)
+}
+
+/// As [`point_of`], reusing the rotation of `cache` when the scene's
+/// rotation and effects are the ones it holds (and keeping the new one).
+fn point_with(
+    scene: &Scene,
+    until_s: f64,
+    cache: Option<&std::sync::Mutex<Option<RotationKey>>>,
+) -> Result<(ParametricPoint, f64), ModelError> {
     let commanded = match &scene.rotation {
         RotationParams::Trapezoidal { .. } => {
             trapezoid_profile(&scene.rotation).expect("a trapezoid")
@@ -74,7 +97,27 @@ fn point_of(scene: &Scene, until_s: f64) -> Result<(ParametricPoint, f64), Model
         }
     };
     let t_stop_s = commanded.end_s();
-    let rotation = effective_rotation(&commanded, &scene.effects, until_s)?;
+    let cached = cache.and_then(|c| {
+        let guard = c.lock().ok()?;
+        let k = guard.as_ref()?;
+        (k.rotation == scene.rotation && k.effects == scene.effects && k.until_s == until_s)
+            .then(|| k.profile.clone())
+    });
+    let rotation = match cached {
+        Some(profile) => profile,
+        None => {
+            let profile = effective_rotation(&commanded, &scene.effects, until_s)?;
+            if let Some(mut guard) = cache.and_then(|c| c.lock().ok()) {
+                *guard = Some(RotationKey {
+                    rotation: scene.rotation.clone(),
+                    effects: scene.effects.clone(),
+                    until_s,
+                    profile: profile.clone(),
+                });
+            }
+            profile
+        }
+    };
     let point = ParametricPoint {
         zonule_modulus_pa: scene.zonules.youngs_modulus.si(),
         zonule_pretension_pa: scene.zonules.pretension.si(),
@@ -136,6 +179,7 @@ impl FastModel {
             model,
             base: request.scene.clone(),
             mesh,
+            last_rotation: std::sync::Mutex::new(None),
         })
     }
 
@@ -156,13 +200,13 @@ impl FastModel {
     /// The parametric point of `scene` (its rotation with the effects).
     pub fn point(&self, scene: &Scene) -> Result<ParametricPoint, ModelError> {
         let until_s = self.model.reference_params().time.end_s;
-        Ok(point_of(scene, until_s)?.0)
+        Ok(point_with(scene, until_s, Some(&self.last_rotation))?.0)
     }
 
     /// The motion of `scene` (the base with supported keys changed).
     pub fn motion(&self, scene: &Scene) -> Result<Motion, ModelError> {
         let until_s = self.model.reference_params().time.end_s;
-        let (point, t_stop_s) = point_of(scene, until_s)?;
+        let (point, t_stop_s) = point_with(scene, until_s, Some(&self.last_rotation))?;
         let output = self.model.evaluate_quiet(&point)?;
         let target_rad = match &scene.rotation {
             RotationParams::Trapezoidal { angle, .. } => angle.si(),

@@ -214,34 +214,56 @@ pub fn si_unit(scene: &Scene, key: &str) -> Result<&'static str, KeyError> {
 /// A copy of `scene` with the value at `key` set to `value_si` (written in
 /// the unit the scene uses there), validated.
 pub fn set_si(scene: &Scene, key: &str, value_si: f64) -> Result<Scene, KeyError> {
+    set_si_all(scene, &[(key, value_si)])
+}
+
+/// `scene` with every `(key, value)` of `values` set, as [`set_si`] does
+/// one by one, but validated once (the fits' evaluations set several keys
+/// per point, and a scene's validation builds its geometry). The error
+/// names the first key refused; a scene refused as a whole (values that do
+/// not build an eye together) is reported against the last key.
+pub fn set_si_all(scene: &Scene, values: &[(&str, f64)]) -> Result<Scene, KeyError> {
+    let Some(&(last_key, last_value)) = values.last() else {
+        return Ok(scene.clone());
+    };
+    let mut root = scene_value(scene);
+    for &(key, value_si) in values {
+        let refused = |reason: String| KeyError::Refused {
+            key: key.to_string(),
+            value: value_si,
+            reason,
+        };
+        if !value_si.is_finite() {
+            return Err(refused("not a finite number".into()));
+        }
+        let steps = parse_key(key)?;
+        let value = navigate(&mut root, &steps, key)?;
+        *value = match (slot(value, key)?, &*value) {
+            (Slot::Quantity { factor, unit, .. }, _) => {
+                toml::Value::String(format!("{} {unit}", value_si / factor))
+            }
+            (Slot::Number(_), toml::Value::Integer(_)) => {
+                if value_si.fract() != 0.0 {
+                    return Err(refused("this key takes a whole number".into()));
+                }
+                toml::Value::Integer(value_si as i64)
+            }
+            (Slot::Number(_), _) => toml::Value::Float(value_si),
+        };
+    }
     let refused = |reason: String| KeyError::Refused {
-        key: key.to_string(),
-        value: value_si,
+        key: last_key.to_string(),
+        value: last_value,
         reason,
     };
-    if !value_si.is_finite() {
-        return Err(refused("not a finite number".into()));
-    }
-    let steps = parse_key(key)?;
-    let mut root = scene_value(scene);
-    let value = navigate(&mut root, &steps, key)?;
-    *value = match (slot(value, key)?, &*value) {
-        (Slot::Quantity { factor, unit, .. }, _) => {
-            toml::Value::String(format!("{} {unit}", value_si / factor))
-        }
-        (Slot::Number(_), toml::Value::Integer(_)) => {
-            if value_si.fract() != 0.0 {
-                return Err(refused("this key takes a whole number".into()));
-            }
-            toml::Value::Integer(value_si as i64)
-        }
-        (Slot::Number(_), _) => toml::Value::Float(value_si),
-    };
     let text = toml::to_string(&root).map_err(|e| refused(e.to_string()))?;
-    let label = format!("<scene with {key} set>");
-    let out = Scene::from_toml_str(&text, std::path::Path::new(&label))
-        .map_err(|e| refused(e.to_string()))?;
-    Ok(out)
+    let label = if values.len() == 1 {
+        format!("<scene with {last_key} set>")
+    } else {
+        let keys: Vec<&str> = values.iter().map(|(k, _)| *k).collect();
+        format!("<scene with {} set>", keys.join(", "))
+    };
+    Scene::from_toml_str(&text, std::path::Path::new(&label)).map_err(|e| refused(e.to_string()))
 }
 
 #[cfg(test)]
