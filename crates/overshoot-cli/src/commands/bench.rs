@@ -24,6 +24,8 @@ pub enum BenchWhat {
     Fsi(Box<super::bench_fsi::BenchFsiArgs>),
     /// A fit of the bundled synthetic recording end to end: build, evaluations, time per evaluation.
     Fit(super::bench_fit::BenchFitArgs),
+    /// The blind benchmark of the diagnosis: full-chain recordings with withheld effects, scored.
+    Diagnose(super::bench_diagnose::BenchDiagnoseArgs),
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
@@ -34,6 +36,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         BenchWhat::Mesh(a) => super::bench_mesh::run(a),
         BenchWhat::Fsi(a) => super::bench_fsi::run(*a),
         BenchWhat::Fit(a) => super::bench_fit::run(a),
+        BenchWhat::Diagnose(a) => super::bench_diagnose::run(a),
     }
 }
 

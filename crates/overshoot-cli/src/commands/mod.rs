@@ -2,6 +2,7 @@
 
 pub mod analyze_video;
 pub mod bench;
+pub mod bench_diagnose;
 pub mod bench_fit;
 pub mod bench_fsi;
 pub mod bench_fsi_porcine;

@@ -36,12 +36,15 @@
 //! yet (the fit target holds Δx only); the feature split of "where" is not
 //! done yet.
 
+pub mod bench;
 pub mod hypothesis;
 pub mod noise;
 pub mod phases;
 pub mod run;
 
-pub use run::{Candidate, Diagnosis, DiagnosisRequest, Verdict, diagnose};
+pub use run::{
+    Candidate, Diagnosis, DiagnosisRequest, Verdict, diagnose, diagnose_with, diagnosis_fast_model,
+};
 
 /// Why a diagnosis could not run.
 #[derive(Debug, thiserror::Error)]

@@ -33,7 +33,7 @@ pub fn noise_scale(z: &[f64]) -> Option<f64> {
 }
 
 /// Median of the finite values of `v` (NaN when there are none).
-pub(super) fn median(v: &[f64]) -> f64 {
+pub fn median(v: &[f64]) -> f64 {
     let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
     if s.is_empty() {
         return f64::NAN;

@@ -305,12 +305,15 @@ fn candidate_options(n_params: usize) -> FitOptions {
     }
 }
 
-/// Runs the diagnosis of `request` (see the module doc of `diagnosis`).
-pub fn diagnose(
-    request: &DiagnosisRequest,
-    progress: &Progress,
-) -> Result<Diagnosis, DiagnosisError> {
-    let clock = Instant::now();
+/// The terms a request tests (fast-model terms), their fit parameters,
+/// and the ones it lists as untested.
+struct Plan {
+    tested: Vec<&'static EffectTerm>,
+    term_params: Vec<Vec<ParamSpec>>,
+    untested: Vec<Untested>,
+}
+
+fn plan(request: &DiagnosisRequest) -> Result<Plan, DiagnosisError> {
     let base = &request.scene;
     // the candidates: registry terms, fast ones tested, the rest listed
     let names: Vec<&str> = if request.candidates.is_empty() {
@@ -349,34 +352,77 @@ pub fn diagnose(
             });
         }
     }
-    // one fast model for the baseline's and every tested term's box
-    let mut ranges: Vec<KeyRange> = request.baseline.iter().map(key_range).collect();
-    let mut term_params: Vec<Vec<ParamSpec>> = Vec::new();
+    let mut term_params = Vec::new();
     for t in &tested {
-        let specs = term_specs(t, base)?;
+        term_params.push(term_specs(t, base)?);
+    }
+    Ok(Plan {
+        tested,
+        term_params,
+        untested,
+    })
+}
+
+/// Builds the fast model a diagnosis of `request` runs on: one model for
+/// the box of the baseline's and every tested term's parameters. Requests
+/// with the same scene, overrides, baseline and candidates can share it
+/// (`bench diagnose` builds it once for all its recordings).
+pub fn diagnosis_fast_model(
+    request: &DiagnosisRequest,
+    progress: &Progress,
+) -> Result<Arc<FastModel>, DiagnosisError> {
+    let plan = plan(request)?;
+    let mut ranges: Vec<KeyRange> = request.baseline.iter().map(key_range).collect();
+    for specs in &plan.term_params {
         ranges.extend(specs.iter().map(key_range));
-        term_params.push(specs);
     }
     progress.report(0.0, "diagnosis: building the fast model");
-    let training = training_scenes(base, &ranges, request.training_interior).map_err(|e| {
-        DiagnosisError::Term {
-            name: "training scenes".into(),
-            reason: e.to_string(),
-        }
-    })?;
+    let training =
+        training_scenes(&request.scene, &ranges, request.training_interior).map_err(|e| {
+            DiagnosisError::Term {
+                name: "training scenes".into(),
+                reason: e.to_string(),
+            }
+        })?;
     let forward = ForwardRequest {
-        scene: base.clone(),
+        scene: request.scene.clone(),
         scene_dir: None,
         mesh: None,
         overrides: request.overrides.clone(),
         model: ModelKind::Full,
     };
-    let fast = Arc::new(FastModel::build(
+    Ok(Arc::new(FastModel::build(
         &forward,
         &training,
         &request.fast_options,
         &crate::fsi::NoControl,
-    )?);
+    )?))
+}
+
+/// Runs the diagnosis of `request` (see the module doc of `diagnosis`),
+/// building its fast model first.
+pub fn diagnose(
+    request: &DiagnosisRequest,
+    progress: &Progress,
+) -> Result<Diagnosis, DiagnosisError> {
+    let fast = diagnosis_fast_model(request, progress)?;
+    diagnose_with(request, &fast, progress)
+}
+
+/// As [`diagnose`] on a fast model already built by
+/// [`diagnosis_fast_model`] for an equivalent request.
+pub fn diagnose_with(
+    request: &DiagnosisRequest,
+    fast: &Arc<FastModel>,
+    progress: &Progress,
+) -> Result<Diagnosis, DiagnosisError> {
+    let clock = Instant::now();
+    let base = &request.scene;
+    let Plan {
+        tested,
+        term_params,
+        untested,
+    } = plan(request)?;
     let fast_build = fast.parametric().build.clone();
     // the target and the noise
     let target = trace_target(&request.target, request.window_s)?;
@@ -391,7 +437,7 @@ pub fn diagnose(
     let t0 = Instant::now();
     let base_fit = fit_hypothesis(
         base,
-        &fast,
+        fast,
         &baseline_params,
         &target,
         exposure,
@@ -571,8 +617,8 @@ pub fn diagnose(
         for rec in &request.held_out {
             let t = trace_target(rec, request.window_s)?;
             let s_eff: Vec<f64> = t.sigma().iter().map(|v| v * s).collect();
-            let before = held_out_fit(&base_fit.scene, &fast, &t, rec.exposure_s, progress)?;
-            let after = held_out_fit(&after_scene, &fast, &t, rec.exposure_s, progress)?;
+            let before = held_out_fit(&base_fit.scene, fast, &t, rec.exposure_s, progress)?;
+            let after = held_out_fit(&after_scene, fast, &t, rec.exposure_s, progress)?;
             per.push([
                 gap_um(t.values(), &before.prediction_mm, &s_eff),
                 gap_um(t.values(), &after.prediction_mm, &s_eff),
