@@ -47,6 +47,9 @@ pub struct DiagnoseArgs {
     /// Output directory (created).
     #[arg(long)]
     pub out: PathBuf,
+    /// Fit Δx only, not the recording's P1 track (the globe channel).
+    #[arg(long)]
+    pub no_p1: bool,
     /// Print diagnosis.json on stdout.
     #[arg(long)]
     pub json: bool,
@@ -68,8 +71,8 @@ fn report_md(d: &Diagnosis, args: &DiagnoseArgs) -> String {
         );
     }
     s += &format!(
-        "\n{} samples; measured noise = {:.2} × the detector's σ; baseline χ² {:.1} (in noise units), gap {:.2} µm.\n\n",
-        d.n_data, d.noise_scale, d.baseline.chi2, d.baseline.gap_after_um
+        "\n{} samples ({} of them on the P1 channel); measured Δx noise = {:.2} × the detector's σ; baseline χ² {:.1} (in noise units), Δx gap {:.2} µm.\n\n",
+        d.n_data, d.n_p1, d.noise_scale, d.baseline.chi2, d.baseline.gap_after_um
     );
     s += "## Where (baseline residual by phase)\n\n![where](where.png)\n\n| phase | channel | from (ms) | to (ms) | n | RMS (µm) | z | p | significant |\n|---|---|---:|---:|---:|---:|---:|---:|---|\n";
     for w in &d.where_ {
@@ -147,6 +150,7 @@ pub fn run(args: DiagnoseArgs) -> Result<()> {
         );
     }
     request.candidates = args.candidates.clone();
+    request.use_p1 = !args.no_p1;
     if let Some(w) = &args.window_s {
         request.window_s = Some(parse_window(w)?);
     }

@@ -95,7 +95,14 @@ pub(crate) fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget
         let dx = csv.column_or_nan("dx_mm")?;
         let sigma = csv.column_or_nan("sigma_dx_mm")?;
         let keep: Vec<usize> = (0..tau.len()).filter(|&i| tau[i].is_finite()).collect();
+        // the P1 track is optional (older trace.csv files lack it)
+        let p1 = csv.column_or_nan("p1_x_mm").unwrap_or_default();
         return Ok(RecordedTarget {
+            p1_mm: if p1.is_empty() {
+                Vec::new()
+            } else {
+                keep.iter().map(|&i| p1[i]).collect()
+            },
             times_from_stop_s: keep.iter().map(|&i| tau[i]).collect(),
             dx_mm: keep.iter().map(|&i| dx[i]).collect(),
             sigma_mm: keep
@@ -120,6 +127,7 @@ pub(crate) fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget
         .context("no stop time from the recording's P1 track; analyse it with a stage log first (analyze-video --stage-log) and fit its trace.csv")?;
     Ok(RecordedTarget {
         times_from_stop_s: traces.dx.t_s.iter().map(|t| t - stop.t_stop_s).collect(),
+        p1_mm: traces.p1_x.value_mm.clone(),
         dx_mm: traces.dx.value_mm.clone(),
         sigma_mm: traces
             .sigma_dx_mm

@@ -10,26 +10,124 @@ use serde::Serialize;
 
 use crate::fit::param::lookup_unit;
 use crate::fit::scene_fit::RecordedTarget;
-use crate::fit::scene_model::{BASELINE_KEY, Engine, STOP_OFFSET_KEY, SceneTraceModel};
+use crate::fit::scene_model::{
+    BASELINE_KEY, Engine, P1_BASELINE_KEY, STOP_OFFSET_KEY, SceneTraceModel,
+};
 use crate::fit::{FitOptions, FitReport, ParamSpec, Target, fit};
 use crate::model::FastModel;
 use crate::model::effects::EffectTerm;
 use crate::progress::Progress;
 use crate::scene::Scene;
-use crate::scene::keys::{set_si, si_unit};
+use crate::scene::keys::si_unit;
 
 use super::DiagnosisError;
 
-/// The nuisance parameters every hypothesis fits.
-pub fn nuisances() -> Vec<ParamSpec> {
-    vec![
+/// The nuisance parameters every hypothesis fits: the stop offset, the
+/// Δx baseline and, with the P1 channel, the P1 track's offset.
+pub fn nuisances(channels: &Channels) -> Vec<ParamSpec> {
+    let mut v = vec![
         ParamSpec::parse(&format!("{STOP_OFFSET_KEY}=-3ms..3ms"))
             .expect("a valid spec")
             .nuisance(),
         ParamSpec::parse(&format!("{BASELINE_KEY}=-0.5mm..0.5mm"))
             .expect("a valid spec")
             .nuisance(),
-    ]
+    ];
+    if channels.n_p1() > 0 {
+        v.push(
+            ParamSpec::parse(&format!("{P1_BASELINE_KEY}=-3mm..3mm"))
+                .expect("a valid spec")
+                .nuisance(),
+        );
+    }
+    v
+}
+
+/// The fitted data of a recording: the Δx samples, then (when the
+/// recording has a P1 track) the P1 samples, as one target.
+pub struct Channels {
+    pub target: Target,
+    /// Stop-axis times of the kept Δx samples, then of the P1 samples.
+    pub dx_times_s: Vec<f64>,
+    pub p1_times_s: Vec<f64>,
+}
+
+impl Channels {
+    pub fn n_dx(&self) -> usize {
+        self.dx_times_s.len()
+    }
+
+    pub fn n_p1(&self) -> usize {
+        self.p1_times_s.len()
+    }
+
+    /// The channel of sample `i` of the target.
+    pub fn channel(&self, i: usize) -> &'static str {
+        if i < self.n_dx() {
+            DX_CHANNEL
+        } else {
+            P1_CHANNEL
+        }
+    }
+}
+
+/// Channel names of the reports.
+pub const DX_CHANNEL: &str = "dx_p4_p1";
+pub const P1_CHANNEL: &str = "p1";
+
+/// The per-frame noise of a track from its own second differences:
+/// `1.4826 MAD(Δ²y) / √6` (robust to the few samples where the track
+/// really accelerates). `None` with fewer than 8 finite differences.
+pub fn track_noise_mm(values: &[f64]) -> Option<f64> {
+    let d2: Vec<f64> = values
+        .windows(3)
+        .map(|w| w[0] - 2.0 * w[1] + w[2])
+        .filter(|v| v.is_finite())
+        .collect();
+    if d2.len() < 8 {
+        return None;
+    }
+    let med = super::noise::median(&d2);
+    let mad = super::noise::median(&d2.iter().map(|v| (v - med).abs()).collect::<Vec<_>>());
+    Some(1.4826 * mad / 6f64.sqrt())
+}
+
+/// The channels of `recorded` in `window_s`: Δx with the detector's σ;
+/// the P1 track (if any, and with ≥ 8 samples) with its σ read from its
+/// own second differences.
+pub fn recording_channels(
+    recorded: &RecordedTarget,
+    window_s: Option<(f64, f64)>,
+    use_p1: bool,
+) -> Result<Channels, DiagnosisError> {
+    let dx = trace_target(recorded, window_s)?;
+    let dx_times_s = dx.times_s().expect("a trace").to_vec();
+    let (mut times, mut values, mut sigma) = (
+        dx_times_s.clone(),
+        dx.values().to_vec(),
+        dx.sigma().to_vec(),
+    );
+    let mut p1_times_s = Vec::new();
+    if use_p1 && recorded.p1_mm.len() == recorded.times_from_stop_s.len() {
+        let inside = |t: f64| window_s.is_none_or(|(a, b)| t >= a && t <= b);
+        let keep: Vec<usize> = (0..recorded.p1_mm.len())
+            .filter(|&i| recorded.p1_mm[i].is_finite() && inside(recorded.times_from_stop_s[i]))
+            .collect();
+        let p1: Vec<f64> = keep.iter().map(|&i| recorded.p1_mm[i]).collect();
+        if let Some(noise) = track_noise_mm(&p1).filter(|n| *n > 0.0) {
+            for (&i, v) in keep.iter().zip(&p1) {
+                times.push(recorded.times_from_stop_s[i]);
+                values.push(*v);
+                sigma.push(noise);
+                p1_times_s.push(recorded.times_from_stop_s[i]);
+            }
+        }
+    }
+    Ok(Channels {
+        target: Target::trace(&times, &values, &sigma)?,
+        dx_times_s,
+        p1_times_s,
+    })
 }
 
 /// The fit parameters of `term` for `base` (registry bounds).
@@ -66,7 +164,7 @@ pub struct Fitted {
     /// The optimum's nuisances (stop offset s, baseline m).
     pub stop_offset_s: f64,
     pub baseline_m: f64,
-    /// Model Δx at the target's samples (mm).
+    /// Model Δx at the target's Δx samples, then P1 at its P1 samples (mm).
     pub prediction_mm: Vec<f64>,
 }
 
@@ -76,22 +174,22 @@ pub fn fit_hypothesis(
     base: &Scene,
     fast: &Arc<FastModel>,
     params: &[ParamSpec],
-    target: &Target,
+    channels: &Channels,
     exposure_s: f64,
     options: &FitOptions,
     progress: &Progress,
 ) -> Result<Fitted, DiagnosisError> {
-    let times = target.times_s().expect("a trace target").to_vec();
     let keys: Vec<String> = params.iter().map(|p| p.key.clone()).collect();
     let model = SceneTraceModel::new(
         base.clone(),
         None,
         keys,
         Engine::Fast(fast.clone()),
-        times,
+        channels.dx_times_s.clone(),
         exposure_s,
-    )?;
-    let report = fit(&model, target, params, options, progress)?;
+    )?
+    .with_p1(channels.p1_times_s.clone());
+    let report = fit(&model, &channels.target, params, options, progress)?;
     let scene = model.scene_at(&report.x_si)?;
     let (prediction_mm, _) = model.predict(&report.x_si)?;
     let value = |key: &str| report.param(key).map_or(0.0, |p| p.value);
@@ -109,7 +207,7 @@ pub fn fit_hypothesis(
 pub fn held_out_fit(
     scene: &Scene,
     fast: &Arc<FastModel>,
-    target: &Target,
+    channels: &Channels,
     exposure_s: f64,
     progress: &Progress,
 ) -> Result<Fitted, DiagnosisError> {
@@ -120,8 +218,8 @@ pub fn held_out_fit(
     fit_hypothesis(
         scene,
         fast,
-        &nuisances(),
-        target,
+        &nuisances(channels),
+        channels,
         exposure_s,
         &options,
         progress,
@@ -184,17 +282,56 @@ pub fn with_switch(base: &Scene, term: &EffectTerm) -> Scene {
     s
 }
 
-/// `scene` with the physical values of `x` (keys in `order`) written in.
-pub fn scene_with(scene: &Scene, order: &[String], x: &[f64]) -> Result<Scene, DiagnosisError> {
-    let mut s = scene.clone();
-    for (k, &v) in order.iter().zip(x) {
-        if k == STOP_OFFSET_KEY || k == BASELINE_KEY {
-            continue;
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn recorded(n: usize, p1: bool) -> RecordedTarget {
+        let mut rng = crate::rng::Rng::new(5);
+        let tau: Vec<f64> = (0..n).map(|k| -0.01 + k as f64 / 640.0).collect();
+        RecordedTarget {
+            dx_mm: tau.iter().map(|t| 0.1 * t + 1e-3 * rng.normal()).collect(),
+            sigma_mm: vec![1e-3; n],
+            // a slowly curving track with 2 µm noise, one lost frame
+            p1_mm: if p1 {
+                tau.iter()
+                    .enumerate()
+                    .map(|(k, t)| {
+                        if k == 7 {
+                            f64::NAN
+                        } else {
+                            0.3 + 4.0 * t * t + 2e-3 * rng.normal()
+                        }
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            },
+            times_from_stop_s: tau,
+            exposure_s: 1e-3,
+            source: "test".into(),
         }
-        s = set_si(&s, k, v).map_err(|e| DiagnosisError::Term {
-            name: k.clone(),
-            reason: e.to_string(),
-        })?;
     }
-    Ok(s)
+
+    #[test]
+    fn the_p1_channel_follows_the_dx_samples_with_its_own_measured_noise() {
+        let r = recorded(400, true);
+        let c = recording_channels(&r, Some((-0.005, f64::INFINITY)), true).unwrap();
+        let inside = r.times_from_stop_s.iter().filter(|t| **t >= -0.005).count();
+        assert_eq!(c.n_dx(), inside);
+        // frame 7 (τ = 0.9 ms) lost P1 only: it stays on the Δx channel
+        assert_eq!(c.n_p1(), inside - 1);
+        assert_eq!(c.target.len(), c.n_dx() + c.n_p1());
+        assert_eq!(
+            (c.channel(0), c.channel(c.n_dx())),
+            (DX_CHANNEL, P1_CHANNEL)
+        );
+        let s = c.target.sigma()[c.n_dx()];
+        assert!((s - 2e-3).abs() < 0.3e-3, "P1 noise {s}");
+        assert_eq!(nuisances(&c).len(), 3);
+        let plain = recording_channels(&r, None, false).unwrap();
+        assert_eq!((plain.n_p1(), nuisances(&plain).len()), (0, 2));
+        let without = recording_channels(&recorded(50, false), None, true).unwrap();
+        assert_eq!(without.n_p1(), 0);
+    }
 }

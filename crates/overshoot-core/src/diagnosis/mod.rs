@@ -32,9 +32,17 @@
 //! **Scope of this version** (said in every report, `untested`): only the
 //! terms the fast parametric model represents are fitted (stage
 //! overshoot, globe compliance, zonular pretension); terms that need the
-//! full FE model are listed as untested. The P1/globe channel is not used
-//! yet (the fit target holds Δx only); the feature split of "where" is not
-//! done yet.
+//! full FE model are listed as untested. The feature split of "where" is
+//! not done yet.
+//!
+//! **Channels.** Beside Δx_P4−P1, the recording's P1 track (the x of the
+//! P1 circle centre, which moves with the globe and not with the lens) is
+//! fitted when the recording has one (`hypothesis::recording_channels`):
+//! its σ is read from its own second differences, its offset is one more
+//! nuisance (`p1_baseline`). It is what separates a globe or stage effect
+//! (P1 moves) from one of the lens alone (P1 still). The misfit table,
+//! the whiteness test and the χ² cover both channels; the gaps in µm are
+//! the Δx channel's.
 
 pub mod bench;
 pub mod hypothesis;

@@ -18,8 +18,8 @@ use crate::scene::Scene;
 
 use super::DiagnosisError;
 use super::hypothesis::{
-    Fitted, ParamValue, fit_hypothesis, held_out_fit, nuisances, param_values, term_specs,
-    trace_target,
+    Channels, DX_CHANNEL, Fitted, P1_CHANNEL, ParamValue, fit_hypothesis, held_out_fit, nuisances,
+    param_values, recording_channels, term_specs,
 };
 use super::noise::{Whiteness, ljung_box, median, noise_scale};
 use super::phases::{PhaseResidual, phases, where_table};
@@ -43,6 +43,9 @@ pub struct DiagnosisRequest {
     pub training_interior: usize,
     /// ΔBIC a term must gain to be named (default 10: "very strong").
     pub delta_bic_threshold: f64,
+    /// Fit the recording's P1 track beside Δx (the globe channel; default
+    /// true, used when the recording has one).
+    pub use_p1: bool,
 }
 
 impl DiagnosisRequest {
@@ -69,6 +72,7 @@ impl DiagnosisRequest {
             },
             training_interior: 8,
             delta_bic_threshold: 10.0,
+            use_p1: true,
         }
     }
 }
@@ -87,7 +91,9 @@ pub struct Candidate {
     pub gap_before_um: f64,
     pub gap_after_um: f64,
     pub shrink_pct: f64,
-    pub phases_improved: Vec<&'static str>,
+    /// Phases (and `p1 …` for the P1 channel) significant before and
+    /// not, or at half the excess, after.
+    pub phases_improved: Vec<String>,
     pub whiteness: Option<Whiteness>,
     /// Whether what is left is consistent with noise.
     pub consistent_with_noise: bool,
@@ -138,7 +144,11 @@ pub struct DiagnosisTraces {
 /// Everything a diagnosis found.
 #[derive(Clone, Debug, Serialize)]
 pub struct Diagnosis {
+    /// Samples fitted: Δx and P1 together.
     pub n_data: usize,
+    /// Of which on the P1 channel (0: the recording has no P1 track, or
+    /// `use_p1` is off).
+    pub n_p1: usize,
     /// σ_true / σ_detector read from the data (`noise::noise_scale`).
     pub noise_scale: f64,
     pub baseline: Candidate,
@@ -182,12 +192,51 @@ fn gap_um(data: &[f64], model: &[f64], sigma: &[f64]) -> f64 {
 /// Shared context of the hypotheses of one diagnosis.
 struct Context {
     fast: Arc<FastModel>,
-    target: crate::fit::Target,
+    channels: Channels,
+    /// Stop-axis times, data and σ of every sample: the Δx samples
+    /// (`..n_dx`, σ scaled by `s`), then the P1 samples.
     tau: Vec<f64>,
     data: Vec<f64>,
     sigma_eff: Vec<f64>,
-    s: f64,
+    n_dx: usize,
     n: f64,
+}
+
+/// The misfit table of `pred` against the context's data, channel by
+/// channel.
+fn channel_table(
+    ctx: &Context,
+    spans: &[super::phases::PhaseSpan],
+    pred: &[f64],
+) -> Vec<PhaseResidual> {
+    let residual: Vec<f64> = (0..ctx.data.len()).map(|i| ctx.data[i] - pred[i]).collect();
+    let k = ctx.n_dx;
+    let mut table = where_table(
+        spans,
+        &ctx.tau[..k],
+        &residual[..k],
+        &ctx.sigma_eff[..k],
+        DX_CHANNEL,
+    );
+    if ctx.data.len() > k {
+        table.extend(where_table(
+            spans,
+            &ctx.tau[k..],
+            &residual[k..],
+            &ctx.sigma_eff[k..],
+            P1_CHANNEL,
+        ));
+    }
+    table
+}
+
+/// The name of a row of the misfit table in `phases_improved`.
+fn row_name(p: &PhaseResidual) -> String {
+    if p.channel == DX_CHANNEL {
+        p.phase.name().to_string()
+    } else {
+        format!("{} {}", p.channel, p.phase.name())
+    }
 }
 
 impl Context {
@@ -201,35 +250,47 @@ impl Context {
         wall_s: f64,
     ) -> Candidate {
         let pred = &fitted.prediction_mm;
-        let chi2 = fitted.report.chi2 / (self.s * self.s);
-        let k = fitted.report.n_params;
-        let bic = chi2 + k as f64 * self.n.ln();
         let z: Vec<f64> = (0..self.data.len())
             .map(|i| (self.data[i] - pred[i]) / self.sigma_eff[i])
             .collect();
-        let whiteness = ljung_box(&z, 20);
+        let chi2: f64 = z.iter().map(|v| v * v).sum();
+        let k = fitted.report.n_params;
+        let bic = chi2 + k as f64 * self.n.ln();
+        // whiteness channel by channel, the worse one kept (each at the
+        // 1e-3 level halved when there are two)
+        let nd = self.n_dx;
+        let mut tests = vec![ljung_box(&z[..nd], 20)];
+        if z.len() > nd {
+            tests.push(ljung_box(&z[nd..], 20));
+        }
+        let level = 1e-3 / tests.len() as f64;
+        let whiteness = tests
+            .into_iter()
+            .flatten()
+            .min_by(|a, b| a.p_value.total_cmp(&b.p_value));
         let dof = (self.n - k as f64).max(1.0);
         let consistent =
-            chi2 <= dof + 3.0 * (2.0 * dof).sqrt() && whiteness.is_none_or(|w| w.p_value >= 1e-3);
-        let gap_after = gap_um(&self.data, pred, &self.sigma_eff);
-        let residual: Vec<f64> = (0..self.data.len())
-            .map(|i| self.data[i] - pred[i])
-            .collect();
-        let table = where_table(spans, &self.tau, &residual, &self.sigma_eff, "dx_p4_p1");
+            chi2 <= dof + 3.0 * (2.0 * dof).sqrt() && whiteness.is_none_or(|w| w.p_value >= level);
+        let gap_after = gap_um(&self.data[..nd], &pred[..nd], &self.sigma_eff[..nd]);
+        let table = channel_table(self, spans, pred);
         let (delta_bic, gap_before, phases_improved) = match baseline {
             None => (0.0, gap_after, Vec::new()),
             Some((b, before, bic_b)) => {
-                let gap_b = gap_um(&self.data, &b.prediction_mm, &self.sigma_eff);
+                let gap_b = gap_um(
+                    &self.data[..nd],
+                    &b.prediction_mm[..nd],
+                    &self.sigma_eff[..nd],
+                );
                 let improved = before
                     .iter()
                     .filter(|p| p.significant)
                     .filter(|p| {
                         table
                             .iter()
-                            .find(|q| q.phase == p.phase)
+                            .find(|q| q.phase == p.phase && q.channel == p.channel)
                             .is_some_and(|q| !q.significant || q.z < 0.5 * p.z)
                     })
-                    .map(|p| p.phase.name())
+                    .map(row_name)
                     .collect();
                 (bic_b - bic, gap_b, improved)
             }
@@ -425,38 +486,42 @@ pub fn diagnose_with(
     } = plan(request)?;
     let fast_build = fast.parametric().build.clone();
     // the target and the noise
-    let target = trace_target(&request.target, request.window_s)?;
-    let tau = target.times_s().expect("a trace").to_vec();
-    let data = target.values().to_vec();
-    let sigma = target.sigma().to_vec();
+    let channels = recording_channels(&request.target, request.window_s, request.use_p1)?;
+    let tau = channels.target.times_s().expect("a trace").to_vec();
+    let data = channels.target.values().to_vec();
+    let sigma = channels.target.sigma().to_vec();
+    let n_dx = channels.n_dx();
     let exposure = request.target.exposure_s;
     let options = baseline_options();
     progress.report(0.1, "diagnosis: baseline fit");
     let mut baseline_params = request.baseline.clone();
-    baseline_params.extend(nuisances());
+    baseline_params.extend(nuisances(&channels));
     let t0 = Instant::now();
     let base_fit = fit_hypothesis(
         base,
         fast,
         &baseline_params,
-        &target,
+        &channels,
         exposure,
         &options,
         progress,
     )?;
     let base_wall = t0.elapsed().as_secs_f64();
-    let z0: Vec<f64> = (0..data.len())
+    // the measured noise of Δx (the P1 σ is measured already)
+    let z0: Vec<f64> = (0..n_dx)
         .map(|i| (data[i] - base_fit.prediction_mm[i]) / sigma[i])
         .collect();
     let s = noise_scale(&z0).unwrap_or(1.0).max(1e-3);
     let ctx = Context {
         fast: fast.clone(),
-        target,
-        sigma_eff: sigma.iter().map(|v| v * s).collect(),
+        sigma_eff: (0..sigma.len())
+            .map(|i| if i < n_dx { sigma[i] * s } else { sigma[i] })
+            .collect(),
+        n: data.len() as f64,
+        channels,
         tau,
         data,
-        s,
-        n: z0.iter().filter(|v| v.is_finite()).count() as f64,
+        n_dx,
     };
     // where
     let commanded = trapezoid_profile(&base.rotation).ok_or_else(|| DiagnosisError::Term {
@@ -466,13 +531,10 @@ pub fn diagnose_with(
     let spans = phases(
         &commanded,
         commanded.end_s(),
-        &ctx.tau,
-        &base_fit.prediction_mm,
+        &ctx.tau[..n_dx],
+        &base_fit.prediction_mm[..n_dx],
     );
-    let residual0: Vec<f64> = (0..ctx.data.len())
-        .map(|i| ctx.data[i] - base_fit.prediction_mm[i])
-        .collect();
-    let where_ = where_table(&spans, &ctx.tau, &residual0, &ctx.sigma_eff, "dx_p4_p1");
+    let where_ = channel_table(&ctx, &spans, &base_fit.prediction_mm);
     let baseline_keys: Vec<String> = request.baseline.iter().map(|p| p.key.clone()).collect();
     let baseline = ctx.summarise(
         "baseline",
@@ -488,7 +550,7 @@ pub fn diagnose_with(
         |name: &str, term_specs: &[ParamSpec]| -> Result<(Candidate, Fitted), DiagnosisError> {
             let mut params = request.baseline.clone();
             params.extend(term_specs.iter().cloned());
-            params.extend(nuisances());
+            params.extend(nuisances(&ctx.channels));
             let params = started_at(&params, &base_fit);
             let keys: Vec<String> = params
                 .iter()
@@ -501,7 +563,7 @@ pub fn diagnose_with(
                 base,
                 &ctx.fast,
                 &params,
-                &ctx.target,
+                &ctx.channels,
                 exposure,
                 &options,
                 progress,
@@ -615,13 +677,15 @@ pub fn diagnose_with(
         };
         let mut per = Vec::new();
         for rec in &request.held_out {
-            let t = trace_target(rec, request.window_s)?;
-            let s_eff: Vec<f64> = t.sigma().iter().map(|v| v * s).collect();
-            let before = held_out_fit(&base_fit.scene, fast, &t, rec.exposure_s, progress)?;
-            let after = held_out_fit(&after_scene, fast, &t, rec.exposure_s, progress)?;
+            let c = recording_channels(rec, request.window_s, request.use_p1)?;
+            let k = c.n_dx();
+            let values = &c.target.values()[..k];
+            let s_eff: Vec<f64> = c.target.sigma()[..k].iter().map(|v| v * s).collect();
+            let before = held_out_fit(&base_fit.scene, fast, &c, rec.exposure_s, progress)?;
+            let after = held_out_fit(&after_scene, fast, &c, rec.exposure_s, progress)?;
             per.push([
-                gap_um(t.values(), &before.prediction_mm, &s_eff),
-                gap_um(t.values(), &after.prediction_mm, &s_eff),
+                gap_um(values, &before.prediction_mm[..k], &s_eff),
+                gap_um(values, &after.prediction_mm[..k], &s_eff),
             ]);
         }
         Some(HeldOut {
@@ -634,17 +698,16 @@ pub fn diagnose_with(
     let evaluations =
         baseline.evaluations + ranking.iter().map(|(c, _)| c.evaluations).sum::<usize>();
     let traces = DiagnosisTraces {
-        tau_s: ctx.tau.clone(),
-        data_mm: ctx.data.clone(),
-        sigma_mm: ctx.sigma_eff.clone(),
-        baseline_mm: base_fit.prediction_mm.clone(),
-        best_mm: best.map_or(base_fit.prediction_mm.clone(), |(_, f)| {
-            f.prediction_mm.clone()
-        }),
+        tau_s: ctx.tau[..n_dx].to_vec(),
+        data_mm: ctx.data[..n_dx].to_vec(),
+        sigma_mm: ctx.sigma_eff[..n_dx].to_vec(),
+        baseline_mm: base_fit.prediction_mm[..n_dx].to_vec(),
+        best_mm: best.map_or(&base_fit.prediction_mm, |(_, f)| &f.prediction_mm)[..n_dx].to_vec(),
         best_effect: best.map_or("baseline".into(), |(c, _)| c.effect.clone()),
     };
     Ok(Diagnosis {
         n_data: ctx.n as usize,
+        n_p1: ctx.data.len() - n_dx,
         noise_scale: s,
         baseline,
         where_,

@@ -38,6 +38,10 @@ pub struct RecordedTarget {
     pub dx_mm: Vec<f64>,
     /// Standard error per sample (mm).
     pub sigma_mm: Vec<f64>,
+    /// x of the P1 circle centre (mm at the eye, image x scaled) at the
+    /// same samples, NaN where P1 was not found; empty when the source
+    /// has no P1 track. The diagnosis fits it as the P1/globe channel.
+    pub p1_mm: Vec<f64>,
     /// Exposure of a frame (s).
     pub exposure_s: f64,
     /// Where it came from (for reports).

@@ -41,6 +41,14 @@ use super::model::{FitModel, FitModelError};
 pub const STOP_OFFSET_KEY: &str = "stop_offset_s";
 /// The nuisance key of the Δx baseline offset (a length; SI metres).
 pub const BASELINE_KEY: &str = "dx_baseline";
+/// The nuisance key of the P1 track's offset (a length; SI metres): where
+/// the camera's axis meets the eye, which the model does not know.
+pub const P1_BASELINE_KEY: &str = "p1_baseline";
+
+/// Whether `key` is one of the nuisance keys this model handles.
+pub fn is_nuisance_key(key: &str) -> bool {
+    key == STOP_OFFSET_KEY || key == BASELINE_KEY || key == P1_BASELINE_KEY
+}
 
 /// What runs the motion of a parameter point.
 pub enum Engine {
@@ -60,6 +68,8 @@ pub struct SceneTraceModel {
     rx: Prescription,
     optics: SolverParams,
     times_from_stop_s: Vec<f64>,
+    /// Samples of the P1 channel (stop axis), predicted after the Δx ones.
+    p1_times_from_stop_s: Vec<f64>,
     exposure_s: f64,
     evaluations: Cell<usize>,
     /// Wall time spent in the motion (the engine) and in the optics.
@@ -105,6 +115,7 @@ impl SceneTraceModel {
             rx,
             optics: SolverParams::default(),
             times_from_stop_s,
+            p1_times_from_stop_s: Vec::new(),
             exposure_s,
             evaluations: Cell::new(0),
             motion_s: Cell::new(0.0),
@@ -112,6 +123,14 @@ impl SceneTraceModel {
             last_motions: RefCell::new(Vec::new()),
             motion_reuses: Cell::new(0),
         })
+    }
+
+    /// Adds the P1 channel: the x of the P1 circle centre (mm, world x at
+    /// the eye, plus the `p1_baseline` nuisance) at these samples, predicted
+    /// after the Δx samples.
+    pub fn with_p1(mut self, times_from_stop_s: Vec<f64>) -> Self {
+        self.p1_times_from_stop_s = times_from_stop_s;
+        self
     }
 
     /// Model evaluations so far.
@@ -139,7 +158,7 @@ impl SceneTraceModel {
             .keys
             .iter()
             .zip(x_si)
-            .filter(|(key, _)| *key != STOP_OFFSET_KEY && *key != BASELINE_KEY)
+            .filter(|(key, _)| !is_nuisance_key(key))
             .map(|(key, &v)| (key.as_str(), v))
             .collect();
         set_si_all(&self.base, &values).map_err(|e| ModelError::BadOverride {
@@ -180,16 +199,37 @@ impl SceneTraceModel {
             .collect()
     }
 
-    /// The predictions at `x_si`, and the motion behind them.
+    /// The P1 centre x (mm) of `motion` at the P1 samples, with the
+    /// nuisance values (SI: s and m).
+    pub fn p1_trace_of(&self, motion: &Motion, stop_offset_s: f64, p1_baseline_m: f64) -> Vec<f64> {
+        let images = [PurkinjeImage::P1];
+        self.p1_times_from_stop_s
+            .iter()
+            .map(|&tau| {
+                let t = motion.t_stop_s + tau + stop_offset_s;
+                let pose = exposed_pose(motion, t, self.exposure_s);
+                trace_pattern(&self.rx, &pose, &images, &self.optics)
+                    .center_m(PurkinjeImage::P1)
+                    .map_or(f64::NAN, |c| (c[0] + p1_baseline_m) * 1e3)
+            })
+            .collect()
+    }
+
+    /// The predictions at `x_si` (the Δx samples, then the P1 samples),
+    /// and the motion behind them.
     pub fn predict(&self, x_si: &[f64]) -> Result<(Vec<f64>, Rc<Motion>), ModelError> {
         let clock = std::time::Instant::now();
         let motion = self.physical_motion(x_si)?;
         let between = clock.elapsed().as_secs_f64();
-        let dx = self.trace_of(
-            &motion,
-            self.nuisance(x_si, STOP_OFFSET_KEY),
-            self.nuisance(x_si, BASELINE_KEY),
-        );
+        let stop_offset_s = self.nuisance(x_si, STOP_OFFSET_KEY);
+        let mut dx = self.trace_of(&motion, stop_offset_s, self.nuisance(x_si, BASELINE_KEY));
+        if !self.p1_times_from_stop_s.is_empty() {
+            dx.extend(self.p1_trace_of(
+                &motion,
+                stop_offset_s,
+                self.nuisance(x_si, P1_BASELINE_KEY),
+            ));
+        }
         self.motion_s.set(self.motion_s.get() + between);
         self.optics_s
             .set(self.optics_s.get() + clock.elapsed().as_secs_f64() - between);
@@ -203,7 +243,7 @@ impl SceneTraceModel {
             .keys
             .iter()
             .zip(x_si)
-            .filter(|(k, _)| *k != STOP_OFFSET_KEY && *k != BASELINE_KEY)
+            .filter(|(k, _)| !is_nuisance_key(k))
             .map(|(_, v)| v.to_bits())
             .collect();
         let hit = self
@@ -245,7 +285,7 @@ pub fn full_motion(
 
 impl FitModel for SceneTraceModel {
     fn n_outputs(&self) -> usize {
-        self.times_from_stop_s.len()
+        self.times_from_stop_s.len() + self.p1_times_from_stop_s.len()
     }
 
     fn evaluate(&self, x_si: &[f64], out: &mut [f64]) -> Result<(), FitModelError> {
