@@ -317,13 +317,24 @@ impl Context {
     }
 }
 
-/// `specs` started at the baseline optimum where it has their key.
-fn started_at(specs: &[ParamSpec], baseline: &Fitted) -> Vec<ParamSpec> {
+/// `specs` started at the baseline optimum where it has their key, and a
+/// term's own values at the base scene's (its neutral, e.g. no stage
+/// overshoot, no pretension; clamped into the box): the start of the
+/// candidate's LM run is then the baseline's optimum itself, so a nested
+/// hypothesis never ends worse than the baseline.
+fn started_at(specs: &[ParamSpec], baseline: &Fitted, base: &Scene) -> Vec<ParamSpec> {
     specs
         .iter()
-        .map(|p| match baseline.report.param(&p.key) {
-            Some(r) => p.clone().with_start(r.value).unwrap_or_else(|_| p.clone()),
-            None => p.clone(),
+        .map(|p| {
+            let start = match baseline.report.param(&p.key) {
+                Some(r) => Some(r.value),
+                None => crate::scene::keys::get_si(base, &p.key)
+                    .ok()
+                    .map(|v| v.clamp(p.lo_si, p.hi_si)),
+            };
+            start
+                .and_then(|v| p.clone().with_start(v).ok())
+                .unwrap_or_else(|| p.clone())
         })
         .collect()
 }
@@ -551,7 +562,7 @@ pub fn diagnose_with(
             let mut params = request.baseline.clone();
             params.extend(term_specs.iter().cloned());
             params.extend(nuisances(&ctx.channels));
-            let params = started_at(&params, &base_fit);
+            let params = started_at(&params, &base_fit, base);
             let keys: Vec<String> = params
                 .iter()
                 .filter(|p| !p.nuisance)
