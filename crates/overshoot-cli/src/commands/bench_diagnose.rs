@@ -95,6 +95,15 @@ fn dataset_motion(
     Ok(motion)
 }
 
+/// What generation measured of a dataset (`generated.json`).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Generated {
+    /// RMS of the clean Δx with the effect minus without, over the
+    /// camera frames from 5 ms before the stop to the end (mm).
+    effect_rms_mm: f64,
+    generation_s: f64,
+}
+
 /// Generates dataset `truth` into `dir` unless it is there.
 fn generate(
     truth: &DatasetTruth,
@@ -102,7 +111,20 @@ fn generate(
     base_motion: &Motion,
     dir: &Path,
     progress: &Progress,
-) -> Result<(Scene, Motion)> {
+) -> Result<Generated> {
+    let done = ["fit", "held_out"].iter().all(|sub| {
+        dir.join(sub)
+            .join("recording")
+            .join("overshoot-video.json")
+            .exists()
+    });
+    if done
+        && dir.join("truth.json").exists()
+        && let Some(g) = read_json::<Generated>(&dir.join("generated.json"))
+    {
+        return Ok(g);
+    }
+    let clock = Instant::now();
     let values: Vec<(&str, f64)> = truth
         .values_si
         .iter()
@@ -147,39 +169,52 @@ fn generate(
         &dir.join("truth.json"),
         serde_json::to_string_pretty(truth)?.as_bytes(),
     )?;
-    Ok((scene, motion))
+    let g = Generated {
+        effect_rms_mm: effect_rms_mm(base, &motion, base_motion)?,
+        generation_s: clock.elapsed().as_secs_f64(),
+    };
+    write_atomic(
+        &dir.join("generated.json"),
+        serde_json::to_string_pretty(&g)?.as_bytes(),
+    )?;
+    Ok(g)
 }
 
-/// RMS over the recording of the clean Δx with the effect minus without,
-/// over the per-frame noise σ.
-fn snr(
-    scene: &Scene,
-    with: &Motion,
-    without: &Motion,
-    tau_s: &[f64],
-    sigma_mm: f64,
-) -> Result<f64> {
+/// RMS of the clean Δx of `with` minus `without` at 640 fps frames from
+/// 5 ms before the stop to the end of the shorter motion (mm).
+fn effect_rms_mm(scene: &Scene, with: &Motion, without: &Motion) -> Result<f64> {
+    let end = with
+        .times_s
+        .last()
+        .copied()
+        .unwrap_or(0.0)
+        .min(without.times_s.last().copied().unwrap_or(0.0));
+    let fps = scene.camera.frame_rate.si();
+    let n = ((end - 0.002 - (with.t_stop_s - 0.005)) * fps)
+        .floor()
+        .max(0.0) as usize;
+    let tau: Vec<f64> = (0..n).map(|k| -0.005 + k as f64 / fps).collect();
     let model = SceneTraceModel::new(
         scene.clone(),
         None,
         Vec::new(),
         Engine::Full(ForwardOverrides::default()),
-        tau_s.to_vec(),
+        tau,
         scene.camera.exposure.si(),
     )?;
     let a = model.trace_of(with, 0.0, 0.0);
     let b = model.trace_of(without, 0.0, 0.0);
-    let (mut s2, mut n) = (0.0, 0usize);
+    let (mut s2, mut k) = (0.0, 0usize);
     for (x, y) in a.iter().zip(&b) {
         if x.is_finite() && y.is_finite() {
             s2 += (x - y) * (x - y);
-            n += 1;
+            k += 1;
         }
     }
-    Ok(if n == 0 {
+    Ok(if k == 0 {
         f64::NAN
     } else {
-        (s2 / n as f64).sqrt() / sigma_mm
+        (s2 / k as f64).sqrt()
     })
 }
 
@@ -206,20 +241,20 @@ pub fn run(args: BenchDiagnoseArgs) -> Result<()> {
     let truths: Vec<DatasetTruth> = (0..args.datasets)
         .map(|k| draw_dataset(k, args.seed))
         .collect();
-    let mut motions = Vec::new();
+    let mut generated = Vec::new();
     for t in &truths {
         let dir = args.out.join(format!("{:03}", t.index));
-        let c = Instant::now();
-        let (scene, motion) = generate(t, &base, &base_motion, &dir, &progress)
+        let g = generate(t, &base, &base_motion, &dir, &progress)
             .with_context(|| format!("generating dataset {}", t.index))?;
         eprintln!(
-            "\ndataset {:03} ({:?} {}): generated in {:.1} s",
+            "\ndataset {:03} ({:?} {}): effect RMS {:.2} µm, generated in {:.1} s",
             t.index,
             t.class,
             t.expected(),
-            c.elapsed().as_secs_f64()
+            1e3 * g.effect_rms_mm,
+            g.generation_s
         );
-        motions.push((scene, motion));
+        generated.push(g);
     }
     if args.generate_only {
         return Ok(());
@@ -240,7 +275,7 @@ pub fn run(args: BenchDiagnoseArgs) -> Result<()> {
         fast.parametric().dimension()
     );
     let mut results = Vec::new();
-    for (t, (_scene, motion)) in truths.iter().zip(&motions) {
+    for (t, g) in truths.iter().zip(&generated) {
         let dir = args.out.join(format!("{:03}", t.index));
         if let Some(r) = read_json::<DatasetResult>(&dir.join("result.json")) {
             results.push(r);
@@ -266,7 +301,7 @@ pub fn run(args: BenchDiagnoseArgs) -> Result<()> {
                     .held_out
                     .as_ref()
                     .map(|h| [h.gap_before_um, h.gap_after_um]),
-                snr: snr(&base, motion, &base_motion, &d.traces.tau_s, sigma)?,
+                snr: g.effect_rms_mm / sigma,
                 wall_s: d.wall_s,
                 error: None,
             })
