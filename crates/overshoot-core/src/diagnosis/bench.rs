@@ -131,7 +131,10 @@ impl DatasetTruth {
 /// The fast-model terms the benchmark withholds, with the ranges of their
 /// values (SI; log-uniform where `log`): realistic magnitudes inside the
 /// registry's search ranges, away from their edges.
-const DRAWN: [(&str, &[(&str, f64, f64, bool)]); 3] = [
+/// A drawn value: scene key, low and high bound (SI), log-uniform.
+type Drawn = (&'static str, f64, f64, bool);
+
+const DRAWN: [(&str, &[Drawn]); 3] = [
     (
         "stage_overshoot_deg",
         &[
