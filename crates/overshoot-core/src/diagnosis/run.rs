@@ -318,10 +318,12 @@ impl Context {
 }
 
 /// `specs` started at the baseline optimum where it has their key, and a
-/// term's own values at the base scene's (its neutral, e.g. no stage
-/// overshoot, no pretension; clamped into the box): the start of the
-/// candidate's LM run is then the baseline's optimum itself, so a nested
-/// hypothesis never ends worse than the baseline.
+/// term's own values at the base scene's where that lies in the box (its
+/// neutral, e.g. no stage overshoot, no pretension): the start of the
+/// candidate's LM run is then the baseline's optimum itself, so such a
+/// nested hypothesis never ends worse than the baseline. A neutral outside
+/// the box (the rigid globe, 0 Hz standing for ∞) keeps the box's default
+/// start: clamping it would start at the opposite extreme.
 fn started_at(specs: &[ParamSpec], baseline: &Fitted, base: &Scene) -> Vec<ParamSpec> {
     specs
         .iter()
@@ -330,7 +332,7 @@ fn started_at(specs: &[ParamSpec], baseline: &Fitted, base: &Scene) -> Vec<Param
                 Some(r) => Some(r.value),
                 None => crate::scene::keys::get_si(base, &p.key)
                     .ok()
-                    .map(|v| v.clamp(p.lo_si, p.hi_si)),
+                    .filter(|v| *v >= p.lo_si && *v <= p.hi_si),
             };
             start
                 .and_then(|v| p.clone().with_start(v).ok())
@@ -591,12 +593,21 @@ pub fn diagnose_with(
         };
     let mut ranking: Vec<(Candidate, Fitted)> = Vec::new();
     let total = tested.len() + 1;
+    let mut untested = untested;
     for (k, (t, specs)) in tested.iter().zip(&term_params).enumerate() {
         progress.report(
             0.15 + 0.7 * k as f64 / total as f64,
             &format!("diagnosis: candidate {}", t.name),
         );
-        ranking.push(fit_candidate(t.name, specs)?);
+        // a candidate whose fit fails (e.g. a start where the pattern is
+        // lost) is reported, not the end of the diagnosis
+        match fit_candidate(t.name, specs) {
+            Ok(c) => ranking.push(c),
+            Err(e) => untested.push(Untested {
+                effect: t.name.into(),
+                reason: format!("its fit failed: {e}"),
+            }),
+        }
     }
     ranking.sort_by(|a, b| b.0.delta_bic.total_cmp(&a.0.delta_bic));
     let best_single_ok = ranking.first().is_some_and(|(c, _)| {
@@ -610,7 +621,14 @@ pub fn diagnose_with(
             let t = term(name).expect("a registry term");
             specs.extend(term_specs(t, base)?);
         }
-        ranking.push(fit_candidate(&format!("{a}+{b}"), &specs)?);
+        let pair = format!("{a}+{b}");
+        match fit_candidate(&pair, &specs) {
+            Ok(c) => ranking.push(c),
+            Err(e) => untested.push(Untested {
+                effect: pair,
+                reason: format!("its fit failed: {e}"),
+            }),
+        }
         ranking.sort_by(|a, b| b.0.delta_bic.total_cmp(&a.0.delta_bic));
     }
     // the verdict
