@@ -84,27 +84,10 @@ pub(crate) fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
     if is_csv {
-        let csv = HeaderCsv::read(path)?;
-        let tau = csv.column_or_nan("t_from_stop_s")?;
-        if tau.iter().all(|t| t.is_nan()) {
-            bail!(
-                "{}: column `t_from_stop_s` is empty (analyze-video found no stop); rerun analyze-video with --stage-log",
-                path.display()
-            );
-        }
-        let dx = csv.column_or_nan("dx_mm")?;
-        let sigma = csv.column_or_nan("sigma_dx_mm")?;
-        let keep: Vec<usize> = (0..tau.len()).filter(|&i| tau[i].is_finite()).collect();
-        return Ok(RecordedTarget {
-            times_from_stop_s: keep.iter().map(|&i| tau[i]).collect(),
-            dx_mm: keep.iter().map(|&i| dx[i]).collect(),
-            sigma_mm: keep
-                .iter()
-                .map(|&i| if sigma[i].is_finite() { sigma[i] } else { 1.0 })
-                .collect(),
+        return Ok(RecordedTarget::from_trace_csv(
+            &HeaderCsv::read(path)?,
             exposure_s,
-            source: path.display().to_string(),
-        });
+        )?);
     }
     let mut source = open_video(path, &MetadataOverrides::default())
         .with_context(|| format!("opening the recording {}", path.display()))?;

@@ -21,7 +21,7 @@ use overshoot_core::fsi::RotationProfile;
 use overshoot_core::optics::{EyePose, SolverParams, scene_plane, trace_run};
 use overshoot_core::scene::{RotationParams, Scene};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct PurkinjeTraceArgs {
@@ -54,72 +54,8 @@ pub struct PurkinjeTraceArgs {
     pub json: bool,
 }
 
-/// A CSV with a header row: columns by name, values as numbers.
-pub struct HeaderCsv {
-    path: PathBuf,
-    header: Vec<String>,
-    rows: Vec<(usize, Vec<String>)>,
-}
-
-impl HeaderCsv {
-    pub fn read(path: &Path) -> Result<HeaderCsv> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-        let Some((_, head)) = lines.next() else {
-            bail!("{}: empty file, expected a header row", path.display());
-        };
-        let header = head.split(',').map(|s| s.trim().to_string()).collect();
-        let rows = lines
-            .map(|(i, l)| (i + 1, l.split(',').map(|s| s.trim().to_string()).collect()))
-            .collect();
-        Ok(HeaderCsv {
-            path: path.into(),
-            header,
-            rows,
-        })
-    }
-
-    /// All values of column `name`; an error names the file, line and column.
-    pub fn column(&self, name: &str) -> Result<Vec<f64>> {
-        self.parse_column(name, false)
-    }
-
-    /// Column `name` with empty fields read as NaN (missing samples, e.g.
-    /// the rejected frames of `analyze-video`'s trace.csv).
-    pub fn column_or_nan(&self, name: &str) -> Result<Vec<f64>> {
-        self.parse_column(name, true)
-    }
-
-    fn parse_column(&self, name: &str, empty_is_nan: bool) -> Result<Vec<f64>> {
-        let Some(k) = self.header.iter().position(|h| h == name) else {
-            bail!(
-                "{}: no column `{name}` (header: {})",
-                self.path.display(),
-                self.header.join(",")
-            );
-        };
-        self.rows
-            .iter()
-            .map(|(line, fields)| {
-                let v = fields.get(k).map(String::as_str).unwrap_or("");
-                if empty_is_nan && v.is_empty() {
-                    return Ok(f64::NAN);
-                }
-                match v.parse::<f64>() {
-                    Ok(x) if x.is_finite() => Ok(x),
-                    _ => bail!(
-                        "{}:{line}: column `{name}` holds `{v}`, expected a finite number",
-                        self.path.display()
-                    ),
-                }
-            })
-            .collect()
-    }
-}
+/// The header CSV reader lives in the core (one parser for the CLI and the fuzzers).
+pub use overshoot_core::signal::HeaderCsv;
 
 /// Globe angle (deg) at `t_s` from the scene's trapezoidal rotation.
 fn scene_globe_deg(scene: &Scene, times_s: &[f64]) -> Result<Vec<f64>> {

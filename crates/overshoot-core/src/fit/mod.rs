@@ -32,7 +32,8 @@
 //! report bit for bit (apart from `wall_s`).
 //!
 //! Files: [`param`] (specs, units, transform), [`model`] (trait),
-//! [`target`] (weighted data, residuals), `objective` (residuals in z,
+//! [`target`] (weighted data, residuals), [`trace_csv`] (the recorded
+//! target from `trace.csv`), `objective` (residuals in z,
 //! Jacobian), [`lm`], [`global`], `profile`, `stats`, [`quantile`] (χ²
 //! and t quantiles), [`report`], [`run`] (the driver [`fit()`]).
 //!
@@ -64,6 +65,7 @@ pub mod scene_fit;
 pub mod scene_model;
 pub(crate) mod stats;
 pub mod target;
+pub mod trace_csv;
 
 #[cfg(test)]
 mod tests;

@@ -63,45 +63,54 @@ impl Sidecar {
                 continue;
             }
             let text = std::fs::read_to_string(&p).map_err(|e| ImagingError::io(&p, e))?;
-            let header = |message: String| ImagingError::Header {
-                path: p.clone(),
-                line: None,
-                message,
-            };
-            let (bits, parsed) = if name.ends_with(".json") {
-                let mut v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-                    let line = e.line();
-                    header(format!("line {line}: {e}"))
-                })?;
-                let bits = v
-                    .as_object_mut()
-                    .and_then(|o| o.remove(SIGNIFICANT_BITS_KEY))
-                    .map(|b| b.as_u64());
-                (bits, serde_json::from_value(v).map_err(|e| e.to_string()))
-            } else {
-                let mut v: toml::Table =
-                    toml::from_str(&text).map_err(|e| header(e.to_string()))?;
-                let bits = v
-                    .remove(SIGNIFICANT_BITS_KEY)
-                    .map(|b| b.as_integer().and_then(|i| u64::try_from(i).ok()));
-                (
-                    bits,
-                    v.try_into().map_err(|e: toml::de::Error| e.to_string()),
-                )
-            };
-            let sidecar: Sidecar = parsed.map_err(header)?;
-            let bits = match bits {
-                None => None,
-                Some(Some(b @ 8..=16)) => Some(b as u8),
-                Some(_) => {
-                    return Err(header(format!(
-                        "`{SIGNIFICANT_BITS_KEY}` must be an integer in 8..=16"
-                    )));
-                }
-            };
-            return Ok(Some((sidecar, bits)));
+            return Sidecar::parse(&text, &p).map(Some);
         }
         Ok(None)
+    }
+
+    /// Parse sidecar text and its `significant_bits` (8…16); `path` names
+    /// it in messages, and its extension picks the syntax (`.json`, else
+    /// TOML).
+    pub fn parse(text: &str, path: &Path) -> Result<(Sidecar, Option<u8>)> {
+        let header = |message: String| ImagingError::Header {
+            path: path.into(),
+            line: None,
+            message,
+        };
+        let is_json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        let (bits, parsed) = if is_json {
+            let mut v: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+                let line = e.line();
+                header(format!("line {line}: {e}"))
+            })?;
+            let bits = v
+                .as_object_mut()
+                .and_then(|o| o.remove(SIGNIFICANT_BITS_KEY))
+                .map(|b| b.as_u64());
+            (bits, serde_json::from_value(v).map_err(|e| e.to_string()))
+        } else {
+            let mut v: toml::Table = toml::from_str(text).map_err(|e| header(e.to_string()))?;
+            let bits = v
+                .remove(SIGNIFICANT_BITS_KEY)
+                .map(|b| b.as_integer().and_then(|i| u64::try_from(i).ok()));
+            (
+                bits,
+                v.try_into().map_err(|e: toml::de::Error| e.to_string()),
+            )
+        };
+        let sidecar: Sidecar = parsed.map_err(header)?;
+        let bits = match bits {
+            None => None,
+            Some(Some(b @ 8..=16)) => Some(b as u8),
+            Some(_) => {
+                return Err(header(format!(
+                    "`{SIGNIFICANT_BITS_KEY}` must be an integer in 8..=16"
+                )));
+            }
+        };
+        Ok((sidecar, bits))
     }
 
     /// Write as `overshoot-video.json` into `dir`.

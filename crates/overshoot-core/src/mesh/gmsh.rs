@@ -239,10 +239,19 @@ fn parse_entities(r: &mut Reader, p: &mut Parsed) -> Result<(), MeshError> {
                 return Err(r.err(n, format!("entity of dimension {dim}: line too short")));
             }
             let tag = v[0] as i64;
-            let nphys = v[first] as usize;
-            if v.len() < first + 1 + nphys {
-                return Err(r.err(n, format!("entity {tag}: {nphys} physical tags announced")));
+            let announced = v[first];
+            // A whole number ≥ 0 that the line holds (a float cast would
+            // saturate and the slice end overflow).
+            let room = v.len() - first - 1;
+            if !(announced >= 0.0 && announced <= room as f64 && announced.fract() == 0.0) {
+                return Err(r.err(
+                    n,
+                    format!(
+                        "entity {tag}: {announced} physical tags announced, the line holds {room} values after the count"
+                    ),
+                ));
             }
+            let nphys = announced as usize;
             let phys: Vec<i64> = v[first + 1..first + 1 + nphys]
                 .iter()
                 .map(|&x| x as i64)
@@ -257,8 +266,12 @@ fn parse_nodes(r: &mut Reader, p: &mut Parsed) -> Result<(), MeshError> {
     let (_, head) = r.numbers::<u64>(4, "the $Nodes header")?;
     for _ in 0..head[0] {
         let (n, b) = r.numbers::<i64>(4, "a node block header")?;
-        let (dim, parametric, count) = (b[0], b[2], b[3] as usize);
-        let mut tags = Vec::with_capacity(count);
+        let (dim, parametric) = (b[0], b[2]);
+        let count = usize::try_from(b[3])
+            .map_err(|_| r.err(n, format!("node block announces {} nodes", b[3])))?;
+        // Each tag needs a line of its own or a share of one: never reserve
+        // more than the file can hold (a huge count is refused at the end).
+        let mut tags = Vec::with_capacity(count.min(r.lines.len() - r.pos));
         while tags.len() < count {
             let (_, t) = r.numbers::<u64>(1, "node tags")?;
             tags.extend(t);
@@ -299,7 +312,9 @@ fn parse_elements(r: &mut Reader, p: &mut Parsed) -> Result<(), MeshError> {
     let (_, head) = r.numbers::<u64>(4, "the $Elements header")?;
     for _ in 0..head[0] {
         let (n, b) = r.numbers::<i64>(4, "an element block header")?;
-        let (dim, entity, etype, count) = (b[0], b[1], b[2], b[3] as usize);
+        let (dim, entity, etype) = (b[0], b[1], b[2]);
+        let count = usize::try_from(b[3])
+            .map_err(|_| r.err(n, format!("element block announces {} elements", b[3])))?;
         let nodes_per = match etype {
             1 => 2,
             2 => 3,

@@ -222,6 +222,34 @@ pub fn set_si(scene: &Scene, key: &str, value_si: f64) -> Result<Scene, KeyError
     if !value_si.is_finite() {
         return Err(refused("not a finite number".into()));
     }
+    let text = written_si(scene, key, value_si)?;
+    let label = format!("<scene with {key} set>");
+    let out = Scene::from_toml_str(&text, std::path::Path::new(&label))
+        .map_err(|e| refused(e.to_string()))?;
+    Ok(out)
+}
+
+/// A copy of `scene` with the value at `key` set to `value_si` (any
+/// number, NaN and infinities too) and **not validated**: for tests of the
+/// validator and for building a scene value by value before one
+/// [`Scene::validate`].
+pub fn set_si_unvalidated(scene: &Scene, key: &str, value_si: f64) -> Result<Scene, KeyError> {
+    let text = written_si(scene, key, value_si)?;
+    toml::from_str(&text).map_err(|e| KeyError::Refused {
+        key: key.to_string(),
+        value: value_si,
+        reason: e.message().trim().to_string(),
+    })
+}
+
+/// The scene as TOML text with `value_si` written at `key` in the unit the
+/// scene uses there.
+fn written_si(scene: &Scene, key: &str, value_si: f64) -> Result<String, KeyError> {
+    let refused = |reason: String| KeyError::Refused {
+        key: key.to_string(),
+        value: value_si,
+        reason,
+    };
     let steps = parse_key(key)?;
     let mut root = scene_value(scene);
     let value = navigate(&mut root, &steps, key)?;
@@ -237,11 +265,7 @@ pub fn set_si(scene: &Scene, key: &str, value_si: f64) -> Result<Scene, KeyError
         }
         (Slot::Number(_), _) => toml::Value::Float(value_si),
     };
-    let text = toml::to_string(&root).map_err(|e| refused(e.to_string()))?;
-    let label = format!("<scene with {key} set>");
-    let out = Scene::from_toml_str(&text, std::path::Path::new(&label))
-        .map_err(|e| refused(e.to_string()))?;
-    Ok(out)
+    toml::to_string(&root).map_err(|e| refused(e.to_string()))
 }
 
 #[cfg(test)]

@@ -37,7 +37,7 @@ pub use motion::{
 };
 pub use optics::{CameraParams, Illuminator, OpticsParams};
 pub use render::RenderParams;
-pub use validate::{Validator, find_line};
+pub use validate::{FieldRange, Validator, find_line};
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -134,27 +134,17 @@ impl Scene {
         self.validate_with_source(Path::new("<scene>"), None)
     }
 
+    /// Every numeric range the validator checks, with this scene's values
+    /// (fields in the order they are checked).
+    pub fn field_ranges(&self) -> Vec<FieldRange> {
+        let mut v = Validator::new(Path::new("<scene>"), None);
+        self.check_sections(&mut v);
+        v.ranges().to_vec()
+    }
+
     fn validate_with_source(&self, file: &Path, source: Option<&str>) -> Result<(), SceneError> {
         let mut v = Validator::new(file, source);
-        self.geometry.validate(&mut v);
-        self.materials.cornea.validate(&mut v, "materials.cornea");
-        self.materials.sclera.validate(&mut v, "materials.sclera");
-        self.materials
-            .ciliary_body
-            .validate(&mut v, "materials.ciliary_body");
-        self.materials.lens.validate(&mut v, "materials.lens");
-        self.zonules.validate(&mut v);
-        self.fluids.aqueous.validate(&mut v, "fluids.aqueous");
-        self.fluids.vitreous.validate(&mut v, "fluids.vitreous");
-        self.pressure.validate(&mut v);
-        self.rotation.validate(&mut v);
-        self.simulation.validate(&mut v);
-        self.damping.validate(&mut v);
-        self.optics.validate(&mut v);
-        self.camera.validate(&mut v);
-        self.mesh.validate(&mut v);
-        self.render.validate(&mut v);
-        self.effects.validate(&mut v);
+        self.check_sections(&mut v);
         v.finish()?;
         // Values in range may still not build an eye together (the built-in
         // geometry is skipped when the scene imports a Gmsh mesh).
@@ -167,6 +157,29 @@ impl Scene {
             });
         }
         Ok(())
+    }
+
+    /// The range and consistency checks of every section, into `v`.
+    fn check_sections(&self, v: &mut Validator) {
+        self.geometry.validate(v);
+        self.materials.cornea.validate(v, "materials.cornea");
+        self.materials.sclera.validate(v, "materials.sclera");
+        self.materials
+            .ciliary_body
+            .validate(v, "materials.ciliary_body");
+        self.materials.lens.validate(v, "materials.lens");
+        self.zonules.validate(v);
+        self.fluids.aqueous.validate(v, "fluids.aqueous");
+        self.fluids.vitreous.validate(v, "fluids.vitreous");
+        self.pressure.validate(v);
+        self.rotation.validate(v);
+        self.simulation.validate(v);
+        self.damping.validate(v);
+        self.optics.validate(v);
+        self.camera.validate(v);
+        self.mesh.validate(v);
+        self.render.validate(v);
+        self.effects.validate(v);
     }
 
     /// The scene as TOML text (format 1), values in the units they were given in.

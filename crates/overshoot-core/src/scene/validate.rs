@@ -5,11 +5,24 @@ use super::error::{Location, SceneError};
 use super::quantity::{Dimension, Quantity};
 use std::path::Path;
 
+/// One range check made by the [`Validator`]: the field, the value and
+/// the closed interval it must lie in, all in SI (what
+/// [`Scene::field_ranges`](super::Scene::field_ranges) lists for property
+/// tests and editors).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FieldRange {
+    pub field: String,
+    pub value_si: f64,
+    pub min_si: f64,
+    pub max_si: f64,
+}
+
 /// Collects every range violation of a scene (not only the first).
 pub struct Validator<'a> {
     file: &'a Path,
     source: Option<&'a str>,
     errors: Vec<SceneError>,
+    ranges: Vec<FieldRange>,
 }
 
 impl<'a> Validator<'a> {
@@ -18,7 +31,13 @@ impl<'a> Validator<'a> {
             file,
             source,
             errors: Vec::new(),
+            ranges: Vec::new(),
         }
+    }
+
+    /// Every range checked so far.
+    pub fn ranges(&self) -> &[FieldRange] {
+        &self.ranges
     }
 
     /// The location of the dotted `field`, with its line when the source is known.
@@ -45,6 +64,12 @@ impl<'a> Validator<'a> {
             .map(|(_, f)| *f)
             .unwrap_or(1.0);
         let si = q.si();
+        self.ranges.push(FieldRange {
+            field: field.to_string(),
+            value_si: si,
+            min_si: min * factor,
+            max_si: max * factor,
+        });
         if !(si >= min * factor && si <= max * factor) {
             self.errors.push(SceneError::OutOfRange {
                 location: self.locate(field),
@@ -56,6 +81,12 @@ impl<'a> Validator<'a> {
 
     /// Check a dimensionless number lies in `[min, max]`.
     pub fn number(&mut self, field: &str, value: f64, min: f64, max: f64) {
+        self.ranges.push(FieldRange {
+            field: field.to_string(),
+            value_si: value,
+            min_si: min,
+            max_si: max,
+        });
         if !(value >= min && value <= max) {
             self.errors.push(SceneError::OutOfRange {
                 location: self.locate(field),

@@ -56,11 +56,23 @@ pub fn stop_from_velocity(t_s: &[f64], omega: &[f64], frac: f64) -> Result<StopE
     if peak <= 0.0 {
         return Err(SignalError::NotFound("the stage log never moves".into()));
     }
+    if !peak.is_finite() {
+        return Err(SignalError::NotFound(
+            "the stage log's speed is not finite (values too large or samples too close in time)"
+                .into(),
+        ));
+    }
+    if !(frac > 0.0 && frac <= 1.0) {
+        return Err(SignalError::InvalidParameter {
+            field: "frac",
+            message: format!("{frac}: the stop threshold is a fraction of the peak speed in (0, 1]"),
+        });
+    }
     let thr = frac * peak;
     let last = (0..omega.len())
         .rev()
         .find(|&i| omega[i].abs() >= thr)
-        .expect("peak exists");
+        .ok_or_else(|| SignalError::NotFound(format!("no speed sample reaches {thr}")))?;
     let t_stop = if last + 1 < omega.len() {
         let (a, b) = (omega[last].abs(), omega[last + 1].abs());
         let w = if a != b { (a - thr) / (a - b) } else { 0.0 };
@@ -68,6 +80,14 @@ pub fn stop_from_velocity(t_s: &[f64], omega: &[f64], frac: f64) -> Result<StopE
     } else {
         t_s[last]
     };
+    if !t_stop.is_finite() {
+        return Err(SignalError::NotFound(format!(
+            "the stop time is not finite (log samples {} and {} at t = {} s)",
+            last,
+            last + 1,
+            t_s[last]
+        )));
+    }
     Ok(StopEstimate {
         t_stop_s: t_stop,
         method: "stage-log".into(),
@@ -97,12 +117,22 @@ pub fn stop_from_angle(t_s: &[f64], theta: &[f64], frac: f64) -> Result<StopEsti
 
 /// Read a stage log CSV and find t_stop (`frac` of the peak speed).
 pub fn stop_from_log_file(path: &Path, frac: f64) -> Result<StopEstimate> {
-    let err = |line: Option<usize>, message: String| SignalError::Log {
+    let text = std::fs::read_to_string(path).map_err(|e| SignalError::Log {
         path: path.display().to_string(),
+        line: None,
+        message: e.to_string(),
+    })?;
+    stop_from_log_str(&text, &path.display().to_string(), frac)
+}
+
+/// Parse stage-log CSV text and find t_stop; `source_name` (the path)
+/// names it in errors.
+pub fn stop_from_log_str(text: &str, source_name: &str, frac: f64) -> Result<StopEstimate> {
+    let err = |line: Option<usize>, message: String| SignalError::Log {
+        path: source_name.to_string(),
         line,
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| err(None, e.to_string()))?;
     let mut lines = text
         .lines()
         .enumerate()
@@ -127,9 +157,24 @@ pub fn stop_from_log_file(path: &Path, frac: f64) -> Result<StopEstimate> {
         let get = |i: usize| -> Result<f64> {
             f.get(i)
                 .and_then(|s| s.parse::<f64>().ok())
-                .ok_or_else(|| err(Some(n + 1), format!("column {} is not a number", i + 1)))
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    err(
+                        Some(n + 1),
+                        format!("column {} is not a finite number", i + 1),
+                    )
+                })
         };
-        t.push(get(it)?);
+        let ti = get(it)?;
+        if let Some(&previous) = t.last()
+            && ti <= previous
+        {
+            return Err(err(
+                Some(n + 1),
+                format!("t_s = {ti} does not increase (previous {previous})"),
+            ));
+        }
+        t.push(ti);
         v.push(get(iv)?);
     }
     if is_angle {

@@ -15,11 +15,14 @@
 //!   residual bootstrap.
 //! - [`globe`]: the globe's angle from the P1 track, and the trace with the
 //!   globe's share taken out.
+//! - [`header_csv`]: CSV files with a header row (columns by name), the
+//!   reader of recorded traces, pose histories and motions.
 
 pub mod align;
 pub mod error;
 pub mod features;
 pub mod globe;
+pub mod header_csv;
 pub mod pencil;
 pub mod smooth;
 pub mod trace;
@@ -27,4 +30,5 @@ pub mod uncertainty;
 
 pub use error::{Result, SignalError};
 pub use features::{Baseline, FeatureParams, Features, compute_features};
+pub use header_csv::{CsvError, HeaderCsv};
 pub use trace::Trace;

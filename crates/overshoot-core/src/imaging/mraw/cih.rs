@@ -143,8 +143,18 @@ fn build<'a>(path: &Path, get: &Getter<'a>) -> Result<CihHeader> {
         }
         Ok(v)
     };
-    let width_px = positive("width")? as u32;
-    let height_px = positive("height")? as u32;
+    // Sizes are 32-bit in the frame types: a larger value is refused, not
+    // wrapped (2^32 would become 0 and every frame 0 bytes long).
+    let dimension = |k: &str| -> Result<u32> {
+        let v = positive(k)?;
+        u32::try_from(v).map_err(|_| ImagingError::Header {
+            path: path.into(),
+            line: get(k).and_then(|(_, l)| line_of(l)),
+            message: format!("`{}` = {v} is too large (at most {})", text_key(k), u32::MAX),
+        })
+    };
+    let width_px = dimension("width")?;
+    let height_px = dimension("height")?;
     let color_bit = positive("color_bit")?;
     if ![8, 12, 16].contains(&color_bit) {
         return Err(ImagingError::Header {

@@ -76,7 +76,21 @@ impl MrawSource {
                 what: "12-bit frames with an odd pixel count".into(),
             });
         }
-        let frame_bytes = pixels * header.color_bit as u64 / 8;
+        // Frame `i` starts at `i · frame_bytes`: the end of the last frame
+        // must be a 64-bit byte offset (a header with 2^32 × 2^32 px frames
+        // is refused, not wrapped).
+        let frame_bytes = pixels
+            .checked_mul(header.color_bit as u64)
+            .map(|bits| bits / 8)
+            .filter(|&b| b.checked_mul(header.total_frames as u64).is_some())
+            .ok_or_else(|| ImagingError::Header {
+                path: header_path.clone(),
+                line: None,
+                message: format!(
+                    "{} frames of {}×{} px at {} bits do not fit in a 64-bit byte offset",
+                    header.total_frames, header.width_px, header.height_px, header.color_bit
+                ),
+            })?;
         let file = File::open(&mraw_path).map_err(|e| ImagingError::io(&mraw_path, e))?;
         let file_len = file
             .metadata()
