@@ -56,7 +56,7 @@ fn scene_seeds() {
     let text = read("scenes/porcine_ex_vivo_2024.toml");
     seed("scene_toml", "porcine_ex_vivo_2024.toml", &text);
     let saved = Scene::porcine_default().to_toml();
-    seed("scene_toml", "porcine_saved.toml", format!("format = 1\n{saved}").as_bytes());
+    seed("scene_toml", "porcine_saved.toml", saved.as_bytes());
 }
 
 fn case_seeds() {

@@ -102,7 +102,7 @@ proptest! {
                     "{what}: refused without a field: {e}"
                 );
             }
-            Ok(()) => starts_to_solve(&scene, None, &what),
+            Ok(()) => starts_to_solve(&scene, None, 3, &what),
         }
     }
 }

@@ -3,6 +3,7 @@
 //! incompressible solids), Young's moduli spanning 10⁶ between regions,
 //! the time step at its lower and upper limits, and zero damping. Each
 //! scene is valid, so the forward model must start; it then either runs
+//! its 40 steps
 //! (finite lens poses) or stops with the time, step and region — never a
 //! panic or a NaN. The bundled scene's coarse mesh is built once and shared
 //! (none of these values changes the geometry).
@@ -33,6 +34,10 @@ fn scene_with(values: &[(&str, f64)]) -> Scene {
     })
 }
 
+/// Steps per run: enough for a blow-up to show (the mesh is shared, so a
+/// run is its factorisation and these steps).
+const STEPS: usize = 40;
+
 const SOLIDS: [&str; 4] = [
     "materials.cornea",
     "materials.sclera",
@@ -48,7 +53,7 @@ fn poisson_ratio_at_its_limit_runs_or_stops_with_time_step_and_region() {
         .collect();
     values.push(("zonules.poisson_ratio".into(), 0.4999));
     let v: Vec<(&str, f64)> = values.iter().map(|(k, x)| (k.as_str(), *x)).collect();
-    starts_to_solve(&scene_with(&v), Some(mesh()), "ν = 0.4999 everywhere");
+    starts_to_solve(&scene_with(&v), Some(mesh()), STEPS, "ν = 0.4999 everywhere");
 }
 
 #[test]
@@ -59,22 +64,22 @@ fn moduli_spanning_a_million_run_or_stop_with_time_step_and_region() {
             (&format!("{soft}.youngs_modulus"), 1e3),
             (&format!("{stiff}.youngs_modulus"), 1e9),
         ]);
-        starts_to_solve(&s, Some(mesh()), &format!("{soft} E = 1 kPa, {stiff} E = 1 GPa"));
+        starts_to_solve(&s, Some(mesh()), STEPS, &format!("{soft} E = 1 kPa, {stiff} E = 1 GPa"));
     }
     // The ends of the range at once: 1 Pa and 1 TPa.
     let s = scene_with(&[("zonules.youngs_modulus", 1.0), ("materials.lens.youngs_modulus", 1e12)]);
-    starts_to_solve(&s, Some(mesh()), "zonules E = 1 Pa, lens E = 1 TPa");
+    starts_to_solve(&s, Some(mesh()), STEPS, "zonules E = 1 Pa, lens E = 1 TPa");
 }
 
 #[test]
 fn time_step_at_its_limits_runs_or_stops_with_time_step_and_region() {
     let smallest = scene_with(&[("simulation.time_step", 1e-7)]);
-    starts_to_solve(&smallest, Some(mesh()), "Δt = 1e-7 s");
+    starts_to_solve(&smallest, Some(mesh()), STEPS, "Δt = 1e-7 s");
     let largest = scene_with(&[
         ("simulation.output_interval", 0.01),
         ("simulation.time_step", 0.01),
     ]);
-    starts_to_solve(&largest, Some(mesh()), "Δt = 0.01 s");
+    starts_to_solve(&largest, Some(mesh()), STEPS, "Δt = 0.01 s");
 }
 
 #[test]
@@ -84,5 +89,5 @@ fn zero_damping_runs_or_stops_with_time_step_and_region() {
         .map(|i| format!("damping.points[{i}].value"))
         .collect();
     let values: Vec<(&str, f64)> = keys.iter().map(|k| (k.as_str(), 0.0)).collect();
-    starts_to_solve(&scene_with(&values), Some(mesh()), "C(t) = 0");
+    starts_to_solve(&scene_with(&values), Some(mesh()), STEPS, "C(t) = 0");
 }

@@ -261,6 +261,10 @@ fn written_si(scene: &Scene, key: &str, value_si: f64) -> Result<String, KeyErro
             if value_si.fract() != 0.0 {
                 return Err(refused("this key takes a whole number".into()));
             }
+            // `as` would saturate (2^63 → i64::MAX) and pass a range check.
+            if !(value_si >= i64::MIN as f64 && value_si < i64::MAX as f64) {
+                return Err(refused("beyond the 64-bit integer range".into()));
+            }
             toml::Value::Integer(value_si as i64)
         }
         (Slot::Number(_), _) => toml::Value::Float(value_si),
