@@ -80,7 +80,11 @@ impl Drop for Scratch {
 
 /// A frame handed out by a reader must be whole and within its bit depth.
 fn check_frame(f: &Frame, width_px: u32, height_px: u32) {
-    assert_eq!((f.width_px, f.height_px), (width_px, height_px), "frame size");
+    assert_eq!(
+        (f.width_px, f.height_px),
+        (width_px, height_px),
+        "frame size"
+    );
     let n = width_px as usize * height_px as usize;
     match &f.pixels {
         Pixels::U8(p) => assert_eq!(p.len(), n, "8-bit pixel count"),
@@ -127,7 +131,8 @@ fn read_frames(source: &mut dyn FrameSource) -> Outcome {
 /// Scene TOML (`Scene::load`); an accepted scene must save and load back
 /// to the same scene.
 pub fn scene_toml(data: &[u8]) -> Outcome {
-    let scene = Scene::from_toml_str(text(data)?, Path::new("fuzz.toml")).map_err(|e| e.to_string())?;
+    let scene =
+        Scene::from_toml_str(text(data)?, Path::new("fuzz.toml")).map_err(|e| e.to_string())?;
     let saved = scene.to_toml();
     let again = Scene::from_toml_str(&saved, Path::new("saved.toml"))
         .unwrap_or_else(|e| panic!("a loaded scene does not load back after saving: {e}"));
@@ -172,7 +177,9 @@ pub fn case_toml(data: &[u8]) -> Outcome {
 pub fn gmsh_msh(data: &[u8]) -> Outcome {
     let mesh = read_msh_str(text(data)?, Path::new("fuzz.msh")).map_err(|e| e.to_string())?;
     assert!(
-        mesh.nodes.iter().all(|p| p.x.is_finite() && p.y.is_finite()),
+        mesh.nodes
+            .iter()
+            .all(|p| p.x.is_finite() && p.y.is_finite()),
         "accepted mesh has a non-finite node"
     );
     assert!(!mesh.triangles.is_empty(), "accepted mesh has no triangles");
@@ -183,14 +190,20 @@ pub fn gmsh_msh(data: &[u8]) -> Outcome {
 pub fn cih_text(data: &[u8]) -> Outcome {
     let h = parse_cih_text(Path::new("fuzz.cih"), &String::from_utf8_lossy(data))
         .map_err(|e| e.to_string())?;
-    assert!(h.width_px > 0 && h.height_px > 0 && h.total_frames > 0, "empty header accepted");
+    assert!(
+        h.width_px > 0 && h.height_px > 0 && h.total_frames > 0,
+        "empty header accepted"
+    );
     Ok(())
 }
 
 /// CIHX header (binary preamble, then XML).
 pub fn cihx_xml(data: &[u8]) -> Outcome {
     let h = parse_cihx_bytes(Path::new("fuzz.cihx"), data).map_err(|e| e.to_string())?;
-    assert!(h.width_px > 0 && h.height_px > 0 && h.total_frames > 0, "empty header accepted");
+    assert!(
+        h.width_px > 0 && h.height_px > 0 && h.total_frames > 0,
+        "empty header accepted"
+    );
     Ok(())
 }
 
@@ -199,12 +212,19 @@ pub fn cihx_xml(data: &[u8]) -> Outcome {
 pub fn mraw(data: &[u8]) -> Outcome {
     let parts = split(data).ok_or("input too short")?;
     let dir = Scratch::new();
-    let header = if parts.selector & 1 == 1 { "rec.cihx" } else { "rec.cih" };
+    let header = if parts.selector & 1 == 1 {
+        "rec.cihx"
+    } else {
+        "rec.cih"
+    };
     dir.write(header, parts.first);
     let path = dir.write("rec.mraw", parts.second);
     let mut source = MrawSource::open(&path).map_err(|e| e.to_string())?;
     let complete = source.complete_frames();
-    assert!(complete <= source.metadata().frame_count, "more complete frames than frames");
+    assert!(
+        complete <= source.metadata().frame_count,
+        "more complete frames than frames"
+    );
     read_frames(&mut source)
 }
 
@@ -225,7 +245,10 @@ pub fn folder_sidecar(data: &[u8]) -> Outcome {
         "overshoot-video.toml"
     };
     let (_, bits) = Sidecar::parse(text(body)?, Path::new(name)).map_err(|e| e.to_string())?;
-    assert!(bits.is_none_or(|b| (8..=16).contains(&b)), "significant bits out of 8..=16");
+    assert!(
+        bits.is_none_or(|b| (8..=16).contains(&b)),
+        "significant bits out of 8..=16"
+    );
     Ok(())
 }
 
@@ -257,7 +280,10 @@ pub fn rotation_csv(data: &[u8]) -> Outcome {
                 let (t0, t1) = (t_s[0], t_s[t_s.len() - 1]);
                 for t in [t0 - 1.0, t0, 0.5 * (t0 + t1), t1, t1 + 1.0] {
                     let (w, a) = (p.omega_rad_s(t), p.angle_rad(t));
-                    assert!(w.is_finite() && a.is_finite(), "ω or θ at t = {t} is not finite");
+                    assert!(
+                        w.is_finite() && a.is_finite(),
+                        "ω or θ at t = {t} is not finite"
+                    );
                 }
             }
             Err(e) => outcome = Err(e.to_string()),
@@ -270,7 +296,10 @@ pub fn rotation_csv(data: &[u8]) -> Outcome {
 pub fn trace_csv(data: &[u8]) -> Outcome {
     let target = RecordedTarget::from_trace_csv_str(text(data)?, "trace.csv", 1e-3)
         .map_err(|e| e.to_string())?;
-    assert!(target.times_from_stop_s.iter().all(|t| t.is_finite()), "non-finite time kept");
+    assert!(
+        target.times_from_stop_s.iter().all(|t| t.is_finite()),
+        "non-finite time kept"
+    );
     Target::trace(&target.times_from_stop_s, &target.dx_mm, &target.sigma_mm)
         .map(|_| ())
         .map_err(|e| e.to_string())

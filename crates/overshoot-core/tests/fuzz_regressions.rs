@@ -45,6 +45,9 @@ fn every_fuzz_finding_is_refused_cleanly() {
 fn the_container_layout_round_trips() {
     let joined = container::join(3, b"head", b"body");
     let parts = container::split(&joined).unwrap();
-    assert_eq!((parts.selector, parts.first, parts.second), (3, &b"head"[..], &b"body"[..]));
+    assert_eq!(
+        (parts.selector, parts.first, parts.second),
+        (3, &b"head"[..], &b"body"[..])
+    );
     assert_eq!(container::split(&[1, 0]), None);
 }

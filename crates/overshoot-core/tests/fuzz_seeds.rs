@@ -106,14 +106,19 @@ fn gmsh_seeds() {
         test_meshes::region("aqueous", RegionKind::Fluid),
     ];
     let mesh = test_meshes::rectangle(4, 3, 2.0, 1.0, regions, |c| usize::from(c[0] > 1.0));
-    seed("gmsh_msh", "rectangle_two_regions.msh", write_msh_string(&mesh).as_bytes());
+    seed(
+        "gmsh_msh",
+        "rectangle_two_regions.msh",
+        write_msh_string(&mesh).as_bytes(),
+    );
 }
 
 fn mraw_seeds() {
     let tmp = std::env::temp_dir().join(format!("overshoot-seeds-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).unwrap();
     for (bits, max) in [(8u8, 255u16), (12, 4095), (16, 65535)] {
-        for (kind, selector, ext) in [(HeaderKind::Cih, 0u8, "cih"), (HeaderKind::Cihx, 1, "cihx")] {
+        for (kind, selector, ext) in [(HeaderKind::Cih, 0u8, "cih"), (HeaderKind::Cihx, 1, "cihx")]
+        {
             let stem = tmp.join(format!("rec{bits}_{ext}"));
             let mut w = MrawWriter::create(&stem, 8, 4, bits, 640.0, kind)
                 .unwrap()
@@ -122,9 +127,16 @@ fn mraw_seeds() {
                 w.write_frame(&frame(i, 8, 4, max)).unwrap();
             }
             let (mraw, header) = w.finish().unwrap();
-            let (h, m) = (std::fs::read(&header).unwrap(), std::fs::read(&mraw).unwrap());
+            let (h, m) = (
+                std::fs::read(&header).unwrap(),
+                std::fs::read(&mraw).unwrap(),
+            );
             let name = format!("{bits}bit_{ext}");
-            let header_target = if selector == 1 { "cihx_xml" } else { "cih_text" };
+            let header_target = if selector == 1 {
+                "cihx_xml"
+            } else {
+                "cih_text"
+            };
             seed(header_target, &format!("{name}.{ext}"), &h);
             seed("mraw", &name, &container::join(selector, &h, &m));
             // Truncated inside the last frame.
@@ -163,7 +175,8 @@ fn folder_seeds() {
     let mut sel_json = vec![1u8];
     sel_json.extend_from_slice(&json);
     seed("folder_sidecar", "synthetic_porcine.json", &sel_json);
-    let toml = b"\0fps = 640.0\npixel_pitch_um = 10.0\nmagnification = 0.5\nsignificant_bits = 12\n";
+    let toml =
+        b"\0fps = 640.0\npixel_pitch_um = 10.0\nmagnification = 0.5\nsignificant_bits = 12\n";
     seed("folder_sidecar", "bits12.toml", toml);
     let with_bits = br#"{"fps": 640, "significant_bits": 10, "synthetic": false}"#;
     let mut sel = vec![1u8];
@@ -172,10 +185,15 @@ fn folder_seeds() {
 
     // Frames: the bundled recording's first PNG, and small PNG / TIFF / BMP.
     let png = read("assets/synthetic_porcine/recording/frame_00000.png");
-    seed("folder_frame", "synthetic_porcine_png", &container::join(0, &json, &png));
+    seed(
+        "folder_frame",
+        "synthetic_porcine_png",
+        &container::join(0, &json, &png),
+    );
     let small = image::GrayImage::from_fn(8, 4, |x, y| image::Luma([(x * 30 + y * 7) as u8]));
-    let small16 =
-        image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(8, 4, |x, y| image::Luma([(x * 500 + y) as u16]));
+    let small16 = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(8, 4, |x, y| {
+        image::Luma([(x * 500 + y) as u16])
+    });
     for (selector, format) in [
         (0u8, image::ImageFormat::Png),
         (1, image::ImageFormat::Tiff),
@@ -184,24 +202,50 @@ fn folder_seeds() {
         let mut bytes = std::io::Cursor::new(Vec::new());
         small.write_to(&mut bytes, format).unwrap();
         let name = format!("small8_{format:?}").to_lowercase();
-        seed("folder_frame", &name, &container::join(selector, b"", bytes.get_ref()));
+        seed(
+            "folder_frame",
+            &name,
+            &container::join(selector, b"", bytes.get_ref()),
+        );
         if format != image::ImageFormat::Bmp {
             let mut bytes = std::io::Cursor::new(Vec::new());
             small16.write_to(&mut bytes, format).unwrap();
             let name = format!("small16_{format:?}").to_lowercase();
-            seed("folder_frame", &name, &container::join(selector, with_bits, bytes.get_ref()));
+            seed(
+                "folder_frame",
+                &name,
+                &container::join(selector, with_bits, bytes.get_ref()),
+            );
         }
     }
 }
 
 fn csv_seeds() {
     // Rotation profiles: a trapezoid as θ(t) and as ω(t).
-    let (mut theta, mut omega) = (String::from("t_s,theta_deg\n"), String::from("# stage\nt_s;omega_deg_s\n"));
-    let (mut log_w, mut log_th) = (String::from("t_s,omega_deg_s\n"), String::from("# log\nt_s,theta_deg\n"));
+    let (mut theta, mut omega) = (
+        String::from("t_s,theta_deg\n"),
+        String::from("# stage\nt_s;omega_deg_s\n"),
+    );
+    let (mut log_w, mut log_th) = (
+        String::from("t_s,omega_deg_s\n"),
+        String::from("# log\nt_s,theta_deg\n"),
+    );
     for i in 0..=30 {
         let t = i as f64 * 0.01;
-        let w = if t < 0.1 { 900.0 * t / 0.1 } else if t < 0.2 { 900.0 } else { 900.0 * (0.3 - t) / 0.1 };
-        let th = if t < 0.1 { 4500.0 * t * t } else if t < 0.2 { 45.0 + 900.0 * (t - 0.1) } else { 135.0 + 900.0 * (t - 0.2) - 4500.0 * (t - 0.2) * (t - 0.2) };
+        let w = if t < 0.1 {
+            900.0 * t / 0.1
+        } else if t < 0.2 {
+            900.0
+        } else {
+            900.0 * (0.3 - t) / 0.1
+        };
+        let th = if t < 0.1 {
+            4500.0 * t * t
+        } else if t < 0.2 {
+            45.0 + 900.0 * (t - 0.1)
+        } else {
+            135.0 + 900.0 * (t - 0.2) - 4500.0 * (t - 0.2) * (t - 0.2)
+        };
         theta += &format!("{t},{th}\n");
         omega += &format!("{t};{w}\n");
         log_w += &format!("{t},{w}\n");
@@ -216,9 +260,21 @@ fn csv_seeds() {
     let mut trace = String::from("frame,t_s,t_from_stop_s,dx_mm,sigma_dx_mm,p1_x_mm\n");
     for i in 0..40 {
         let t = 0.07 + i as f64 / 640.0;
-        let tau = if i < 3 { String::new() } else { format!("{}", t - 0.075) };
-        let dx = if i % 7 == 5 { String::new() } else { format!("{}", 0.2 * (-(i as f64) / 9.0).exp()) };
-        let sigma = if i % 11 == 4 { String::new() } else { "0.004".to_string() };
+        let tau = if i < 3 {
+            String::new()
+        } else {
+            format!("{}", t - 0.075)
+        };
+        let dx = if i % 7 == 5 {
+            String::new()
+        } else {
+            format!("{}", 0.2 * (-(i as f64) / 9.0).exp())
+        };
+        let sigma = if i % 11 == 4 {
+            String::new()
+        } else {
+            "0.004".to_string()
+        };
         trace += &format!("{i},{t},{tau},{dx},{sigma},0.3\n");
     }
     seed("trace_csv", "trace.csv", trace.as_bytes());

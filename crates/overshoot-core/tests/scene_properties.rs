@@ -96,6 +96,7 @@ proptest! {
         let what = what.join(", ");
         match scene.validate() {
             Err(e) => {
+                eprintln!("{what}: refused: {e}");
                 let named = fields_named(&e);
                 prop_assert!(
                     !named.is_empty() && named.iter().all(|f| !f.is_empty()),

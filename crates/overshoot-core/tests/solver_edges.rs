@@ -22,7 +22,15 @@ fn mesh() -> Arc<TriMesh> {
     static MESH: OnceLock<Arc<TriMesh>> = OnceLock::new();
     MESH.get_or_init(|| {
         let scene = Scene::porcine_default();
-        Arc::new(mesh_for_scene(&scene, Path::new("."), MeshPreset::Coarse, &Progress::none()).unwrap())
+        Arc::new(
+            mesh_for_scene(
+                &scene,
+                Path::new("."),
+                MeshPreset::Coarse,
+                &Progress::none(),
+            )
+            .unwrap(),
+        )
     })
     .clone()
 }
@@ -53,7 +61,12 @@ fn poisson_ratio_at_its_limit_runs_or_stops_with_time_step_and_region() {
         .collect();
     values.push(("zonules.poisson_ratio".into(), 0.4999));
     let v: Vec<(&str, f64)> = values.iter().map(|(k, x)| (k.as_str(), *x)).collect();
-    starts_to_solve(&scene_with(&v), Some(mesh()), STEPS, "ν = 0.4999 everywhere");
+    starts_to_solve(
+        &scene_with(&v),
+        Some(mesh()),
+        STEPS,
+        "ν = 0.4999 everywhere",
+    );
 }
 
 #[test]
@@ -64,10 +77,18 @@ fn moduli_spanning_a_million_run_or_stop_with_time_step_and_region() {
             (&format!("{soft}.youngs_modulus"), 1e3),
             (&format!("{stiff}.youngs_modulus"), 1e9),
         ]);
-        starts_to_solve(&s, Some(mesh()), STEPS, &format!("{soft} E = 1 kPa, {stiff} E = 1 GPa"));
+        starts_to_solve(
+            &s,
+            Some(mesh()),
+            STEPS,
+            &format!("{soft} E = 1 kPa, {stiff} E = 1 GPa"),
+        );
     }
     // The ends of the range at once: 1 Pa and 1 TPa.
-    let s = scene_with(&[("zonules.youngs_modulus", 1.0), ("materials.lens.youngs_modulus", 1e12)]);
+    let s = scene_with(&[
+        ("zonules.youngs_modulus", 1.0),
+        ("materials.lens.youngs_modulus", 1e12),
+    ]);
     starts_to_solve(&s, Some(mesh()), STEPS, "zonules E = 1 Pa, lens E = 1 TPa");
 }
 

@@ -76,7 +76,16 @@ pub enum RotationCsvError {
     NotIncreasing { line: usize, t_s: f64 },
     #[error("rotation CSV needs at least 3 samples, got {0}")]
     TooFew(usize),
+    #[error(
+        "rotation CSV line {line}: the angular velocity there is not finite or above \
+         {} °/s (values too large or samples too close in time)",
+        MAX_CSV_OMEGA_DEG_S
+    )]
+    NotFinite { line: usize },
 }
+
+/// Largest |ω| a rotation CSV may give (°/s).
+pub const MAX_CSV_OMEGA_DEG_S: f64 = 1e7;
 
 /// What the second CSV column holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -124,6 +133,7 @@ impl RotationProfile {
     pub fn from_csv_str(text: &str, quantity: CsvQuantity) -> Result<Self, RotationCsvError> {
         let mut t = Vec::new();
         let mut y = Vec::new();
+        let mut lines = Vec::new();
         for (k, raw) in text.lines().enumerate() {
             let line = raw.trim();
             if line.is_empty() || line.starts_with('#') {
@@ -146,6 +156,7 @@ impl RotationProfile {
                     }
                     t.push(v[0]);
                     y.push(v[1].to_radians());
+                    lines.push(k + 1);
                 }
                 _ if t.is_empty() && parts.iter().any(|s| s.parse::<f64>().is_err()) => continue,
                 _ => {
@@ -171,6 +182,17 @@ impl RotationProfile {
                     .collect()
             }
         };
+        // ω and its integral θ(t) must stay finite and physical (1e308°
+        // samples overflow the differences): |ω| ≤ 10⁷ °/s, 500 × the
+        // scene's trapezoid limit.
+        let span = t[t.len() - 1] - t[0];
+        let limit = MAX_CSV_OMEGA_DEG_S.to_radians();
+        if let Some(i) = omega
+            .iter()
+            .position(|w: &f64| !(w.abs() <= limit && (w * span).is_finite()))
+        {
+            return Err(RotationCsvError::NotFinite { line: lines[i] });
+        }
         Ok(Self::Sampled {
             t_s: t,
             omega_rad_s: omega,

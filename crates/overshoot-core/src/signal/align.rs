@@ -65,7 +65,9 @@ pub fn stop_from_velocity(t_s: &[f64], omega: &[f64], frac: f64) -> Result<StopE
     if !(frac > 0.0 && frac <= 1.0) {
         return Err(SignalError::InvalidParameter {
             field: "frac",
-            message: format!("{frac}: the stop threshold is a fraction of the peak speed in (0, 1]"),
+            message: format!(
+                "{frac}: the stop threshold is a fraction of the peak speed in (0, 1]"
+            ),
         });
     }
     let thr = frac * peak;

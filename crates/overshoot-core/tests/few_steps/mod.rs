@@ -28,12 +28,17 @@ pub fn starts_to_solve(scene: &Scene, mesh: Option<Arc<TriMesh>>, steps: usize, 
         .unwrap_or_else(|e| panic!("{what}: validated, but the model could not start: {e}"));
     match &run.end {
         RunEnd::Complete => {
-            assert!(!run.output.lens_pose.is_empty(), "{what}: no lens pose written");
+            assert!(
+                !run.output.lens_pose.is_empty(),
+                "{what}: no lens pose written"
+            );
             let last = run.output.lens_pose.last().map_or(0.0, |p| p.dec_mm);
             eprintln!("{what}: {steps} steps complete, last dec {last:.3e} mm");
             for p in &run.output.lens_pose {
                 assert!(
-                    [p.t_s, p.dec_mm, p.axial_mm, p.tilt_deg].iter().all(|x| x.is_finite()),
+                    [p.t_s, p.dec_mm, p.axial_mm, p.tilt_deg]
+                        .iter()
+                        .all(|x| x.is_finite()),
                     "{what}: non-finite lens pose {p:?}"
                 );
             }

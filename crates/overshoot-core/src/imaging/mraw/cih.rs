@@ -150,7 +150,11 @@ fn build<'a>(path: &Path, get: &Getter<'a>) -> Result<CihHeader> {
         u32::try_from(v).map_err(|_| ImagingError::Header {
             path: path.into(),
             line: get(k).and_then(|(_, l)| line_of(l)),
-            message: format!("`{}` = {v} is too large (at most {})", text_key(k), u32::MAX),
+            message: format!(
+                "`{}` = {v} is too large (at most {})",
+                text_key(k),
+                u32::MAX
+            ),
         })
     };
     let width_px = dimension("width")?;
