@@ -338,8 +338,11 @@ pub fn param_spec(data: &[u8]) -> Outcome {
     Ok(())
 }
 
+/// A fuzz target: one input in, the reader's verdict out.
+pub type TargetFn = fn(&[u8]) -> Outcome;
+
 /// Every target by name, for the regression test and the tools.
-pub const TARGETS: [(&str, fn(&[u8]) -> Outcome); 13] = [
+pub const TARGETS: [(&str, TargetFn); 13] = [
     ("scene_toml", scene_toml),
     ("case_toml", case_toml),
     ("gmsh_msh", gmsh_msh),
