@@ -29,7 +29,13 @@ fn every_fuzz_finding_is_refused_cleanly() {
         for file in files {
             let bytes = std::fs::read(&file).unwrap();
             match run(&bytes) {
-                Err(message) => assert!(!message.is_empty(), "{}: empty message", file.display()),
+                Err(message) => {
+                    assert!(!message.is_empty(), "{}: empty message", file.display());
+                    eprintln!(
+                        "{target}/{}: {message}",
+                        file.file_name().unwrap().to_string_lossy()
+                    );
+                }
                 Ok(()) => panic!(
                     "{}: accepted, but it is a known bad input of `{target}`",
                     file.display()
@@ -38,6 +44,7 @@ fn every_fuzz_finding_is_refused_cleanly() {
             replayed += 1;
         }
     }
+    assert!(replayed > 0, "no findings under {}", root.display());
     eprintln!("{replayed} fuzz findings replayed");
 }
 
