@@ -228,28 +228,14 @@ pub fn set_si_all(scene: &Scene, values: &[(&str, f64)]) -> Result<Scene, KeyErr
     };
     let mut root = scene_value(scene);
     for &(key, value_si) in values {
-        let refused = |reason: String| KeyError::Refused {
-            key: key.to_string(),
-            value: value_si,
-            reason,
-        };
         if !value_si.is_finite() {
-            return Err(refused("not a finite number".into()));
+            return Err(KeyError::Refused {
+                key: key.to_string(),
+                value: value_si,
+                reason: "not a finite number".into(),
+            });
         }
-        let steps = parse_key(key)?;
-        let value = navigate(&mut root, &steps, key)?;
-        *value = match (slot(value, key)?, &*value) {
-            (Slot::Quantity { factor, unit, .. }, _) => {
-                toml::Value::String(format!("{} {unit}", value_si / factor))
-            }
-            (Slot::Number(_), toml::Value::Integer(_)) => {
-                if value_si.fract() != 0.0 {
-                    return Err(refused("this key takes a whole number".into()));
-                }
-                toml::Value::Integer(value_si as i64)
-            }
-            (Slot::Number(_), _) => toml::Value::Float(value_si),
-        };
+        write_value(&mut root, key, value_si)?;
     }
     let refused = |reason: String| KeyError::Refused {
         key: last_key.to_string(),
@@ -264,6 +250,51 @@ pub fn set_si_all(scene: &Scene, values: &[(&str, f64)]) -> Result<Scene, KeyErr
         format!("<scene with {} set>", keys.join(", "))
     };
     Scene::from_toml_str(&text, std::path::Path::new(&label)).map_err(|e| refused(e.to_string()))
+}
+
+/// A copy of `scene` with the value at `key` set to `value_si` (any
+/// number, NaN and infinities too) and **not validated**: for tests of the
+/// validator and for building a scene value by value before one
+/// [`Scene::validate`].
+pub fn set_si_unvalidated(scene: &Scene, key: &str, value_si: f64) -> Result<Scene, KeyError> {
+    let mut root = scene_value(scene);
+    write_value(&mut root, key, value_si)?;
+    let refused = |reason: String| KeyError::Refused {
+        key: key.to_string(),
+        value: value_si,
+        reason,
+    };
+    let text = toml::to_string(&root).map_err(|e| refused(e.to_string()))?;
+    toml::from_str(&text).map_err(|e| refused(e.message().trim().to_string()))
+}
+
+/// Writes `value_si` at `key` of the scene's TOML tree, in the unit the
+/// scene uses there.
+fn write_value(root: &mut toml::Value, key: &str, value_si: f64) -> Result<(), KeyError> {
+    let refused = |reason: String| KeyError::Refused {
+        key: key.to_string(),
+        value: value_si,
+        reason,
+    };
+    let steps = parse_key(key)?;
+    let value = navigate(root, &steps, key)?;
+    *value = match (slot(value, key)?, &*value) {
+        (Slot::Quantity { factor, unit, .. }, _) => {
+            toml::Value::String(format!("{} {unit}", value_si / factor))
+        }
+        (Slot::Number(_), toml::Value::Integer(_)) => {
+            if value_si.fract() != 0.0 {
+                return Err(refused("this key takes a whole number".into()));
+            }
+            // `as` would saturate (2^63 → i64::MAX) and pass a range check.
+            if !(value_si >= i64::MIN as f64 && value_si < i64::MAX as f64) {
+                return Err(refused("beyond the 64-bit integer range".into()));
+            }
+            toml::Value::Integer(value_si as i64)
+        }
+        (Slot::Number(_), _) => toml::Value::Float(value_si),
+    };
+    Ok(())
 }
 
 #[cfg(test)]
