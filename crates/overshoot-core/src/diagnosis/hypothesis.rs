@@ -75,23 +75,6 @@ impl Channels {
 pub const DX_CHANNEL: &str = "dx_p4_p1";
 pub const P1_CHANNEL: &str = "p1";
 
-/// The per-frame noise of a track from its own second differences:
-/// `1.4826 MAD(Δ²y) / √6` (robust to the few samples where the track
-/// really accelerates). `None` with fewer than 8 finite differences.
-pub fn track_noise_mm(values: &[f64]) -> Option<f64> {
-    let d2: Vec<f64> = values
-        .windows(3)
-        .map(|w| w[0] - 2.0 * w[1] + w[2])
-        .filter(|v| v.is_finite())
-        .collect();
-    if d2.len() < 8 {
-        return None;
-    }
-    let med = super::noise::median(&d2);
-    let mad = super::noise::median(&d2.iter().map(|v| (v - med).abs()).collect::<Vec<_>>());
-    Some(1.4826 * mad / 6f64.sqrt())
-}
-
 /// The channels of `recorded` in `window_s`: Δx with the detector's σ;
 /// the P1 track (if any, and with ≥ 8 samples) with its σ read from its
 /// own second differences.
@@ -114,7 +97,9 @@ pub fn recording_channels(
             .filter(|&i| recorded.p1_mm[i].is_finite() && inside(recorded.times_from_stop_s[i]))
             .collect();
         let p1: Vec<f64> = keep.iter().map(|&i| recorded.p1_mm[i]).collect();
-        if let Some(noise) = track_noise_mm(&p1).filter(|n| *n > 0.0) {
+        // the track's own per-frame noise, `1.4826 MAD(Δ²y)/√6`: the same
+        // robust second-difference estimate as the Δx noise scale
+        if let Some(noise) = super::noise::noise_scale(&p1).filter(|n| *n > 0.0) {
             for (&i, v) in keep.iter().zip(&p1) {
                 times.push(recorded.times_from_stop_s[i]);
                 values.push(*v);
