@@ -286,6 +286,10 @@ pub fn run(args: BenchDiagnoseArgs) -> Result<()> {
             request.target = load_target(&dir.join("fit/recording"), exposure)?;
             request.held_out = vec![load_target(&dir.join("held_out/recording"), exposure)?];
             let d = diagnose_with(&request, &fast, &progress)?;
+            write_atomic(
+                &dir.join("diagnosis.json"),
+                serde_json::to_string_pretty(&d)?.as_bytes(),
+            )?;
             let sigma = overshoot_core::diagnosis::noise::median(&d.traces.sigma_mm);
             Ok(DatasetResult {
                 index: t.index,

@@ -50,6 +50,10 @@ pub struct DiagnoseArgs {
     /// Fit Δx only, not the recording's P1 track (the globe channel).
     #[arg(long)]
     pub no_p1: bool,
+    /// The detector's systematic P1 error (µm at the eye), added in
+    /// quadrature to the P1 track's measured white noise.
+    #[arg(long, default_value_t = overshoot_core::diagnosis::hypothesis::P1_SYSTEMATIC_FLOOR_UM)]
+    pub p1_floor_um: f64,
     /// Print diagnosis.json on stdout.
     #[arg(long)]
     pub json: bool,
@@ -89,6 +93,7 @@ fn report_md(d: &Diagnosis, args: &DiagnoseArgs) -> String {
             if w.significant { "**yes**" } else { "no" }
         );
     }
+    s += &features_md(d);
     s += "\n## Which (candidates ranked by ΔBIC)\n\n![traces](traces.png)\n\n| effect | ΔBIC | χ² | gap before → after (µm) | shrink | phases improved | Ljung–Box p | consistent with noise |\n|---|---:|---:|---|---:|---|---:|---|\n";
     for c in &d.ranking {
         s += &format!(
@@ -128,6 +133,47 @@ fn report_md(d: &Diagnosis, args: &DiagnoseArgs) -> String {
     s
 }
 
+/// The feature table of the report: the baseline's misfit by feature and
+/// each feature's error after the verdict's (or the best) hypothesis.
+fn features_md(d: &Diagnosis) -> String {
+    if d.where_features.is_empty() {
+        return "\n(No feature table: the features could not be computed on the recording or the model.)\n".into();
+    }
+    let after = d
+        .ranking
+        .iter()
+        .find(|c| c.effect == d.verdict.effect)
+        .or(d.ranking.first());
+    let show = |v: Option<f64>, unit: &str| match (v, unit) {
+        (None, _) => "—".to_string(),
+        (Some(v), "mm") => format!("{:.2} µm", 1e3 * v),
+        (Some(v), "s") => format!("{:.2} ms", 1e3 * v),
+        (Some(v), "Hz") => format!("{v:.1} Hz"),
+        (Some(v), _) => format!("{v:.3}"),
+    };
+    let mut s = format!(
+        "\n## Where, by feature (baseline; σ from a bootstrap of the model trace)\n\n| feature | recorded | baseline | σ | z | significant | z after `{}` |\n|---|---:|---:|---:|---:|---|---:|\n",
+        after.map_or("—", |c| c.effect.as_str())
+    );
+    for f in &d.where_features {
+        let z_after = after
+            .and_then(|c| c.features.iter().find(|g| g.feature == f.feature))
+            .and_then(|g| g.z)
+            .map_or("—".into(), |z| format!("{z:.1}"));
+        s += &format!(
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
+            f.feature,
+            show(f.recorded, f.unit),
+            show(f.model, f.unit),
+            show(f.sigma, f.unit),
+            f.z.map_or("—".into(), |z| format!("{z:.1}")),
+            if f.significant { "**yes**" } else { "no" },
+            z_after
+        );
+    }
+    s
+}
+
 pub fn run(args: DiagnoseArgs) -> Result<()> {
     let scene = Scene::load(&args.scene)?;
     let preset: MeshPreset = args
@@ -151,6 +197,13 @@ pub fn run(args: DiagnoseArgs) -> Result<()> {
     }
     request.candidates = args.candidates.clone();
     request.use_p1 = !args.no_p1;
+    if !(args.p1_floor_um >= 0.0 && args.p1_floor_um.is_finite()) {
+        anyhow::bail!(
+            "--p1-floor-um must be a finite value ≥ 0, got {}",
+            args.p1_floor_um
+        );
+    }
+    request.p1_floor_um = args.p1_floor_um;
     if let Some(w) = &args.window_s {
         request.window_s = Some(parse_window(w)?);
     }

@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::fit::param::lookup_unit;
 use crate::fit::scene_fit::RecordedTarget;
 use crate::fit::scene_model::{
-    BASELINE_KEY, Engine, P1_BASELINE_KEY, STOP_OFFSET_KEY, SceneTraceModel,
+    BASELINE_KEY, Engine, EvaluationTimes, P1_BASELINE_KEY, STOP_OFFSET_KEY, SceneTraceModel,
 };
 use crate::fit::{FitOptions, FitReport, ParamSpec, Target, fit};
 use crate::model::FastModel;
@@ -75,13 +75,28 @@ impl Channels {
 pub const DX_CHANNEL: &str = "dx_p4_p1";
 pub const P1_CHANNEL: &str = "p1";
 
+/// The detector's systematic P1 error (µm at the eye), added in
+/// quadrature to the P1 track's white noise: the RMS P1 centre error of the
+/// clean, read-noise-free cell of `overshoot-cli bench video-accuracy
+/// --matrix` (0.17 µm at 20 µm per pixel, i.e. ≈ 0.0085 px; frames of the
+/// independent test renderer, BENCHMARKS.md "Condition matrix"). The
+/// second-difference estimate sees only the frame-to-frame scatter; the
+/// centre's sub-pixel bias varies smoothly with the spot's position and is
+/// invisible to it, yet it is part of what the model cannot fit. Without
+/// it the P1 channel of a clean recording fails the χ² test (a null
+/// dataset of `bench diagnose`: P1 σ 0.05 µm, overshoot-phase residual
+/// 0.086 µm RMS, p = 3·10⁻⁴).
+pub const P1_SYSTEMATIC_FLOOR_UM: f64 = 0.17;
+
 /// The channels of `recorded` in `window_s`: Δx with the detector's σ;
 /// the P1 track (if any, and with ≥ 8 samples) with its σ read from its
-/// own second differences.
+/// own second differences, `p1_floor_mm` (the detector's systematic P1
+/// error, see [`P1_SYSTEMATIC_FLOOR_UM`]) added in quadrature.
 pub fn recording_channels(
     recorded: &RecordedTarget,
     window_s: Option<(f64, f64)>,
     use_p1: bool,
+    p1_floor_mm: f64,
 ) -> Result<Channels, DiagnosisError> {
     let dx = trace_target(recorded, window_s)?;
     let dx_times_s = dx.times_s().expect("a trace").to_vec();
@@ -99,7 +114,8 @@ pub fn recording_channels(
         let p1: Vec<f64> = keep.iter().map(|&i| recorded.p1_mm[i]).collect();
         // the track's own per-frame noise, `1.4826 MAD(Δ²y)/√6`: the same
         // robust second-difference estimate as the Δx noise scale
-        if let Some(noise) = super::noise::noise_scale(&p1).filter(|n| *n > 0.0) {
+        if let Some(white) = super::noise::noise_scale(&p1).filter(|n| *n > 0.0) {
+            let noise = white.hypot(p1_floor_mm.max(0.0));
             for (&i, v) in keep.iter().zip(&p1) {
                 times.push(recorded.times_from_stop_s[i]);
                 values.push(*v);
@@ -151,6 +167,8 @@ pub struct Fitted {
     pub baseline_m: f64,
     /// Model Δx at the target's Δx samples, then P1 at its P1 samples (mm).
     pub prediction_mm: Vec<f64>,
+    /// The fit's evaluations and where their time went.
+    pub times: EvaluationTimes,
 }
 
 /// Fits `params` (scene keys and nuisances) of `base` to `target` on the
@@ -177,6 +195,7 @@ pub fn fit_hypothesis(
     let report = fit(&model, &channels.target, params, options, progress)?;
     let scene = model.scene_at(&report.x_si)?;
     let (prediction_mm, _) = model.predict(&report.x_si)?;
+    let times = model.times();
     let value = |key: &str| report.param(key).map_or(0.0, |p| p.value);
     Ok(Fitted {
         stop_offset_s: value(STOP_OFFSET_KEY),
@@ -184,6 +203,7 @@ pub fn fit_hypothesis(
         scene,
         prediction_mm,
         report,
+        times,
     })
 }
 
@@ -301,7 +321,7 @@ mod tests {
     #[test]
     fn the_p1_channel_follows_the_dx_samples_with_its_own_measured_noise() {
         let r = recorded(400, true);
-        let c = recording_channels(&r, Some((-0.005, f64::INFINITY)), true).unwrap();
+        let c = recording_channels(&r, Some((-0.005, f64::INFINITY)), true, 0.0).unwrap();
         let inside = r.times_from_stop_s.iter().filter(|t| **t >= -0.005).count();
         assert_eq!(c.n_dx(), inside);
         // frame 7 (τ = 0.9 ms) lost P1 only: it stays on the Δx channel
@@ -314,9 +334,13 @@ mod tests {
         let s = c.target.sigma()[c.n_dx()];
         assert!((s - 2e-3).abs() < 0.3e-3, "P1 noise {s}");
         assert_eq!(nuisances(&c).len(), 3);
-        let plain = recording_channels(&r, None, false).unwrap();
+        let plain = recording_channels(&r, None, false, 0.0).unwrap();
         assert_eq!((plain.n_p1(), nuisances(&plain).len()), (0, 2));
-        let without = recording_channels(&recorded(50, false), None, true).unwrap();
+        let without = recording_channels(&recorded(50, false), None, true, 0.0).unwrap();
         assert_eq!(without.n_p1(), 0);
+        // a systematic floor of 1.5 µm adds in quadrature: √(2² + 1.5²) = 2.5
+        let floored = recording_channels(&r, None, true, 1.5e-3).unwrap();
+        let s = floored.target.sigma()[floored.n_dx()];
+        assert!((s - 2.5e-3).abs() < 0.3e-3, "floored P1 noise {s}");
     }
 }

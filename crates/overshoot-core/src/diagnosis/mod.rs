@@ -5,7 +5,8 @@
 //! recording ─► baseline fit (fast model; by default E_z and C_min free,
 //!              plus the stop offset and Δx baseline nuisances)
 //!   ─► noise scale from the data (noise::noise_scale)
-//!   ─► where: the residual by phase, χ² and a significance test (phases)
+//!   ─► where: the residual by phase and channel, χ² and a significance
+//!      test (phases); by feature, against a bootstrap σ (features)
 //!   ─► which: every registry term (model::effects) refitted with the
 //!      baseline's parameters, ranked by ΔBIC; the best pair when no
 //!      single term explains the data; Ljung–Box whiteness before/after
@@ -32,19 +33,21 @@
 //! **Scope of this version** (said in every report, `untested`): only the
 //! terms the fast parametric model represents are fitted (stage
 //! overshoot, globe compliance, zonular pretension); terms that need the
-//! full FE model are listed as untested. The feature split of "where" is
-//! not done yet.
+//! full FE model are listed as untested.
 //!
 //! **Channels.** Beside Δx_P4−P1, the recording's P1 track (the x of the
 //! P1 circle centre, which moves with the globe and not with the lens) is
 //! fitted when the recording has one (`hypothesis::recording_channels`):
-//! its σ is read from its own second differences, its offset is one more
+//! its σ is read from its own second differences with the detector's
+//! systematic P1 error added in quadrature
+//! (`hypothesis::P1_SYSTEMATIC_FLOOR_UM`), its offset is one more
 //! nuisance (`p1_baseline`). It is what separates a globe or stage effect
 //! (P1 moves) from one of the lens alone (P1 still). The misfit table,
 //! the whiteness test and the χ² cover both channels; the gaps in µm are
 //! the Δx channel's.
 
 pub mod bench;
+pub mod features;
 pub mod hypothesis;
 pub mod noise;
 pub mod phases;

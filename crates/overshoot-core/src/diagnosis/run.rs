@@ -17,11 +17,15 @@ use crate::progress::Progress;
 use crate::scene::Scene;
 
 use super::DiagnosisError;
+use super::features::{FeatureResidual, feature_table};
 use super::hypothesis::{
     Channels, DX_CHANNEL, Fitted, P1_CHANNEL, ParamValue, fit_hypothesis, held_out_fit, nuisances,
     param_values, recording_channels, term_specs,
 };
 use super::noise::{Whiteness, ljung_box, median, noise_scale};
+
+/// Bootstrap replicates of a feature table's σ.
+const FEATURE_REPLICATES: usize = 64;
 use super::phases::{PhaseResidual, phases, where_table};
 
 /// What to diagnose.
@@ -46,6 +50,10 @@ pub struct DiagnosisRequest {
     /// Fit the recording's P1 track beside Δx (the globe channel; default
     /// true, used when the recording has one).
     pub use_p1: bool,
+    /// The detector's systematic P1 error (µm at the eye) added in
+    /// quadrature to the P1 track's measured white noise (default
+    /// [`P1_SYSTEMATIC_FLOOR_UM`](super::hypothesis::P1_SYSTEMATIC_FLOOR_UM)).
+    pub p1_floor_um: f64,
 }
 
 impl DiagnosisRequest {
@@ -73,6 +81,7 @@ impl DiagnosisRequest {
             training_interior: 8,
             delta_bic_threshold: 10.0,
             use_p1: true,
+            p1_floor_um: super::hypothesis::P1_SYSTEMATIC_FLOOR_UM,
         }
     }
 }
@@ -97,7 +106,15 @@ pub struct Candidate {
     pub whiteness: Option<Whiteness>,
     /// Whether what is left is consistent with noise.
     pub consistent_with_noise: bool,
+    /// The study's features of the recording against this hypothesis
+    /// (`features`: the "where" by feature; the baseline's is
+    /// `where_features`).
+    pub features: Vec<FeatureResidual>,
     pub evaluations: usize,
+    /// Where the evaluations' time went (motion: the fast model; optics:
+    /// the exact traces of the samples), s.
+    pub motion_s: f64,
+    pub optics_s: f64,
     pub wall_s: f64,
 }
 
@@ -154,6 +171,8 @@ pub struct Diagnosis {
     pub baseline: Candidate,
     #[serde(rename = "where")]
     pub where_: Vec<PhaseResidual>,
+    /// The baseline's misfit by feature (`features`).
+    pub where_features: Vec<FeatureResidual>,
     pub ranking: Vec<Candidate>,
     pub untested: Vec<Untested>,
     pub verdict: Verdict,
@@ -245,7 +264,7 @@ impl Context {
         effect: &str,
         fitted: &Fitted,
         keys: &[String],
-        baseline: Option<(&Fitted, &[PhaseResidual], f64)>,
+        baseline: Option<(&Fitted, &[PhaseResidual], f64, &[FeatureResidual])>,
         spans: &[super::phases::PhaseSpan],
         wall_s: f64,
     ) -> Candidate {
@@ -273,9 +292,17 @@ impl Context {
             chi2 <= dof + 3.0 * (2.0 * dof).sqrt() && whiteness.is_none_or(|w| w.p_value >= level);
         let gap_after = gap_um(&self.data[..nd], &pred[..nd], &self.sigma_eff[..nd]);
         let table = channel_table(self, spans, pred);
+        let features = feature_table(
+            &self.tau[..nd],
+            &self.data[..nd],
+            &pred[..nd],
+            &self.sigma_eff[..nd],
+            FEATURE_REPLICATES,
+            1,
+        );
         let (delta_bic, gap_before, phases_improved) = match baseline {
             None => (0.0, gap_after, Vec::new()),
-            Some((b, before, bic_b)) => {
+            Some((b, before, bic_b, features_before)) => {
                 let gap_b = gap_um(
                     &self.data[..nd],
                     &b.prediction_mm[..nd],
@@ -291,6 +318,18 @@ impl Context {
                             .is_some_and(|q| !q.significant || q.z < 0.5 * p.z)
                     })
                     .map(row_name)
+                    .chain(
+                        features_before
+                            .iter()
+                            .filter(|f| f.significant)
+                            .filter(|f| {
+                                features
+                                    .iter()
+                                    .find(|g| g.feature == f.feature)
+                                    .is_some_and(|g| !g.significant)
+                            })
+                            .map(|f| format!("feature {}", f.feature)),
+                    )
                     .collect();
                 (bic_b - bic, gap_b, improved)
             }
@@ -309,9 +348,12 @@ impl Context {
                 0.0
             },
             phases_improved,
+            features,
             whiteness,
             consistent_with_noise: consistent,
             evaluations: fitted.report.evaluations,
+            motion_s: fitted.times.motion_s,
+            optics_s: fitted.times.optics_s,
             wall_s,
         }
     }
@@ -365,13 +407,14 @@ fn baseline_options() -> FitOptions {
 
 /// The fit settings of the candidates: a smaller multi-start than a
 /// stand-alone fit (the baseline's values are the start), no profiles
-/// (Wald intervals in the ranking).
-fn candidate_options(n_params: usize) -> FitOptions {
+/// (Wald intervals in the ranking). `n_physical`: the parameters the
+/// design spans (the nuisances are projected, see `fit::global`).
+fn candidate_options(n_physical: usize) -> FitOptions {
     FitOptions {
         profile: false,
         lm: screening_lm(),
         global: Some(crate::fit::GlobalOptions {
-            n_seeds: 16 + 8 * n_params,
+            n_seeds: 16 + 8 * n_physical,
             n_refine: 2,
             seed: 0,
         }),
@@ -499,7 +542,12 @@ pub fn diagnose_with(
     } = plan(request)?;
     let fast_build = fast.parametric().build.clone();
     // the target and the noise
-    let channels = recording_channels(&request.target, request.window_s, request.use_p1)?;
+    let channels = recording_channels(
+        &request.target,
+        request.window_s,
+        request.use_p1,
+        1e-3 * request.p1_floor_um,
+    )?;
     let tau = channels.target.times_s().expect("a trace").to_vec();
     let data = channels.target.values().to_vec();
     let sigma = channels.target.sigma().to_vec();
@@ -571,7 +619,7 @@ pub fn diagnose_with(
                 .map(|p| p.key.clone())
                 .collect();
             let c = Instant::now();
-            let options = candidate_options(params.len());
+            let options = candidate_options(keys.len());
             let fitted = fit_hypothesis(
                 base,
                 &ctx.fast,
@@ -585,7 +633,7 @@ pub fn diagnose_with(
                 name,
                 &fitted,
                 &keys,
-                Some((&base_fit, &where_, bic_base)),
+                Some((&base_fit, &where_, bic_base, &baseline.features)),
                 &spans,
                 c.elapsed().as_secs_f64(),
             );
@@ -706,7 +754,12 @@ pub fn diagnose_with(
         };
         let mut per = Vec::new();
         for rec in &request.held_out {
-            let c = recording_channels(rec, request.window_s, request.use_p1)?;
+            let c = recording_channels(
+                rec,
+                request.window_s,
+                request.use_p1,
+                1e-3 * request.p1_floor_um,
+            )?;
             let k = c.n_dx();
             let values = &c.target.values()[..k];
             let s_eff: Vec<f64> = c.target.sigma()[..k].iter().map(|v| v * s).collect();
@@ -738,6 +791,7 @@ pub fn diagnose_with(
         n_data: ctx.n as usize,
         n_p1: ctx.data.len() - n_dx,
         noise_scale: s,
+        where_features: baseline.features.clone(),
         baseline,
         where_,
         ranking: ranking.into_iter().map(|(c, _)| c).collect(),

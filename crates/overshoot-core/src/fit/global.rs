@@ -8,6 +8,16 @@
 //! from the user's start and from the `n_refine` best seeds that are at least
 //! `0.05` (box fraction, ∞-norm) from each other; the lowest χ² wins.
 //!
+//! The design spans the **physical** parameters only: a nuisance keeps
+//! its start value (for the diagnosis: the baseline fit's optimum), and a
+//! nuisance the model declares an additive offset of a block of outputs
+//! ([`AdditiveOffset`], e.g. the Δx baseline) is set at each design point to
+//! its weighted least-squares value, in closed form (variable projection:
+//! no extra evaluation). Spread over the offsets' boxes (±0.5 mm for a
+//! Δx signal of a few µm), the design points would be ranked by how close
+//! their random offsets fell to the data's, not by their physics. Without
+//! nuisances the design spans every parameter, as before.
+//!
 //! Why multi-start rather than CMA-ES: the fits here have few parameters
 //! (≤ ~10) and a few separated basins (ringing frequency, clock offset); a
 //! space-filling design finds the basins in a fixed, predictable number of
@@ -15,7 +25,9 @@
 //! many parameters or rugged objectives.
 
 use super::lm::{LmError, LmOptions, LmResult, levenberg_marquardt};
+use super::model::AdditiveOffset;
 use super::objective::{EvalError, Objective};
+use super::param::Scale;
 use serde::Serialize;
 
 /// Settings of the multi-start stage.
@@ -95,17 +107,26 @@ pub(crate) fn multi_start(
     lm: &LmOptions,
 ) -> Result<(LmResult, Vec<LmResult>), LmError> {
     let n = z_start.len();
+    let dims = design_dims(obj);
     let count = if opts.n_seeds == 0 {
-        (20 * n).max(64)
+        (20 * dims.len()).max(64)
     } else {
         opts.n_seeds
     };
+    let offsets = obj.model.additive_offsets();
     let mut scored: Vec<(f64, Vec<f64>)> = Vec::new();
-    for (i, z) in halton_design(count, n, opts.seed).into_iter().enumerate() {
+    for (i, u) in halton_design(count, dims.len(), opts.seed)
+        .into_iter()
+        .enumerate()
+    {
         obj.progress
             .report(i as f64 / count as f64, "fit: global design");
+        let mut z = z_start.to_vec();
+        for (k, &j) in dims.iter().enumerate() {
+            z[j] = u[k];
+        }
         match obj.chi2(&z) {
-            Ok((chi2, _)) => scored.push((chi2, z)),
+            Ok((_, r)) => scored.push(project_offsets(obj, &offsets, z, r)),
             Err(EvalError::Cancelled) => return Err(LmError::Cancelled),
             Err(EvalError::Budget) => break,
             Err(_) => {} // a failed design point is skipped
@@ -118,9 +139,8 @@ pub(crate) fn multi_start(
             break;
         }
         let distinct = starts.iter().all(|s| {
-            s.iter()
-                .zip(&z)
-                .map(|(a, b)| (a - b).abs())
+            dims.iter()
+                .map(|&j| (s[j] - z[j]).abs())
                 .fold(0.0, f64::max)
                 >= 0.05
         });
@@ -146,6 +166,68 @@ pub(crate) fn multi_start(
         .cloned()
         .expect("the user's start either fails the fit or yields a result");
     Ok((best, results))
+}
+
+/// The parameters the design spans: the non-nuisances, or all when every
+/// parameter is a nuisance.
+fn design_dims(obj: &Objective) -> Vec<usize> {
+    let physical: Vec<usize> = (0..obj.specs.len())
+        .filter(|&j| !obj.specs[j].nuisance)
+        .collect();
+    if physical.is_empty() {
+        (0..obj.specs.len()).collect()
+    } else {
+        physical
+    }
+}
+
+/// `z` with every linear, nuisance additive offset moved to its weighted
+/// least-squares value given the residuals `r` at `z` (clamped to its
+/// box), and the χ² of the result: `r_i += g Δ/σ_i` over the offset's
+/// outputs with `Δ = −Σ r_i/σ_i / (g Σ 1/σ_i²)`. The blocks of distinct
+/// offsets must not overlap (they do not in the models here: one per
+/// channel); an overlapping one is skipped.
+fn project_offsets(
+    obj: &Objective,
+    offsets: &[AdditiveOffset],
+    mut z: Vec<f64>,
+    mut r: Vec<f64>,
+) -> (f64, Vec<f64>) {
+    let sigma = obj.target.sigma();
+    let mut used: Vec<&std::ops::Range<usize>> = Vec::new();
+    for o in offsets {
+        let Some(spec) = obj.specs.get(o.param) else {
+            continue;
+        };
+        let overlaps = used
+            .iter()
+            .any(|u| u.start < o.outputs.end && o.outputs.start < u.end);
+        if !spec.nuisance
+            || spec.scale != Scale::Linear
+            || overlaps
+            || o.outputs.end > r.len()
+            || !(o.gain.is_finite() && o.gain != 0.0)
+        {
+            continue;
+        }
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in o.outputs.clone() {
+            num += r[i] / sigma[i];
+            den += 1.0 / (sigma[i] * sigma[i]);
+        }
+        if !(den > 0.0) {
+            continue;
+        }
+        let x0 = spec.from_unit(z[o.param]);
+        let x1 = (x0 - num / (o.gain * den)).clamp(spec.lo_si, spec.hi_si);
+        let shift = o.gain * (x1 - x0);
+        for i in o.outputs.clone() {
+            r[i] += shift / sigma[i];
+        }
+        z[o.param] = spec.to_unit(x1);
+        used.push(&o.outputs);
+    }
+    (r.iter().map(|v| v * v).sum(), z)
 }
 
 #[cfg(test)]

@@ -72,7 +72,7 @@ mod tests;
 
 pub use global::{GlobalOptions, LocalMinimum};
 pub use lm::{LmOptions, StopReason};
-pub use model::{ClosureModel, FitModel, FitModelError};
+pub use model::{AdditiveOffset, ClosureModel, FitModel, FitModelError};
 pub use objective::Difference;
 pub use param::{ParamSpec, ParamSpecError, ParamSpecProblem, Scale, UnitDimension};
 pub use report::{FitReport, FitWarning, ParamReport};

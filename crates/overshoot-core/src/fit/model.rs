@@ -22,6 +22,18 @@ pub enum FitModelError {
     Cancelled,
 }
 
+/// A parameter that only adds a constant to a block of the predictions
+/// (a baseline offset): `prediction[outputs] += gain · x_si[param]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AdditiveOffset {
+    /// Index of the parameter in the fit's order.
+    pub param: usize,
+    /// The predictions it shifts.
+    pub outputs: std::ops::Range<usize>,
+    /// Prediction units per SI unit of the parameter.
+    pub gain: f64,
+}
+
 /// A model the engine can fit: `evaluate(x_si, out)` writes `n_outputs()`
 /// predictions, in the order of the target's samples.
 pub trait FitModel {
@@ -31,6 +43,13 @@ pub trait FitModel {
     /// Predictions at `x_si` (SI, one entry per fit parameter) into `out`
     /// (`out.len() == n_outputs()`). Non-finite values are caught by the engine.
     fn evaluate(&self, x_si: &[f64], out: &mut [f64]) -> Result<(), FitModelError>;
+
+    /// The parameters that are additive offsets of a block of outputs: the
+    /// global stage solves them in closed form at each design point instead
+    /// of spreading design points over them. Default: none.
+    fn additive_offsets(&self) -> Vec<AdditiveOffset> {
+        Vec::new()
+    }
 }
 
 /// Closures are models: `ClosureModel::new(n, |x, out| ...)`.

@@ -35,7 +35,7 @@ use crate::optics::{Prescription, PurkinjeImage, SolverParams, trace_pattern};
 use crate::scene::Scene;
 use crate::scene::keys::set_si_all;
 
-use super::model::{FitModel, FitModelError};
+use super::model::{AdditiveOffset, FitModel, FitModelError};
 
 /// The nuisance key of the stop-time offset (s).
 pub const STOP_OFFSET_KEY: &str = "stop_offset_s";
@@ -70,6 +70,9 @@ pub struct SceneTraceModel {
     times_from_stop_s: Vec<f64>,
     /// Samples of the P1 channel (stop axis), predicted after the Δx ones.
     p1_times_from_stop_s: Vec<f64>,
+    /// For each P1 sample, the Δx sample at the same time (its trace
+    /// already has the P1 centre), if any.
+    p1_at_dx_sample: Vec<Option<usize>>,
     exposure_s: f64,
     evaluations: Cell<usize>,
     /// Wall time spent in the motion (the engine) and in the optics.
@@ -116,6 +119,7 @@ impl SceneTraceModel {
             optics: SolverParams::default(),
             times_from_stop_s,
             p1_times_from_stop_s: Vec::new(),
+            p1_at_dx_sample: Vec::new(),
             exposure_s,
             evaluations: Cell::new(0),
             motion_s: Cell::new(0.0),
@@ -129,6 +133,16 @@ impl SceneTraceModel {
     /// the eye, plus the `p1_baseline` nuisance) at these samples, predicted
     /// after the Δx samples.
     pub fn with_p1(mut self, times_from_stop_s: Vec<f64>) -> Self {
+        let dx_index: std::collections::HashMap<u64, usize> = self
+            .times_from_stop_s
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (t.to_bits(), i))
+            .collect();
+        self.p1_at_dx_sample = times_from_stop_s
+            .iter()
+            .map(|t| dx_index.get(&t.to_bits()).copied())
+            .collect();
         self.p1_times_from_stop_s = times_from_stop_s;
         self
     }
@@ -221,19 +235,63 @@ impl SceneTraceModel {
         let clock = std::time::Instant::now();
         let motion = self.physical_motion(x_si)?;
         let between = clock.elapsed().as_secs_f64();
-        let stop_offset_s = self.nuisance(x_si, STOP_OFFSET_KEY);
-        let mut dx = self.trace_of(&motion, stop_offset_s, self.nuisance(x_si, BASELINE_KEY));
-        if !self.p1_times_from_stop_s.is_empty() {
-            dx.extend(self.p1_trace_of(
-                &motion,
-                stop_offset_s,
-                self.nuisance(x_si, P1_BASELINE_KEY),
-            ));
-        }
+        let out = self.predictions_of(
+            &motion,
+            self.nuisance(x_si, STOP_OFFSET_KEY),
+            self.nuisance(x_si, BASELINE_KEY),
+            self.nuisance(x_si, P1_BASELINE_KEY),
+        );
         self.motion_s.set(self.motion_s.get() + between);
         self.optics_s
             .set(self.optics_s.get() + clock.elapsed().as_secs_f64() - between);
-        Ok((dx, motion))
+        Ok((out, motion))
+    }
+
+    /// [`trace_of`](Self::trace_of) followed by
+    /// [`p1_trace_of`](Self::p1_trace_of), with one trace per frame: a P1
+    /// sample at the time of a Δx sample takes its P1 centre from that
+    /// sample's trace.
+    pub fn predictions_of(
+        &self,
+        motion: &Motion,
+        stop_offset_s: f64,
+        baseline_m: f64,
+        p1_baseline_m: f64,
+    ) -> Vec<f64> {
+        let with_p1 = !self.p1_times_from_stop_s.is_empty();
+        let both = [PurkinjeImage::P1, PurkinjeImage::P4];
+        let n_dx = self.times_from_stop_s.len();
+        let mut p1_at_dx = vec![f64::NAN; if with_p1 { n_dx } else { 0 }];
+        let mut out: Vec<f64> = Vec::with_capacity(self.n_outputs());
+        for (k, &tau) in self.times_from_stop_s.iter().enumerate() {
+            let t = motion.t_stop_s + tau + stop_offset_s;
+            let pose = exposed_pose(motion, t, self.exposure_s);
+            let pattern = trace_pattern(&self.rx, &pose, &both, &self.optics);
+            if with_p1 {
+                p1_at_dx[k] = pattern
+                    .center_m(PurkinjeImage::P1)
+                    .map_or(f64::NAN, |c| c[0]);
+            }
+            out.push(
+                pattern
+                    .dx_p4_p1_m()
+                    .map_or(f64::NAN, |dx| (dx + baseline_m) * 1e3),
+            );
+        }
+        for (k, &tau) in self.p1_times_from_stop_s.iter().enumerate() {
+            let shared = self.p1_at_dx_sample[k]
+                .map(|i| p1_at_dx[i])
+                .filter(|v| v.is_finite());
+            let x_m = shared.unwrap_or_else(|| {
+                let t = motion.t_stop_s + tau + stop_offset_s;
+                let pose = exposed_pose(motion, t, self.exposure_s);
+                trace_pattern(&self.rx, &pose, &[PurkinjeImage::P1], &self.optics)
+                    .center_m(PurkinjeImage::P1)
+                    .map_or(f64::NAN, |c| c[0])
+            });
+            out.push((x_m + p1_baseline_m) * 1e3);
+        }
+        out
     }
 
     /// The motion of `x_si`'s physical values: the last one when only the
@@ -295,5 +353,90 @@ impl FitModel for SceneTraceModel {
         })?;
         out.copy_from_slice(&dx);
         Ok(())
+    }
+
+    /// The Δx baseline over the Δx samples and the P1 baseline over the
+    /// P1 samples (mm of prediction per m).
+    fn additive_offsets(&self) -> Vec<AdditiveOffset> {
+        let n_dx = self.times_from_stop_s.len();
+        let block = |key: &str, outputs: std::ops::Range<usize>| {
+            self.keys
+                .iter()
+                .position(|k| k == key)
+                .map(|param| AdditiveOffset {
+                    param,
+                    outputs,
+                    gain: 1e3,
+                })
+        };
+        let mut v: Vec<AdditiveOffset> = block(BASELINE_KEY, 0..n_dx).into_iter().collect();
+        if !self.p1_times_from_stop_s.is_empty() {
+            v.extend(block(
+                P1_BASELINE_KEY,
+                n_dx..n_dx + self.p1_times_from_stop_s.len(),
+            ));
+        }
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A lens swinging after the stop, the globe at rest facing the camera.
+    fn swinging() -> Motion {
+        let times_s: Vec<f64> = (0..=400).map(|k| k as f64 * 0.5e-3).collect();
+        let wave = |t: f64| {
+            (-(t - 0.1).max(0.0) / 0.02).exp() * (2.0 * std::f64::consts::PI * 40.0 * t).sin()
+        };
+        Motion {
+            dec_mm: times_s.iter().map(|&t| 0.01 * wave(t)).collect(),
+            tilt_deg: times_s.iter().map(|&t| 0.3 * wave(t)).collect(),
+            globe_deg: times_s.iter().map(|&t| 0.05 * wave(t + 0.004)).collect(),
+            times_s,
+            t_stop_s: 0.1,
+            source: "test".into(),
+        }
+    }
+
+    fn model(dx_times: Vec<f64>, p1_times: Vec<f64>) -> SceneTraceModel {
+        let keys = [STOP_OFFSET_KEY, BASELINE_KEY, P1_BASELINE_KEY].map(String::from);
+        SceneTraceModel::new(
+            Scene::porcine_default(),
+            None,
+            keys.to_vec(),
+            Engine::Full(ForwardOverrides::default()),
+            dx_times,
+            1e-3,
+        )
+        .unwrap()
+        .with_p1(p1_times)
+    }
+
+    #[test]
+    fn one_trace_per_frame_gives_the_separate_channels_traces() {
+        // P1 samples: most at Δx sample times, two where Δx was lost
+        let dx: Vec<f64> = (0..60).map(|k| -0.01 + k as f64 * 1.5625e-3).collect();
+        let mut p1: Vec<f64> = dx.iter().step_by(2).copied().collect();
+        p1.extend([0.0123, 0.0457]);
+        let m = model(dx, p1);
+        let motion = swinging();
+        let (stop, b, b1) = (0.4e-3, 2e-6, -1e-3);
+        let mut separate = m.trace_of(&motion, stop, b);
+        separate.extend(m.p1_trace_of(&motion, stop, b1));
+        let joint = m.predictions_of(&motion, stop, b, b1);
+        assert_eq!(joint.len(), m.n_outputs());
+        for (i, (a, s)) in joint.iter().zip(&separate).enumerate() {
+            assert!(
+                a.is_finite() && (a - s).abs() <= 1e-12,
+                "sample {i}: {a} vs {s}"
+            );
+        }
+        // the two nuisance offsets are declared over their own channels
+        let offsets = m.additive_offsets();
+        assert_eq!(offsets.len(), 2);
+        assert_eq!((offsets[0].param, offsets[0].outputs.clone()), (1, 0..60));
+        assert_eq!((offsets[1].param, offsets[1].outputs.clone()), (2, 60..92));
     }
 }

@@ -75,3 +75,73 @@ fn global_stage_finds_the_minimum_plain_lm_misses() {
         (rep.x_si.clone(), rep.evaluations)
     );
 }
+
+/// The bump of the test above on a baseline 3.0 that a nuisance offset with
+/// a wide box (±100) must absorb, declared as an additive offset.
+struct OffsetBump {
+    t: Vec<f64>,
+}
+
+impl crate::fit::FitModel for OffsetBump {
+    fn n_outputs(&self) -> usize {
+        self.t.len()
+    }
+    fn evaluate(&self, x: &[f64], out: &mut [f64]) -> Result<(), crate::fit::FitModelError> {
+        out.iter_mut()
+            .zip(&self.t)
+            .for_each(|(o, &t)| *o = x[0] * bump(t, x[1]) + x[2]);
+        Ok(())
+    }
+    fn additive_offsets(&self) -> Vec<crate::fit::model::AdditiveOffset> {
+        vec![crate::fit::model::AdditiveOffset {
+            param: 2,
+            outputs: 0..self.t.len(),
+            gain: 1.0,
+        }]
+    }
+}
+
+#[test]
+fn global_stage_solves_declared_offsets_and_designs_over_the_physics_only() {
+    let t = times(200, 1.0);
+    let target = noisy_target(&t, |t| bump(t, 0.3) + 0.6 * bump(t, 0.7) + 3.0, 0.02, 22);
+    let params = [
+        ParamSpec::parse("amp=0.1..10,start=0.5").unwrap(),
+        ParamSpec::parse("centre=0..1,start=0.8").unwrap(),
+        ParamSpec::parse("b=-100..100,start=0").unwrap().nuisance(),
+    ];
+    let options = FitOptions {
+        global: Some(GlobalOptions {
+            n_seeds: 24,
+            n_refine: 2,
+            seed: 0,
+        }),
+        ..FitOptions::default()
+    };
+    let rep = fit(
+        &OffsetBump { t: t.clone() },
+        &target,
+        &params,
+        &options,
+        &Progress::none(),
+    )
+    .unwrap();
+    assert!(
+        (rep.params["centre"].value - 0.3).abs() < 0.01,
+        "centre {}",
+        rep.params["centre"].value
+    );
+    // b is a nuisance (in x_si, not reported); the unfitted second bump
+    // adds its mean over the samples, 0.6·0.05·√(2π) ≈ 0.075
+    assert!((rep.x_si[2] - 3.075).abs() < 0.03, "b {}", rep.x_si[2]);
+    // 24 design points in two dimensions: every seed of the refinements
+    // (the best listed minima) sits at a projected offset, not at the
+    // design's random b
+    assert!(
+        rep.global_minima
+            .iter()
+            .all(|m| (m.x_si[2] - 3.0).abs() < 0.5),
+        "{:?}",
+        rep.global_minima
+    );
+}
