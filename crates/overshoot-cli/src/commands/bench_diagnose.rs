@@ -55,6 +55,12 @@ pub struct BenchDiagnoseArgs {
     /// Registry terms to test, comma-separated (default: all).
     #[arg(long, value_delimiter = ',')]
     pub candidates: Vec<String>,
+    /// Screen the full-model terms too (as `diagnose` does by default;
+    /// off here by default: ≈ 11 full FE runs per dataset, and the drawn
+    /// terms are fast-model ones — the figures then cover the fast terms'
+    /// competition only).
+    #[arg(long)]
+    pub full_screening: bool,
 }
 
 /// The recordings' camera window and length (as the tests' synth runs).
@@ -263,6 +269,7 @@ pub fn run(args: BenchDiagnoseArgs) -> Result<()> {
     let first = load_target(&args.out.join("000/fit/recording"), exposure)?;
     let mut request = DiagnosisRequest::new(base.clone(), first);
     request.candidates = args.candidates.clone();
+    request.full_screening = args.full_screening;
     request.overrides = ForwardOverrides {
         preset: Some(MeshPreset::Coarse),
         ..Default::default()

@@ -54,6 +54,14 @@ pub struct DiagnoseArgs {
     /// quadrature to the P1 track's measured white noise.
     #[arg(long, default_value_t = overshoot_core::diagnosis::hypothesis::P1_SYSTEMATIC_FLOOR_UM)]
     pub p1_floor_um: f64,
+    /// Do not screen the terms the fast model cannot represent on the full
+    /// FE model (they are then listed as untested).
+    #[arg(long)]
+    pub no_full_screening: bool,
+    /// At most this many full FE runs for the screening (and a screened
+    /// verdict's held-out check).
+    #[arg(long, default_value_t = 20)]
+    pub max_full_runs: usize,
     /// Print diagnosis.json on stdout.
     #[arg(long)]
     pub json: bool,
@@ -94,11 +102,12 @@ fn report_md(d: &Diagnosis, args: &DiagnoseArgs) -> String {
         );
     }
     s += &features_md(d);
-    s += "\n## Which (candidates ranked by ΔBIC)\n\n![traces](traces.png)\n\n| effect | ΔBIC | χ² | gap before → after (µm) | shrink | phases improved | Ljung–Box p | consistent with noise |\n|---|---:|---:|---|---:|---|---:|---|\n";
+    s += "\n## Which (candidates ranked by ΔBIC)\n\n![traces](traces.png)\n\n| effect | model | ΔBIC | χ² | gap before → after (µm) | shrink | phases improved | Ljung–Box p | consistent with noise |\n|---|---|---:|---:|---|---:|---|---:|---|\n";
     for c in &d.ranking {
         s += &format!(
-            "| `{}` | {:.1} | {:.1} | {:.2} → {:.2} | {:.0} % | {} | {} | {} |\n",
+            "| `{}` | {} | {:.1} | {:.1} | {:.2} → {:.2} | {:.0} % | {} | {} | {} |\n",
             c.effect,
+            c.engine,
             c.delta_bic,
             c.chi2,
             c.gap_before_um,
@@ -130,6 +139,14 @@ fn report_md(d: &Diagnosis, args: &DiagnoseArgs) -> String {
         "\n{} model evaluations, {:.1} s (fast model build {:.1} s, dimension {}).\n",
         d.evaluations, d.wall_s, d.fast_build.total_s, d.fast_build.dimension
     );
+    if let Some(f) = &d.full_screening {
+        s += &format!(
+            "Full-model screening ({}): {} full FE runs, {:.1} s of the total.\n",
+            f.terms.join(", "),
+            f.runs,
+            f.wall_s
+        );
+    }
     s
 }
 
@@ -204,6 +221,8 @@ pub fn run(args: DiagnoseArgs) -> Result<()> {
         );
     }
     request.p1_floor_um = args.p1_floor_um;
+    request.full_screening = !args.no_full_screening;
+    request.max_full_runs = args.max_full_runs;
     if let Some(w) = &args.window_s {
         request.window_s = Some(parse_window(w)?);
     }

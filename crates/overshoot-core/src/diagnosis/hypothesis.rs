@@ -182,12 +182,35 @@ pub fn fit_hypothesis(
     options: &FitOptions,
     progress: &Progress,
 ) -> Result<Fitted, DiagnosisError> {
+    fit_hypothesis_on(
+        base,
+        Engine::Fast(fast.clone()),
+        params,
+        channels,
+        exposure_s,
+        options,
+        progress,
+    )
+}
+
+/// As [`fit_hypothesis`] on `engine` (the full model for a held-out check
+/// of a term the fast model cannot represent: with only nuisances free,
+/// the fit reuses its one motion).
+pub fn fit_hypothesis_on(
+    base: &Scene,
+    engine: Engine,
+    params: &[ParamSpec],
+    channels: &Channels,
+    exposure_s: f64,
+    options: &FitOptions,
+    progress: &Progress,
+) -> Result<Fitted, DiagnosisError> {
     let keys: Vec<String> = params.iter().map(|p| p.key.clone()).collect();
     let model = SceneTraceModel::new(
         base.clone(),
         None,
         keys,
-        Engine::Fast(fast.clone()),
+        engine,
         channels.dx_times_s.clone(),
         exposure_s,
     )?
@@ -208,10 +231,11 @@ pub fn fit_hypothesis(
 }
 
 /// A scene's gap on a held-out recording: its physical values fixed, the
-/// nuisances refitted (that recording's own clock and Δx offset).
+/// nuisances refitted (that recording's own clock and Δx offset), on
+/// `engine`.
 pub fn held_out_fit(
     scene: &Scene,
-    fast: &Arc<FastModel>,
+    engine: Engine,
     channels: &Channels,
     exposure_s: f64,
     progress: &Progress,
@@ -220,9 +244,9 @@ pub fn held_out_fit(
         profile: false,
         ..FitOptions::default()
     };
-    fit_hypothesis(
+    fit_hypothesis_on(
         scene,
-        fast,
+        engine,
         &nuisances(channels),
         channels,
         exposure_s,

@@ -52,6 +52,7 @@ pub mod hypothesis;
 pub mod noise;
 pub mod phases;
 pub mod run;
+pub mod screen;
 
 pub use run::{
     Candidate, Diagnosis, DiagnosisRequest, Verdict, diagnose, diagnose_with, diagnosis_fast_model,

@@ -27,6 +27,8 @@ use super::noise::{Whiteness, ljung_box, median, noise_scale};
 /// Bootstrap replicates of a feature table's σ.
 const FEATURE_REPLICATES: usize = 64;
 use super::phases::{PhaseResidual, phases, where_table};
+use super::screen::{Reference, ScreenInput, Screened};
+use crate::fit::scene_model::Engine;
 
 /// What to diagnose.
 pub struct DiagnosisRequest {
@@ -54,6 +56,13 @@ pub struct DiagnosisRequest {
     /// quadrature to the P1 track's measured white noise (default
     /// [`P1_SYSTEMATIC_FLOOR_UM`](super::hypothesis::P1_SYSTEMATIC_FLOOR_UM)).
     pub p1_floor_um: f64,
+    /// Screen the terms the fast model cannot represent on the full FE
+    /// model (`screen`; default true).
+    pub full_screening: bool,
+    /// At most this many full FE runs per diagnosis (default 20): the
+    /// screening's reference, its columns and check runs, and the held-out
+    /// check of a screened verdict.
+    pub max_full_runs: usize,
 }
 
 impl DiagnosisRequest {
@@ -82,6 +91,8 @@ impl DiagnosisRequest {
             delta_bic_threshold: 10.0,
             use_p1: true,
             p1_floor_um: super::hypothesis::P1_SYSTEMATIC_FLOOR_UM,
+            full_screening: true,
+            max_full_runs: 20,
         }
     }
 }
@@ -111,6 +122,10 @@ pub struct Candidate {
     /// `where_features`).
     pub features: Vec<FeatureResidual>,
     pub evaluations: usize,
+    /// What fitted it: "fast" (a fit on the fast model) or "full screen"
+    /// (the full FE model's linearised screening and its check run,
+    /// `screen`).
+    pub engine: &'static str,
     /// Where the evaluations' time went (motion: the fast model; optics:
     /// the exact traces of the samples), s.
     pub motion_s: f64,
@@ -123,6 +138,23 @@ pub struct Candidate {
 pub struct Untested {
     pub effect: String,
     pub reason: String,
+}
+
+/// The full FE runs of a diagnosis.
+#[derive(Clone, Debug, Serialize)]
+pub struct FullScreening {
+    /// Terms screened on the full model.
+    pub terms: Vec<String>,
+    pub runs: usize,
+    pub wall_s: f64,
+}
+
+/// What the later stages need of a ranked hypothesis.
+struct Outcome {
+    scene: Scene,
+    prediction_mm: Vec<f64>,
+    /// Whether the fast model can run `scene` (false: a screened term).
+    fast: bool,
 }
 
 /// The verdict.
@@ -178,6 +210,9 @@ pub struct Diagnosis {
     pub verdict: Verdict,
     pub held_out: Option<HeldOut>,
     pub fast_build: ParametricBuild,
+    /// The full-model screening's runs and time (reported apart from the
+    /// fast model's evaluations), when it ran.
+    pub full_screening: Option<FullScreening>,
     pub evaluations: usize,
     pub wall_s: f64,
     pub traces: DiagnosisTraces,
@@ -206,6 +241,16 @@ fn gap_um(data: &[f64], model: &[f64], sigma: &[f64]) -> f64 {
         return f64::NAN;
     }
     1e3 * ((r2 - s2) / n as f64).max(0.0).sqrt()
+}
+
+/// What the summary of a hypothesis needs, from a fit or a screening.
+struct Hypothesis<'a> {
+    prediction_mm: &'a [f64],
+    n_params: usize,
+    params: BTreeMap<String, ParamValue>,
+    evaluations: usize,
+    times: crate::fit::scene_model::EvaluationTimes,
+    engine: &'static str,
 }
 
 /// Shared context of the hypotheses of one diagnosis.
@@ -268,12 +313,31 @@ impl Context {
         spans: &[super::phases::PhaseSpan],
         wall_s: f64,
     ) -> Candidate {
-        let pred = &fitted.prediction_mm;
+        let hypothesis = Hypothesis {
+            prediction_mm: &fitted.prediction_mm,
+            n_params: fitted.report.n_params,
+            params: param_values(&fitted.report, keys),
+            evaluations: fitted.report.evaluations,
+            times: fitted.times,
+            engine: "fast",
+        };
+        self.summarise_hypothesis(effect, hypothesis, baseline, spans, wall_s)
+    }
+
+    fn summarise_hypothesis(
+        &self,
+        effect: &str,
+        h: Hypothesis,
+        baseline: Option<(&Fitted, &[PhaseResidual], f64, &[FeatureResidual])>,
+        spans: &[super::phases::PhaseSpan],
+        wall_s: f64,
+    ) -> Candidate {
+        let pred = h.prediction_mm;
         let z: Vec<f64> = (0..self.data.len())
             .map(|i| (self.data[i] - pred[i]) / self.sigma_eff[i])
             .collect();
         let chi2: f64 = z.iter().map(|v| v * v).sum();
-        let k = fitted.report.n_params;
+        let k = h.n_params;
         let bic = chi2 + k as f64 * self.n.ln();
         // whiteness channel by channel, the worse one kept (each at the
         // 1e-3 level halved when there are two)
@@ -336,7 +400,7 @@ impl Context {
         };
         Candidate {
             effect: effect.to_string(),
-            params: param_values(&fitted.report, keys),
+            params: h.params,
             chi2,
             n_params: k,
             delta_bic,
@@ -351,9 +415,10 @@ impl Context {
             features,
             whiteness,
             consistent_with_noise: consistent,
-            evaluations: fitted.report.evaluations,
-            motion_s: fitted.times.motion_s,
-            optics_s: fitted.times.optics_s,
+            evaluations: h.evaluations,
+            motion_s: h.times.motion_s,
+            optics_s: h.times.optics_s,
+            engine: h.engine,
             wall_s,
         }
     }
@@ -427,6 +492,9 @@ fn candidate_options(n_physical: usize) -> FitOptions {
 struct Plan {
     tested: Vec<&'static EffectTerm>,
     term_params: Vec<Vec<ParamSpec>>,
+    /// Terms for the full model's screening, and their parameters.
+    full: Vec<&'static EffectTerm>,
+    full_params: Vec<Vec<ParamSpec>>,
     untested: Vec<Untested>,
 }
 
@@ -439,6 +507,7 @@ fn plan(request: &DiagnosisRequest) -> Result<Plan, DiagnosisError> {
         request.candidates.iter().map(String::as_str).collect()
     };
     let mut tested: Vec<&'static EffectTerm> = Vec::new();
+    let mut full: Vec<&'static EffectTerm> = Vec::new();
     let mut untested = Vec::new();
     for name in names {
         let t = term(name).ok_or_else(|| DiagnosisError::Term {
@@ -454,10 +523,12 @@ fn plan(request: &DiagnosisRequest) -> Result<Plan, DiagnosisError> {
         })?;
         if t.fast {
             tested.push(t);
+        } else if request.full_screening {
+            full.push(t);
         } else {
             untested.push(Untested {
                 effect: t.name.into(),
-                reason: "needs the full FE model; this version tests the terms the fast model represents only".into(),
+                reason: "needs the full FE model, and the full screening is off".into(),
             });
         }
     }
@@ -473,9 +544,15 @@ fn plan(request: &DiagnosisRequest) -> Result<Plan, DiagnosisError> {
     for t in &tested {
         term_params.push(term_specs(t, base)?);
     }
+    let mut full_params = Vec::new();
+    for t in &full {
+        full_params.push(term_specs(t, base)?);
+    }
     Ok(Plan {
         tested,
         term_params,
+        full,
+        full_params,
         untested,
     })
 }
@@ -526,6 +603,69 @@ pub fn diagnose(
     diagnose_with(request, &fast, progress)
 }
 
+/// Screens `terms` on the full model within the request's run budget (a
+/// reserve of two runs per held-out recording kept for a screened
+/// verdict's held-out check); terms left out or failing go to `untested`.
+fn screen_all(
+    input: &ScreenInput,
+    terms: &[&'static EffectTerm],
+    params: &[Vec<ParamSpec>],
+    request: &DiagnosisRequest,
+    progress: &Progress,
+    untested: &mut Vec<Untested>,
+) -> (Vec<Screened>, Option<FullScreening>) {
+    let clock = Instant::now();
+    let reserve = 2 * request.held_out.len();
+    let reference = match Reference::new(input, progress) {
+        Ok(r) => r,
+        Err(e) => {
+            for t in terms {
+                untested.push(Untested {
+                    effect: t.name.into(),
+                    reason: format!("the full model's run at the baseline failed: {e}"),
+                });
+            }
+            return (Vec::new(), None);
+        }
+    };
+    let mut runs = reference.full_runs;
+    let mut screened = Vec::new();
+    let mut names = Vec::new();
+    for (t, specs) in terms.iter().zip(params) {
+        let need = Reference::runs_needed(t);
+        if runs + need + reserve > request.max_full_runs {
+            untested.push(Untested {
+                effect: t.name.into(),
+                reason: format!(
+                    "the full-run budget ({} runs, {runs} used, {reserve} kept for the held-out check) leaves no room for its {need}",
+                    request.max_full_runs
+                ),
+            });
+            continue;
+        }
+        match reference.screen(input, t, specs, progress) {
+            Ok(sc) => {
+                runs += sc.full_runs;
+                names.push(t.name.to_string());
+                screened.push(sc);
+            }
+            Err(e) => {
+                runs += need;
+                untested.push(Untested {
+                    effect: t.name.into(),
+                    reason: format!("its full-model screening failed: {e}"),
+                });
+            }
+        }
+    }
+    let summary = FullScreening {
+        terms: names,
+        runs,
+        wall_s: clock.elapsed().as_secs_f64(),
+    };
+    (screened, Some(summary))
+}
+
 /// As [`diagnose`] on a fast model already built by
 /// [`diagnosis_fast_model`] for an equivalent request.
 pub fn diagnose_with(
@@ -538,6 +678,8 @@ pub fn diagnose_with(
     let Plan {
         tested,
         term_params,
+        full,
+        full_params,
         untested,
     } = plan(request)?;
     let fast_build = fast.parametric().build.clone();
@@ -608,7 +750,7 @@ pub fn diagnose_with(
     let bic_base = baseline.chi2 + baseline.n_params as f64 * ctx.n.ln();
     // which: every tested term, then the best pair
     let fit_candidate =
-        |name: &str, term_specs: &[ParamSpec]| -> Result<(Candidate, Fitted), DiagnosisError> {
+        |name: &str, term_specs: &[ParamSpec]| -> Result<(Candidate, Outcome), DiagnosisError> {
             let mut params = request.baseline.clone();
             params.extend(term_specs.iter().cloned());
             params.extend(nuisances(&ctx.channels));
@@ -637,9 +779,14 @@ pub fn diagnose_with(
                 &spans,
                 c.elapsed().as_secs_f64(),
             );
-            Ok((cand, fitted))
+            let outcome = Outcome {
+                scene: fitted.scene,
+                prediction_mm: fitted.prediction_mm,
+                fast: true,
+            };
+            Ok((cand, outcome))
         };
-    let mut ranking: Vec<(Candidate, Fitted)> = Vec::new();
+    let mut ranking: Vec<(Candidate, Outcome)> = Vec::new();
     let total = tested.len() + 1;
     let mut untested = untested;
     for (k, (t, specs)) in tested.iter().zip(&term_params).enumerate() {
@@ -657,12 +804,77 @@ pub fn diagnose_with(
             }),
         }
     }
+    // the terms only the full model represents: screened (`screen`)
+    let full_screening = if full.is_empty() {
+        None
+    } else {
+        progress.report(0.7, "diagnosis: full-model screening");
+        let input = ScreenInput {
+            base,
+            fast: &ctx.fast,
+            specs: &baseline_params,
+            baseline: &base_fit,
+            channels: &ctx.channels,
+            data: &ctx.data,
+            sigma: &ctx.sigma_eff,
+            exposure_s: exposure,
+            overrides: &request.overrides,
+        };
+        let (screened, summary) = screen_all(
+            &input,
+            &full,
+            &full_params,
+            request,
+            progress,
+            &mut untested,
+        );
+        for sc in screened {
+            let hypothesis = Hypothesis {
+                prediction_mm: &sc.prediction_mm,
+                n_params: sc.n_params,
+                params: sc.params.clone(),
+                evaluations: sc.full_runs,
+                times: crate::fit::scene_model::EvaluationTimes {
+                    evaluations: sc.full_runs,
+                    motion_s: sc.wall_s,
+                    ..Default::default()
+                },
+                engine: "full screen",
+            };
+            let cand = ctx.summarise_hypothesis(
+                &sc.effect,
+                hypothesis,
+                Some((&base_fit, &where_, bic_base, &baseline.features)),
+                &spans,
+                sc.wall_s,
+            );
+            let outcome = Outcome {
+                scene: sc.scene,
+                prediction_mm: sc.prediction_mm,
+                fast: false,
+            };
+            ranking.push((cand, outcome));
+        }
+        summary
+    };
     ranking.sort_by(|a, b| b.0.delta_bic.total_cmp(&a.0.delta_bic));
     let best_single_ok = ranking.first().is_some_and(|(c, _)| {
         c.delta_bic >= request.delta_bic_threshold && c.consistent_with_noise
     });
-    if !best_single_ok && ranking.len() >= 2 && ranking[1].0.delta_bic > 0.0 {
-        let (a, b) = (ranking[0].0.effect.clone(), ranking[1].0.effect.clone());
+    // the best pair of fast-model terms
+    let fast_ranked: Vec<String> = ranking
+        .iter()
+        .filter(|(_, o)| o.fast)
+        .map(|(c, _)| c.effect.clone())
+        .take(2)
+        .collect();
+    let second_gains = ranking
+        .iter()
+        .filter(|(_, o)| o.fast)
+        .nth(1)
+        .is_some_and(|(c, _)| c.delta_bic > 0.0);
+    if !best_single_ok && fast_ranked.len() == 2 && second_gains {
+        let (a, b) = (fast_ranked[0].clone(), fast_ranked[1].clone());
         progress.report(0.85, &format!("diagnosis: pair {a}+{b}"));
         let mut specs = Vec::new();
         for name in [&a, &b] {
@@ -748,9 +960,18 @@ pub fn diagnose_with(
         None
     } else {
         progress.report(0.9, "diagnosis: held-out recordings");
-        let after_scene = match (&verdict.effect[..], best) {
-            ("none", _) | ("unexplained", _) | (_, None) => base_fit.scene.clone(),
-            (_, Some((_, f))) => f.scene.clone(),
+        let (after_scene, after_fast) = match (&verdict.effect[..], best) {
+            ("none", _) | ("unexplained", _) | (_, None) => (base_fit.scene.clone(), true),
+            (_, Some((_, f))) => (f.scene.clone(), f.fast),
+        };
+        // a screened term runs on the full model, and so does its
+        // baseline then (the same footing before and after)
+        let engine = || {
+            if after_fast {
+                Engine::Fast(fast.clone())
+            } else {
+                Engine::Full(request.overrides.clone())
+            }
         };
         let mut per = Vec::new();
         for rec in &request.held_out {
@@ -763,8 +984,8 @@ pub fn diagnose_with(
             let k = c.n_dx();
             let values = &c.target.values()[..k];
             let s_eff: Vec<f64> = c.target.sigma()[..k].iter().map(|v| v * s).collect();
-            let before = held_out_fit(&base_fit.scene, fast, &c, rec.exposure_s, progress)?;
-            let after = held_out_fit(&after_scene, fast, &c, rec.exposure_s, progress)?;
+            let before = held_out_fit(&base_fit.scene, engine(), &c, rec.exposure_s, progress)?;
+            let after = held_out_fit(&after_scene, engine(), &c, rec.exposure_s, progress)?;
             per.push([
                 gap_um(values, &before.prediction_mm[..k], &s_eff),
                 gap_um(values, &after.prediction_mm[..k], &s_eff),
@@ -799,6 +1020,7 @@ pub fn diagnose_with(
         verdict,
         held_out,
         fast_build,
+        full_screening,
         evaluations,
         wall_s: clock.elapsed().as_secs_f64(),
         traces,
