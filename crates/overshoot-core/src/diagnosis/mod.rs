@@ -20,8 +20,9 @@
 //! right. Every χ² here is in units of the *measured* noise, `σ·s` with
 //! `s` read from the second differences of the baseline's normalised
 //! residual (robust, blind to smooth misfit; `noise`). A hypothesis is
-//! *consistent with noise* when `χ² ≤ ν + 3√(2ν)` and its residual passes
-//! Ljung–Box at p ≥ 0.001.
+//! *consistent with noise* when on each channel `χ² ≤ ν + 3√(2ν)` (ν that
+//! channel's samples less its share of the parameters) and its residual
+//! passes Ljung–Box at p ≥ 0.001 (halved per channel).
 //!
 //! **Decision.** `BIC = χ² + k ln n`; a term is named when it gains
 //! `ΔBIC ≥ 10` over the baseline (Kass & Raftery's "very strong") **and**

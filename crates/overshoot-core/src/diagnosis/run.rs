@@ -351,9 +351,19 @@ impl Context {
             .into_iter()
             .flatten()
             .min_by(|a, b| a.p_value.total_cmp(&b.p_value));
-        let dof = (self.n - k as f64).max(1.0);
-        let consistent =
-            chi2 <= dof + 3.0 * (2.0 * dof).sqrt() && whiteness.is_none_or(|w| w.p_value >= level);
+        // χ² channel by channel, each against its own bound (the
+        // parameters shared out by the channels' sample counts): one
+        // channel's slack (P1's, whose σ carries the systematic floor)
+        // must not hide the other's misfit
+        let chi2_ok = |range: std::ops::Range<usize>| {
+            let n_c = range.len() as f64;
+            let chi2_c: f64 = z[range].iter().map(|v| v * v).sum();
+            let dof = (n_c - k as f64 * n_c / self.n).max(1.0);
+            chi2_c <= dof + 3.0 * (2.0 * dof).sqrt()
+        };
+        let consistent = chi2_ok(0..nd)
+            && (z.len() == nd || chi2_ok(nd..z.len()))
+            && whiteness.is_none_or(|w| w.p_value >= level);
         let gap_after = gap_um(&self.data[..nd], &pred[..nd], &self.sigma_eff[..nd]);
         let table = channel_table(self, spans, pred);
         let features = feature_table(
