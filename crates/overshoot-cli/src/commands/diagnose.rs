@@ -54,6 +54,11 @@ pub struct DiagnoseArgs {
     /// quadrature to the P1 track's measured white noise.
     #[arg(long, default_value_t = overshoot_core::diagnosis::hypothesis::P1_SYSTEMATIC_FLOOR_UM)]
     pub p1_floor_um: f64,
+    /// The detector's systematic Δx error (µm at the eye): a residual whose
+    /// systematic part is within it counts as consistent with the
+    /// measurement.
+    #[arg(long, default_value_t = overshoot_core::diagnosis::run::DX_SYSTEMATIC_FLOOR_UM)]
+    pub dx_floor_um: f64,
     /// Do not screen the terms the fast model cannot represent on the full
     /// FE model (they are then listed as untested).
     #[arg(long)]
@@ -221,6 +226,10 @@ pub fn run(args: DiagnoseArgs) -> Result<()> {
         );
     }
     request.p1_floor_um = args.p1_floor_um;
+    if !(args.dx_floor_um >= 0.0 && args.dx_floor_um.is_finite()) {
+        anyhow::bail!("--dx-floor-um must be a finite value ≥ 0, got {}", args.dx_floor_um);
+    }
+    request.dx_floor_um = args.dx_floor_um;
     request.full_screening = !args.no_full_screening;
     request.max_full_runs = args.max_full_runs;
     if let Some(w) = &args.window_s {

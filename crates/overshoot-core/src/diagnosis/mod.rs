@@ -22,7 +22,11 @@
 //! residual (robust, blind to smooth misfit; `noise`). A hypothesis is
 //! *consistent with noise* when on each channel `χ² ≤ ν + 3√(2ν)` (ν that
 //! channel's samples less its share of the parameters) and its residual
-//! passes Ljung–Box at p ≥ 0.001 (halved per channel).
+//! passes Ljung–Box at p ≥ 0.001 (halved per channel), or when the
+//! systematic part of what is left is within the chain's systematic floor
+//! (`run::DX_SYSTEMATIC_FLOOR_UM`, `hypothesis::P1_SYSTEMATIC_FLOOR_UM`):
+//! the detector's position-dependent error is smooth in time and fails a
+//! whiteness test without being a missing effect.
 //!
 //! **Decision.** `BIC = χ² + k ln n`; a term is named when it gains
 //! `ΔBIC ≥ 10` over the baseline (Kass & Raftery's "very strong") **and**

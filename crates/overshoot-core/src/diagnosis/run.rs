@@ -30,6 +30,17 @@ use super::phases::{PhaseResidual, phases, where_table};
 use super::screen::{Reference, ScreenInput, Screened};
 use crate::fit::scene_model::Engine;
 
+/// The detector's systematic Δx error (µm at the eye): the RMS Δx error
+/// of the clean, read-noise-free cell of `overshoot-cli bench
+/// video-accuracy --matrix` (0.728 µm, Cramér–Rao bound 0.106 µm: the
+/// error is the estimator's, not the noise's), on the independent test
+/// renderer. In a recording it is smooth in time (neighbouring frames see
+/// nearly the same spot positions), so it fails a whiteness test without
+/// inflating the frame-to-frame noise the σ is scaled by: a null dataset
+/// of `bench diagnose` had a Δx residual with no systematic part above its
+/// noise (gap 0.0 µm) and a Ljung–Box p of 1e-10.
+pub const DX_SYSTEMATIC_FLOOR_UM: f64 = 0.72;
+
 /// What to diagnose.
 pub struct DiagnosisRequest {
     pub scene: Scene,
@@ -56,6 +67,12 @@ pub struct DiagnosisRequest {
     /// quadrature to the P1 track's measured white noise (default
     /// [`P1_SYSTEMATIC_FLOOR_UM`](super::hypothesis::P1_SYSTEMATIC_FLOOR_UM)).
     pub p1_floor_um: f64,
+    /// The detector's systematic Δx error (µm at the eye, default
+    /// [`DX_SYSTEMATIC_FLOOR_UM`]): a hypothesis whose Δx residual has a
+    /// systematic part within it (and a P1 one within `p1_floor_um`) is
+    /// consistent with the measurement even when the residual is not
+    /// white.
+    pub dx_floor_um: f64,
     /// Screen the terms the fast model cannot represent on the full FE
     /// model (`screen`; default true).
     pub full_screening: bool,
@@ -91,6 +108,7 @@ impl DiagnosisRequest {
             delta_bic_threshold: 10.0,
             use_p1: true,
             p1_floor_um: super::hypothesis::P1_SYSTEMATIC_FLOOR_UM,
+            dx_floor_um: DX_SYSTEMATIC_FLOOR_UM,
             full_screening: true,
             max_full_runs: 20,
         }
@@ -117,6 +135,14 @@ pub struct Candidate {
     pub whiteness: Option<Whiteness>,
     /// Whether what is left is consistent with noise.
     pub consistent_with_noise: bool,
+    /// Its parts: the χ² bounds and the whiteness test passed; the
+    /// systematic part of the residual (`gap_after_um`, `gap_p1_um`)
+    /// within the chain's floors (`DiagnosisRequest::dx_floor_um`,
+    /// `p1_floor_um`). Either makes it consistent.
+    pub statistically_consistent: bool,
+    pub within_systematic_floor: bool,
+    /// The P1 channel's systematic residual (µm; 0 without P1).
+    pub gap_p1_um: f64,
     /// The study's features of the recording against this hypothesis
     /// (`features`: the "where" by feature; the baseline's is
     /// `where_features`).
@@ -264,6 +290,10 @@ struct Context {
     sigma_eff: Vec<f64>,
     n_dx: usize,
     n: f64,
+    /// The chain's systematic floors (µm): a residual whose systematic
+    /// part is within them is consistent with the measurement.
+    dx_floor_um: f64,
+    p1_floor_um: f64,
 }
 
 /// The misfit table of `pred` against the context's data, channel by
@@ -361,10 +391,18 @@ impl Context {
             let dof = (n_c - k as f64 * n_c / self.n).max(1.0);
             chi2_c <= dof + 3.0 * (2.0 * dof).sqrt()
         };
-        let consistent = chi2_ok(0..nd)
+        let statistically = chi2_ok(0..nd)
             && (z.len() == nd || chi2_ok(nd..z.len()))
             && whiteness.is_none_or(|w| w.p_value >= level);
         let gap_after = gap_um(&self.data[..nd], &pred[..nd], &self.sigma_eff[..nd]);
+        // the systematic part of what is left, against the chain's floors
+        let gap_p1 = if z.len() > nd {
+            gap_um(&self.data[nd..], &pred[nd..], &self.sigma_eff[nd..])
+        } else {
+            0.0
+        };
+        let within_floor = gap_after <= self.dx_floor_um && gap_p1 <= self.p1_floor_um;
+        let consistent = statistically || within_floor;
         let table = channel_table(self, spans, pred);
         let features = feature_table(
             &self.tau[..nd],
@@ -425,6 +463,9 @@ impl Context {
             features,
             whiteness,
             consistent_with_noise: consistent,
+            statistically_consistent: statistically,
+            within_systematic_floor: within_floor,
+            gap_p1_um: gap_p1,
             evaluations: h.evaluations,
             motion_s: h.times.motion_s,
             optics_s: h.times.optics_s,
@@ -613,6 +654,15 @@ pub fn diagnose(
     diagnose_with(request, &fast, progress)
 }
 
+/// How a consistent hypothesis is consistent, for the verdict's reason.
+fn consistency(c: &Candidate) -> &'static str {
+    if c.statistically_consistent {
+        "consistent with noise"
+    } else {
+        "within the chain's systematic floor (not white noise, but no larger than the detector's systematic error)"
+    }
+}
+
 /// Screens `terms` on the full model within the request's run budget (a
 /// reserve of two runs per held-out recording kept for a screened
 /// verdict's held-out check); terms left out or failing go to `untested`.
@@ -735,6 +785,12 @@ pub fn diagnose_with(
         tau,
         data,
         n_dx,
+        dx_floor_um: request.dx_floor_um,
+        p1_floor_um: if request.use_p1 {
+            request.p1_floor_um
+        } else {
+            0.0
+        },
     };
     // where
     let commanded = trapezoid_profile(&base.rotation).ok_or_else(|| DiagnosisError::Term {
@@ -919,8 +975,12 @@ pub fn diagnose_with(
             params: c.params.clone(),
             confidence: weights[i + 1] / wsum,
             reason: format!(
-                "ΔBIC {:.1} over the baseline; the residual left is consistent with noise (χ² {:.0} for {} samples)",
-                c.delta_bic, c.chi2, ctx.n
+                "ΔBIC {:.1} over the baseline; the residual left is {} (χ² {:.0} for {} samples, systematic part {:.2} µm)",
+                c.delta_bic,
+                consistency(c),
+                c.chi2,
+                ctx.n,
+                c.gap_after_um
             ),
         }
     } else if baseline.consistent_with_noise
@@ -931,8 +991,11 @@ pub fn diagnose_with(
             params: baseline.params.clone(),
             confidence: weights[0] / wsum,
             reason: format!(
-                "the baseline fit is consistent with noise (χ² {:.0} for {} samples) and no term gains ΔBIC ≥ {thr}",
-                baseline.chi2, ctx.n
+                "the baseline fit is {} (χ² {:.0} for {} samples, systematic part {:.2} µm) and no term gains ΔBIC ≥ {thr}",
+                consistency(&baseline),
+                baseline.chi2,
+                ctx.n,
+                baseline.gap_after_um
             ),
         }
     } else {
