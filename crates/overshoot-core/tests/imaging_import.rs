@@ -271,7 +271,7 @@ fn unknown_extension_and_missing_file_are_typed_errors() {
 }
 
 #[test]
-fn analysis_of_a_truncated_mraw_keeps_early_frames_and_marks_the_rest() {
+fn analysis_of_a_truncated_mraw_keeps_early_frames_and_stops_at_the_cut() {
     let dir = tmp("mraw-analyze");
     let stem = dir.join("rec");
     let mut spec = RenderSpec::nominal();
@@ -296,7 +296,8 @@ fn analysis_of_a_truncated_mraw_keeps_early_frames_and_marks_the_rest() {
         &mut |_, _| {},
         None,
     );
-    assert_eq!(dets.len(), 6);
+    // The four complete frames, then the truncated one (none after it).
+    assert_eq!(dets.len(), 5);
     for d in &dets[..4] {
         assert!((d.dx_px.unwrap() - 11.7).abs() < 0.1, "{d:?}");
     }

@@ -23,7 +23,7 @@ use overshoot_core::imaging::depth::{DepthOrigin, recording_depth};
 use overshoot_core::imaging::diagnose::diagnose;
 use overshoot_core::imaging::{
     AnalyzeOptions, Calibration, DetectParams, FrameDetection, MetadataOverrides, RecordedTraces,
-    Rejection, analyze_source, open_video,
+    Rejection, analyze_recording, analyze_source, open_video,
 };
 use overshoot_core::optics::{Prescription, SolverParams, globe_sensitivity};
 use overshoot_core::scene::Scene;
@@ -167,14 +167,19 @@ pub fn run(args: AnalyzeVideoArgs) -> Result<()> {
         }
     };
     let t0 = std::time::Instant::now();
-    let dets = analyze_source(source.as_mut(), &opts, &mut progress, None);
+    let analysis = analyze_recording(source.as_mut(), &opts, &mut progress, None);
     let secs = t0.elapsed().as_secs_f64();
     if !quiet {
         eprintln!(
             " done in {secs:.2} s ({:.0} frames/s)",
-            dets.len() as f64 / secs.max(1e-9)
+            analysis.detections.len() as f64 / secs.max(1e-9)
         );
     }
+    // Said even with --quiet: the trace is shorter than the recording.
+    if let Some(note) = analysis.truncation_note() {
+        eprintln!("warning: {note}");
+    }
+    let dets = analysis.into_rows();
     let mm = cal.mm_per_px();
     let traces = RecordedTraces::from_detections(&dets, &cal)?;
     let (dx, p1x, times) = (&traces.dx, &traces.p1_x, &traces.dx.t_s);

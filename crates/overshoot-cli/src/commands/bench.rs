@@ -16,6 +16,8 @@ pub enum BenchWhat {
     Optics(super::bench_optics::BenchOpticsArgs),
     /// Detection throughput (frames/s) on 1280×1024 8-bit frames.
     Video(super::bench_video::BenchVideoArgs),
+    /// Peak memory of a streamed 10,000-frame 1280×1024 12-bit MRAW analysis, truncated copies refused.
+    VideoMemory(super::bench_video_memory::BenchVideoMemoryArgs),
     /// Δx accuracy versus noise, spot loss, blur, shape and clutter.
     VideoAccuracy(super::bench_video::BenchAccuracyArgs),
     /// Eye mesh generation, both presets: median time, elements, quality.
@@ -32,6 +34,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     match args.what {
         BenchWhat::Optics(a) => super::bench_optics::run(a),
         BenchWhat::Video(a) => super::bench_video::video(a),
+        BenchWhat::VideoMemory(a) => super::bench_video_memory::run(a),
         BenchWhat::VideoAccuracy(a) => super::bench_video::accuracy(a),
         BenchWhat::Mesh(a) => super::bench_mesh::run(a),
         BenchWhat::Fsi(a) => super::bench_fsi::run(*a),
@@ -50,6 +53,14 @@ pub fn median(mut samples: Vec<f64>) -> f64 {
         _ if n % 2 == 1 => samples[n / 2],
         _ => 0.5 * (samples[n / 2 - 1] + samples[n / 2]),
     }
+}
+
+/// The 1-, 5- and 15-minute load averages (Linux `/proc/loadavg`, what
+/// `uptime` prints), to judge wall-clock figures on a shared machine.
+pub fn load_averages() -> Option<[f64; 3]> {
+    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    let mut f = text.split_whitespace().map(|w| w.parse::<f64>().ok());
+    Some([f.next()??, f.next()??, f.next()??])
 }
 
 #[cfg(test)]

@@ -274,12 +274,7 @@ pub fn video(a: BenchVideoArgs) -> Result<()> {
 
 /// 1-minute load average (Linux), to judge wall-clock figures on a shared machine.
 fn load_average() -> Option<f64> {
-    std::fs::read_to_string("/proc/loadavg")
-        .ok()?
-        .split_whitespace()
-        .next()?
-        .parse()
-        .ok()
+    super::bench::load_averages().map(|l| l[0])
 }
 
 fn fmt_list(v: &[f64]) -> String {

@@ -19,7 +19,7 @@ use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
 use overshoot_core::fit::{FitOptions, ParamSpec};
 use overshoot_core::fsi::reduced::parametric::ParametricOptions;
 use overshoot_core::imaging::{
-    AnalyzeOptions, Calibration, MetadataOverrides, RecordedTraces, analyze_source, open_video,
+    AnalyzeOptions, Calibration, MetadataOverrides, RecordedTraces, analyze_recording, open_video,
 };
 use overshoot_core::model::ForwardOverrides;
 use overshoot_core::progress::Progress;
@@ -92,12 +92,16 @@ pub(crate) fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget
     let mut source = open_video(path, &MetadataOverrides::default())
         .with_context(|| format!("opening the recording {}", path.display()))?;
     let (calibration, _) = Calibration::from_metadata(source.metadata());
-    let detections = analyze_source(
+    let analysis = analyze_recording(
         source.as_mut(),
         &AnalyzeOptions::default(),
         &mut |_, _| {},
         None,
     );
+    if let Some(note) = analysis.truncation_note() {
+        eprintln!("warning: {note}");
+    }
+    let detections = analysis.into_rows();
     let traces = RecordedTraces::from_detections(&detections, &calibration)?;
     let stop = stop_from_p1(&traces.p1_x, &P1StopParams::default())
         .context("no stop time from the recording's P1 track; analyse it with a stage log first (analyze-video --stage-log) and fit its trace.csv")?;

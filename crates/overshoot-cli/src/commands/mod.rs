@@ -9,6 +9,7 @@ pub mod bench_fsi_porcine;
 pub mod bench_mesh;
 pub mod bench_optics;
 pub mod bench_video;
+pub mod bench_video_memory;
 pub mod diagnose;
 pub mod fit;
 pub mod fit_plot;

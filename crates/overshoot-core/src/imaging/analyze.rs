@@ -4,9 +4,16 @@
 //! per worker, whatever the recording length. The significant bit depth of
 //! 16-bit recordings that do not state it is inferred once, from a few
 //! frames ([`super::depth`]), before the run.
+//!
+//! A truncated recording (an MRAW file shorter than its header says) is
+//! analysed up to the cut: [`analyze_recording`] returns the detections of
+//! the complete frames before it and [`AnalysisEnd::Truncated`] with the
+//! frame and its byte range; [`analyze_source`] gives the same rows with
+//! the truncated frame as a last read-error row naming frame and bytes.
 
 use super::depth::recording_depth;
 use super::detect::{DetectParams, FrameDetection, detect_frame};
+pub use super::pipeline::{Analysis, AnalysisEnd, Truncation};
 use super::pipeline::detect_range;
 use super::source::FrameSource;
 use rayon::prelude::*;
@@ -43,16 +50,29 @@ impl Default for AnalyzeOptions {
     }
 }
 
-/// Analyse a recording. `progress(done, total)` is called on this thread
-/// every `batch_frames` frames; setting `cancel` stops once the frames being
-/// detected are done (the frames done so far, always `first_frame..k`, are
-/// returned). The result does not depend on `workers` or thread timing.
+/// Analyse a recording, as rows ([`analyze_recording`], then
+/// [`Analysis::into_rows`]: a truncation is the last row, a read error
+/// naming the frame and bytes).
 pub fn analyze_source(
     source: &mut dyn FrameSource,
     opts: &AnalyzeOptions,
     progress: &mut dyn FnMut(usize, usize),
     cancel: Option<&AtomicBool>,
 ) -> Vec<FrameDetection> {
+    analyze_recording(source, opts, progress, cancel).into_rows()
+}
+
+/// Analyse a recording. `progress(done, total)` is called on this thread
+/// every `batch_frames` frames; setting `cancel` stops once the frames being
+/// detected are done (the frames done so far, always `first_frame..k`, are
+/// returned); a truncated file stops at the first frame not wholly in it.
+/// The result does not depend on `workers` or thread timing.
+pub fn analyze_recording(
+    source: &mut dyn FrameSource,
+    opts: &AnalyzeOptions,
+    progress: &mut dyn FnMut(usize, usize),
+    cancel: Option<&AtomicBool>,
+) -> Analysis {
     let n = opts
         .end_frame
         .unwrap_or(source.frame_count())

@@ -19,8 +19,11 @@
 //! Levenberg–Marquardt with centre standard errors) → [`detect`] (Δx, σ_Δx,
 //! confidence, or a [`Rejection`]). [`analyze`] streams a whole recording
 //! through [`pipeline`]: one reader and one reused frame buffer per worker
-//! thread, results put back in frame order. [`testrender`] draws frames with
-//! exact truth and [`accuracy`] measures the detector on them.
+//! thread, results put back in frame order; a truncated MRAW ends the
+//! analysis at the frame the file ends in ([`AnalysisEnd::Truncated`]).
+//! [`memory_check`] runs that streaming on a recording as long as a real
+//! one. [`testrender`] draws frames with exact truth and [`accuracy`]
+//! measures the detector on them.
 //!
 //! Levels follow the data, not the container ([`levels`], [`depth`]): the
 //! clip level and the contrast threshold come from the significant bits —
@@ -53,6 +56,7 @@ pub mod folder;
 pub mod frame;
 pub mod levels;
 mod merged;
+pub mod memory_check;
 pub mod metadata;
 pub mod mraw;
 pub mod pipeline;
@@ -69,7 +73,7 @@ pub mod testrender;
 pub mod tiff_stack;
 pub mod traces;
 
-pub use analyze::{AnalyzeOptions, analyze_source};
+pub use analyze::{Analysis, AnalysisEnd, AnalyzeOptions, Truncation, analyze_recording, analyze_source};
 pub use detect::{DetectParams, FrameDetection, Rejection, detect_frame};
 pub use error::{ImagingError, Result};
 pub use frame::{Frame, Pixels};

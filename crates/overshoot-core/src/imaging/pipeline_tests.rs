@@ -8,8 +8,8 @@ use super::mraw::{HeaderKind, MrawSource, MrawWriter};
 use super::testrender::{RenderSpec, render};
 use super::tiff_stack::write_tiff_stack;
 use super::{
-    AnalyzeOptions, DetectParams, Frame, FrameDetection, FrameSource, MetadataOverrides, Rejection,
-    VideoMetadata, analyze_source, detect_frame, open_video,
+    AnalysisEnd, AnalyzeOptions, DetectParams, Frame, FrameDetection, FrameSource, MetadataOverrides, Rejection,
+    VideoMetadata, analyze_recording, analyze_source, detect_frame, open_video,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -214,7 +214,7 @@ fn cancel_mid_run_returns_a_contiguous_prefix_equal_to_sequential() {
 }
 
 #[test]
-fn truncated_mraw_mid_pipeline_keeps_early_frames_and_names_the_rest() {
+fn truncated_mraw_mid_pipeline_keeps_early_frames_and_stops_at_the_cut() {
     let dir = tmp("trunc");
     let hdr = write_mraw(&dir, &frames(12, 8), 8);
     let want = sequential(&mut MrawSource::open(&hdr).unwrap());
@@ -222,21 +222,44 @@ fn truncated_mraw_mid_pipeline_keeps_early_frames_and_names_the_rest() {
     let bytes = std::fs::read(&mraw).unwrap();
     let frame_bytes = 420 * 420;
     // Cut inside frame 7.
-    std::fs::write(&mraw, &bytes[..7 * frame_bytes + 1000]).unwrap();
+    let cut = 7 * frame_bytes + 1000;
+    std::fs::write(&mraw, &bytes[..cut]).unwrap();
     for workers in [1, 2, 3] {
-        let got = analyze(&hdr, workers, 2);
-        assert_eq!(got.len(), 12);
-        assert_eq!(got[..7], want[..7], "{workers} workers");
-        for d in &got[7..] {
-            let k = d.index;
-            let offset = k * frame_bytes;
-            match &d.rejection {
-                Some(Rejection::ReadError(m)) => {
-                    assert!(m.contains(&format!("frame {k} is truncated")), "{m}");
-                    assert!(m.contains(&format!("bytes {offset}..")), "{m}");
-                }
-                other => panic!("frame {k}: {other:?}"),
+        let mut src = open_video(&hdr, &MetadataOverrides::default()).unwrap();
+        let opts = AnalyzeOptions {
+            workers,
+            batch_frames: 2,
+            ..AnalyzeOptions::default()
+        };
+        let got = analyze_recording(src.as_mut(), &opts, &mut |_, _| {}, None);
+        assert_eq!(got.detections[..], want[..7], "{workers} workers");
+        let AnalysisEnd::Truncated(t) = &got.end else {
+            panic!("{workers} workers: {:?}", got.end)
+        };
+        assert_eq!(
+            (t.frame, t.offset, t.end, t.file_len),
+            (7, 7 * 420 * 420, 8 * 420 * 420, cut as u64)
+        );
+        // As rows: the complete frames, then the truncated one naming its
+        // frame and bytes; nothing after it.
+        let rows = analyze(&hdr, workers, 2);
+        assert_eq!(rows.len(), 8);
+        assert_eq!(rows[..7], want[..7]);
+        match &rows[7].rejection {
+            Some(Rejection::ReadError(m)) => {
+                assert!(m.contains("frame 7 is truncated"), "{m}");
+                assert!(m.contains(&format!("bytes {}..", 7 * frame_bytes)), "{m}");
             }
+            other => panic!("frame 7: {other:?}"),
         }
     }
+    // Analysed from after the cut: nothing kept, the first frame named.
+    let mut src = open_video(&hdr, &MetadataOverrides::default()).unwrap();
+    let opts = AnalyzeOptions {
+        first_frame: 9,
+        ..AnalyzeOptions::default()
+    };
+    let got = analyze_recording(src.as_mut(), &opts, &mut |_, _| {}, None);
+    assert!(got.detections.is_empty());
+    assert!(matches!(&got.end, AnalysisEnd::Truncated(t) if t.frame == 9), "{:?}", got.end);
 }

@@ -522,17 +522,27 @@ pub fn nominal_sequence_at_depth(n: usize, bits: u8) -> Vec<Frame> {
     use rayon::prelude::*;
     (0..n)
         .into_par_iter()
-        .map(|i| {
-            let mut s = RenderSpec::nominal().at_bit_depth(bits);
-            s.seed = 11 + i as u64;
-            let k = i as f64;
-            s.place(
-                640.0 + 30.0 * (k * 0.37).sin(),
-                512.0 + 20.0 * (k * 0.23).cos(),
-                11.0 + 5.0 * (k * 0.1).sin(),
-                2.6,
-            );
-            render(&s, i).0
-        })
+        .map(|i| nominal_sequence_frame(i, 1280, 1024, bits))
         .collect()
+}
+
+/// Frame `i` of the nominal sequence on a `width_px`×`height_px` sensor:
+/// the rings placed about the centre as in [`nominal_sequence_at_depth`]
+/// (which is this at 1280×1024), strays kept only where they fall inside.
+/// Rings need at least about 240×200 px.
+pub fn nominal_sequence_frame(i: usize, width_px: u32, height_px: u32, bits: u8) -> Frame {
+    let mut s = RenderSpec::nominal().at_bit_depth(bits);
+    s.width_px = width_px;
+    s.height_px = height_px;
+    s.strays
+        .retain(|st| st.x_px < width_px as f64 && st.y_px < height_px as f64);
+    s.seed = 11 + i as u64;
+    let k = i as f64;
+    s.place(
+        0.5 * width_px as f64 + 30.0 * (k * 0.37).sin(),
+        0.5 * height_px as f64 + 20.0 * (k * 0.23).cos(),
+        11.0 + 5.0 * (k * 0.1).sin(),
+        2.6,
+    );
+    render(&s, i).0
 }

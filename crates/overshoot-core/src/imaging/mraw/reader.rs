@@ -131,6 +131,11 @@ impl MrawSource {
         &self.header_path
     }
 
+    /// Bytes of one frame in the file (frame `i` starts at `i ·` this).
+    pub fn frame_bytes(&self) -> u64 {
+        self.frame_bytes
+    }
+
     /// Frames wholly present in the file (≤ the header's count).
     pub fn complete_frames(&self) -> usize {
         ((self.file_len / self.frame_bytes) as usize).min(self.header.total_frames)
