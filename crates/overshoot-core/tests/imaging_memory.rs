@@ -10,7 +10,8 @@ use overshoot_core::imaging::memory_check::{
 };
 
 fn run(spec: &MemoryCheckSpec, name: &str) -> (MemoryCheckReport, Vec<Phase>) {
-    let dir = std::env::temp_dir().join(format!("overshoot-memcheck-{}-{name}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("overshoot-memcheck-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let mut phases = Vec::new();
@@ -68,7 +69,10 @@ fn streamed_12_bit_recording_equals_the_in_memory_run_and_cuts_keep_earlier_fram
         assert_eq!(t.frame as u64, c.file_len / r.frame_bytes);
         assert_eq!(t.offset, t.frame as u64 * r.frame_bytes);
         assert_eq!(t.file_len, c.file_len);
-        assert!(t.message().contains(&format!("frame {} is truncated", t.frame)));
+        assert!(
+            t.message()
+                .contains(&format!("frame {} is truncated", t.frame))
+        );
         assert_eq!((c.from_frame, c.kept_frames), (0, t.frame));
         assert!(c.kept_equal, "cut at byte {}", c.file_len);
     }

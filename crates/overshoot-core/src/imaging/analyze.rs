@@ -13,8 +13,8 @@
 
 use super::depth::recording_depth;
 use super::detect::{DetectParams, FrameDetection, detect_frame};
-pub use super::pipeline::{Analysis, AnalysisEnd, Truncation};
 use super::pipeline::detect_range;
+pub use super::pipeline::{Analysis, AnalysisEnd, Truncation};
 use super::source::FrameSource;
 use rayon::prelude::*;
 use std::sync::atomic::AtomicBool;

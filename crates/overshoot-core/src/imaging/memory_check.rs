@@ -185,9 +185,12 @@ pub fn run_memory_check(
     opts.params.spots.sample_layout = Some(recording_depth(&mut file).layout);
     let frame_bytes = file.frame_bytes();
     let mut memory = MemorySource::new(distinct, Some(640.0))?;
-    let reference = analyze_recording(&mut memory, &opts, &mut |k, t| {
-        observer(Phase::Reference, k, t)
-    }, None)
+    let reference = analyze_recording(
+        &mut memory,
+        &opts,
+        &mut |k, t| observer(Phase::Reference, k, t),
+        None,
+    )
     .detections;
     drop(memory);
     let reference_s = t.elapsed().as_secs_f64();

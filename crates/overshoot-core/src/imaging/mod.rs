@@ -55,8 +55,8 @@ pub mod error;
 pub mod folder;
 pub mod frame;
 pub mod levels;
-mod merged;
 pub mod memory_check;
+mod merged;
 pub mod metadata;
 pub mod mraw;
 pub mod pipeline;
@@ -73,7 +73,9 @@ pub mod testrender;
 pub mod tiff_stack;
 pub mod traces;
 
-pub use analyze::{Analysis, AnalysisEnd, AnalyzeOptions, Truncation, analyze_recording, analyze_source};
+pub use analyze::{
+    Analysis, AnalysisEnd, AnalyzeOptions, Truncation, analyze_recording, analyze_source,
+};
 pub use detect::{DetectParams, FrameDetection, Rejection, detect_frame};
 pub use error::{ImagingError, Result};
 pub use frame::{Frame, Pixels};

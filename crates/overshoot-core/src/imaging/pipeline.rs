@@ -33,8 +33,8 @@ use super::error::ImagingError;
 use super::frame::Frame;
 use super::source::FrameSource;
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 use std::ops::Range;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, mpsc};
 

@@ -8,8 +8,9 @@ use super::mraw::{HeaderKind, MrawSource, MrawWriter};
 use super::testrender::{RenderSpec, render};
 use super::tiff_stack::write_tiff_stack;
 use super::{
-    AnalysisEnd, AnalyzeOptions, DetectParams, Frame, FrameDetection, FrameSource, MetadataOverrides, Rejection,
-    VideoMetadata, analyze_recording, analyze_source, detect_frame, open_video,
+    AnalysisEnd, AnalyzeOptions, DetectParams, Frame, FrameDetection, FrameSource,
+    MetadataOverrides, Rejection, VideoMetadata, analyze_recording, analyze_source, detect_frame,
+    open_video,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -261,5 +262,9 @@ fn truncated_mraw_mid_pipeline_keeps_early_frames_and_stops_at_the_cut() {
     };
     let got = analyze_recording(src.as_mut(), &opts, &mut |_, _| {}, None);
     assert!(got.detections.is_empty());
-    assert!(matches!(&got.end, AnalysisEnd::Truncated(t) if t.frame == 9), "{:?}", got.end);
+    assert!(
+        matches!(&got.end, AnalysisEnd::Truncated(t) if t.frame == 9),
+        "{:?}",
+        got.end
+    );
 }
