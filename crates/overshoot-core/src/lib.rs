@@ -15,6 +15,7 @@
 //! Units: SI inside the core unless a name says otherwise (`_mm`, `_deg`, ...).
 //! Frames: see `ARCHITECTURE.md` ("Frames and signs").
 
+pub mod atomic_io;
 pub mod diagnosis;
 pub mod fem;
 pub mod fit;

@@ -5,7 +5,8 @@
 //! `crate::…` path, naming the file, line and the two modules.
 //!
 //! ```text
-//! 0 scene, interp, progress, rng     (data and small utilities)
+//! 0 scene, interp, progress, rng,    (data and small utilities)
+//!   atomic_io
 //! 1 geometry
 //! 2 mesh
 //! 3 fem
@@ -23,6 +24,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("interp", 0),
     ("progress", 0),
     ("rng", 0),
+    ("atomic_io", 0),
     ("geometry", 1),
     ("mesh", 2),
     ("fem", 3),

@@ -11,7 +11,10 @@
 //! reads both recordings through the detector, on a fast model built once
 //! for the base scene (its build time is reported apart), and its verdict
 //! goes to `result.json`. Datasets already generated or diagnosed are
-//! reused, so an interrupted run continues. `DIR/score.json` and the
+//! reused, so an interrupted run continues: every file is written
+//! atomically and each recording folder is written into `SUB.partial` and
+//! renamed when whole (`overshoot_core::atomic_io`), so what is there is
+//! complete. `DIR/score.json` and the
 //! printed table hold the figures.
 
 use std::path::{Path, PathBuf};
@@ -19,6 +22,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
+use overshoot_core::atomic_io::{StagedDir, write_atomic};
 use overshoot_core::diagnosis::bench::{
     DatasetClass, DatasetResult, DatasetTruth, draw_dataset, score,
 };
@@ -32,7 +36,7 @@ use overshoot_core::synth::{
     Effects, Motion, MotionSettings, RecordingSettings, solve_motion, write_experiment,
 };
 
-use super::fit::{load_target, write_atomic};
+use super::fit::load_target;
 
 #[derive(Args)]
 pub struct BenchDiagnoseArgs {
@@ -156,14 +160,22 @@ fn generate(
                 truth.index
             )),
         };
+        // Written into `SUB.partial` and renamed when complete, so a
+        // recording that is there is whole.
+        let staged = StagedDir::begin(
+            &dir.join(sub),
+            "overshoot-cli bench diagnose",
+            &["recording", "truth"],
+        )?;
         write_experiment(
             &scene,
             &motion,
             &effects,
             &settings,
-            &dir.join(sub),
+            staged.path(),
             progress,
         )?;
+        staged.publish()?;
     }
     write_atomic(
         &dir.join("truth.json"),

@@ -14,14 +14,15 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
+use overshoot_core::atomic_io::write_all_atomic;
 use overshoot_core::diagnosis::{Diagnosis, DiagnosisRequest, diagnose};
 use overshoot_core::fit::ParamSpec;
 use overshoot_core::model::ForwardOverrides;
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::{MeshPreset, Scene};
 
-use super::fit::{load_target, parse_window, write_atomic};
-use super::fit_plot::{write_bars_png, write_traces_png};
+use super::fit::{load_target, parse_window};
+use super::fit_plot::{bars_png, traces_png};
 
 #[derive(Args)]
 pub struct DiagnoseArgs {
@@ -170,8 +171,7 @@ pub fn run(args: DiagnoseArgs) -> Result<()> {
         .with_context(|| format!("creating {}", args.out.display()))?;
     let text = serde_json::to_string_pretty(&d)?;
     let tr = &d.traces;
-    write_traces_png(
-        &args.out.join("traces.png"),
+    let traces = traces_png(
         &tr.tau_s,
         &tr.data_mm,
         &tr.sigma_mm,
@@ -185,9 +185,14 @@ pub fn run(args: DiagnoseArgs) -> Result<()> {
         .iter()
         .map(|w| (w.phase.name().to_string(), w.z, w.significant))
         .collect();
-    write_bars_png(&args.out.join("where.png"), &bars)?;
-    write_atomic(&args.out.join("report.md"), report_md(&d, &args).as_bytes())?;
-    write_atomic(&args.out.join("diagnosis.json"), text.as_bytes())?;
+    // One set: an interruption leaves every earlier output as it was.
+    let out = |name: &str| args.out.join(name);
+    write_all_atomic(&[
+        (out("traces.png"), traces),
+        (out("where.png"), bars_png(&bars)?),
+        (out("report.md"), report_md(&d, &args).into_bytes()),
+        (out("diagnosis.json"), text.clone().into_bytes()),
+    ])?;
     if args.json {
         println!("{text}");
     } else {

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use overshoot_core::atomic_io::write_all_atomic;
 use overshoot_core::fit::scene_fit::{RecordedTarget, SceneFitRequest, SceneFitResult, fit_scene};
 use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
 use overshoot_core::fit::{FitOptions, ParamSpec};
@@ -27,7 +28,7 @@ use overshoot_core::scene::{MeshPreset, Scene};
 use overshoot_core::signal::align::{P1StopParams, stop_from_p1};
 use serde_json::{Map, Value, json};
 
-use super::fit_plot::write_fit_png;
+use super::fit_plot::fit_png;
 use super::purkinje_trace::HeaderCsv;
 
 #[derive(Args)]
@@ -186,13 +187,6 @@ fn residuals_csv(result: &SceneFitResult) -> String {
     s
 }
 
-/// Writes `text` to `path` through a temporary file and a rename.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("part");
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming to {}", path.display()))
-}
-
 pub fn run(args: FitArgs) -> Result<()> {
     let scene = Scene::load(&args.scene)?;
     let preset: MeshPreset = args
@@ -242,16 +236,17 @@ pub fn run(args: FitArgs) -> Result<()> {
         .with_context(|| format!("creating {}", args.out.display()))?;
     let json = fit_json(&result);
     let text = serde_json::to_string_pretty(&json)?;
-    write_atomic(
-        &args.out.join("residuals.csv"),
-        residuals_csv(&result).as_bytes(),
-    )?;
-    write_atomic(
-        &args.out.join("fitted_scene.toml"),
-        result.fitted_scene.to_toml().as_bytes(),
-    )?;
-    write_fit_png(&args.out.join("fit.png"), &result)?;
-    write_atomic(&args.out.join("fit.json"), text.as_bytes())?;
+    // One set: an interruption leaves every earlier output as it was.
+    let out = |name: &str| args.out.join(name);
+    write_all_atomic(&[
+        (out("residuals.csv"), residuals_csv(&result).into_bytes()),
+        (
+            out("fitted_scene.toml"),
+            result.fitted_scene.to_toml().into_bytes(),
+        ),
+        (out("fit.png"), fit_png(&result)?),
+        (out("fit.json"), text.clone().into_bytes()),
+    ])?;
     if args.json {
         println!("{text}");
     } else {

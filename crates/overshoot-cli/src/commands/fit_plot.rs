@@ -1,8 +1,8 @@
 //! `fit.png`: the recorded Δx (dots), the fitted trace (line) and the
 //! weighted residuals (lower panel) on the stop axis — a plain raster plot
-//! so a fit can be judged without other software.
-
-use std::path::Path;
+//! so a fit can be judged without other software. The plots are encoded in
+//! memory, so that the commands write them with their other outputs in one
+//! atomic set (`overshoot_core::atomic_io`).
 
 use anyhow::{Context, Result};
 use image::{Rgb, RgbImage};
@@ -101,10 +101,9 @@ fn frame(img: &mut RgbImage, p: &Panel) {
     );
 }
 
-/// Writes the plot of `result` to `path`.
-pub fn write_fit_png(path: &Path, result: &SceneFitResult) -> Result<()> {
-    write_traces_png(
-        path,
+/// The plot of `result`, PNG-encoded.
+pub fn fit_png(result: &SceneFitResult) -> Result<Vec<u8>> {
+    traces_png(
         &result.times_from_stop_s,
         &result.data_mm,
         &result.sigma_mm,
@@ -115,13 +114,12 @@ pub fn write_fit_png(path: &Path, result: &SceneFitResult) -> Result<()> {
 /// Data (dots) and any number of model traces (lines, one colour each) on
 /// the stop axis, and below them each trace's residual `(model − data)/σ`
 /// in its colour.
-pub fn write_traces_png(
-    path: &Path,
+pub fn traces_png(
     t: &[f64],
     data_mm: &[f64],
     sigma_mm: &[f64],
     lines: &[(&[f64], [u8; 3])],
-) -> Result<()> {
+) -> Result<Vec<u8>> {
     let mut img = RgbImage::from_pixel(W, H, Rgb([255, 255, 255]));
     let x = range(t.iter().copied());
     let top = Panel {
@@ -165,13 +163,12 @@ pub fn write_traces_png(
             }
         }
     }
-    img.save(path)
-        .with_context(|| format!("writing {}", path.display()))
+    encode_png(&img)
 }
 
 /// A bar per labelled value (e.g. a phase's residual z), positive up,
 /// red where `flagged`.
-pub fn write_bars_png(path: &Path, bars: &[(String, f64, bool)]) -> Result<()> {
+pub fn bars_png(bars: &[(String, f64, bool)]) -> Result<Vec<u8>> {
     const BW: u32 = 800;
     const BH: u32 = 400;
     let mut img = RgbImage::from_pixel(BW, BH, Rgb([255, 255, 255]));
@@ -208,6 +205,13 @@ pub fn write_bars_png(path: &Path, bars: &[(String, f64, bool)]) -> Result<()> {
             }
         }
     }
-    img.save(path)
-        .with_context(|| format!("writing {}", path.display()))
+    encode_png(&img)
+}
+
+/// The image as PNG bytes.
+fn encode_png(img: &RgbImage) -> Result<Vec<u8>> {
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut bytes, image::ImageFormat::Png)
+        .context("encoding a PNG plot")?;
+    Ok(bytes.into_inner())
 }

@@ -6,10 +6,19 @@
 //! apart into `DIR/truth/` (see `overshoot_core::synth`). `--motion` skips
 //! the solver and renders a given pose history instead (same columns as
 //! `DIR/truth/motion.csv`).
+//!
+//! Interrupted or failed runs never leave a half-written `DIR`: everything
+//! is written into `DIR.partial` beside it and renamed into place when
+//! complete (`overshoot_core::atomic_io::StagedDir`; a rerun replaces an
+//! earlier output, a leftover `DIR.partial` is removed by the next run).
+//! `DIR` must be new, empty or an earlier synth output (marked by its
+//! `.overshoot-output` file, or holding only `recording/` and `truth/`);
+//! anything else is refused before the run starts.
 
 use super::purkinje_trace::HeaderCsv;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
+use overshoot_core::atomic_io::{StagedDir, write_atomic};
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::{MeshPreset, Scene};
 use overshoot_core::synth::{
@@ -111,7 +120,7 @@ fn write_motion(path: &Path, m: &Motion) -> Result<()> {
             m.times_s[i], m.dec_mm[i], m.tilt_deg[i], m.globe_deg[i]
         );
     }
-    std::fs::write(path, s).with_context(|| format!("writing {}", path.display()))
+    Ok(write_atomic(path, s.as_bytes())?)
 }
 
 /// This invocation as it would be typed (program name shortened), for the sidecar.
@@ -138,6 +147,8 @@ pub fn run(args: SynthArgs) -> Result<()> {
         effects.set_from_str(e)?;
     }
     let scene = Scene::load(&args.scene)?;
+    // Refused here, before the run, if `--out` holds anything else.
+    let staged = StagedDir::begin(&args.out, "overshoot-cli synth", &["recording", "truth"])?;
     let settings = RecordingSettings {
         seed: args.seed,
         lead_s: args.lead_s,
@@ -172,8 +183,16 @@ pub fn run(args: SynthArgs) -> Result<()> {
             solve_motion(&scene, args.scene.parent(), &effects, &ms, &progress)?
         }
     };
-    let exp = write_experiment(&scene, &motion, &effects, &settings, &args.out, &progress)?;
-    write_motion(&args.out.join("truth").join("motion.csv"), &motion)?;
+    let exp = write_experiment(
+        &scene,
+        &motion,
+        &effects,
+        &settings,
+        staged.path(),
+        &progress,
+    )?;
+    write_motion(&staged.path().join("truth").join("motion.csv"), &motion)?;
+    staged.publish()?;
     let text = serde_json::to_string_pretty(&exp.truth)?;
     if args.json {
         println!("{text}");

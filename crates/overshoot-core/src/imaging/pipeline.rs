@@ -111,6 +111,9 @@ impl Analysis {
 }
 
 /// What a worker sends for one frame.
+// Sent once per frame, moved into the output: boxing the row would cost an
+// allocation per frame for no gain.
+#[allow(clippy::large_enum_variant)]
 enum Outcome {
     Row(FrameDetection),
     Truncated(Truncation),
