@@ -14,7 +14,15 @@ fn a_small_streamed_check_passes_and_reports_memory_per_phase() {
     std::fs::create_dir_all(&dir).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_overshoot-cli"))
         .args(["bench", "video-memory", "--frames", "30", "--width", "320"])
-        .args(["--height", "256", "--distinct", "6", "--cuts", "2", "--json"])
+        .args([
+            "--height",
+            "256",
+            "--distinct",
+            "6",
+            "--cuts",
+            "2",
+            "--json",
+        ])
         .arg("--dir")
         .arg(&dir)
         .output()
@@ -30,10 +38,19 @@ fn a_small_streamed_check_passes_and_reports_memory_per_phase() {
     assert_eq!(j["mismatches"], 0);
     assert_eq!(j["file_bytes"], 30 * 320 * 256 * 3 / 2);
     let phases = j["phases"].as_array().unwrap();
-    let names: Vec<&str> = phases.iter().map(|p| p["phase"].as_str().unwrap()).collect();
+    let names: Vec<&str> = phases
+        .iter()
+        .map(|p| p["phase"].as_str().unwrap())
+        .collect();
     assert_eq!(
         names,
-        ["write", "in-memory reference", "streamed analysis", "cut 1", "cut 2"]
+        [
+            "write",
+            "in-memory reference",
+            "streamed analysis",
+            "cut 1",
+            "cut 2"
+        ]
     );
     if cfg!(target_os = "linux") {
         let peak = j["stream_peak_rss_bytes"].as_u64().expect("VmHWM read");
