@@ -33,7 +33,9 @@ impl RotationParams {
                 deceleration,
                 start_time,
             } => {
-                v.quantity("rotation.angle", angle, -360.0, 360.0, "deg");
+                // the stage turns about +z (the solver and the optics assume it):
+                // a negative angle is refused here rather than by the solver
+                v.quantity("rotation.angle", angle, 0.0, 360.0, "deg");
                 v.quantity(
                     "rotation.peak_velocity",
                     peak_velocity,
