@@ -228,7 +228,10 @@ pub fn run(args: DiagnoseArgs) -> Result<()> {
     }
     request.p1_floor_um = args.p1_floor_um;
     if !(args.dx_floor_um >= 0.0 && args.dx_floor_um.is_finite()) {
-        anyhow::bail!("--dx-floor-um must be a finite value ≥ 0, got {}", args.dx_floor_um);
+        anyhow::bail!(
+            "--dx-floor-um must be a finite value ≥ 0, got {}",
+            args.dx_floor_um
+        );
     }
     request.dx_floor_um = args.dx_floor_um;
     request.full_screening = !args.no_full_screening;
