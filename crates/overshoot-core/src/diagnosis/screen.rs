@@ -356,9 +356,9 @@ fn bounded_step(
     for _ in 0..=m {
         let free: Vec<usize> = (0..m).filter(|&j| fixed[j].is_none()).collect();
         let mut r = b.clone();
-        for j in 0..m {
-            if let Some(d) = fixed[j] {
-                r -= a.column(j) * d;
+        for (j, d) in fixed.iter().enumerate() {
+            if let Some(d) = d {
+                r -= a.column(j) * *d;
             }
         }
         let mut af = DMatrix::zeros(a.nrows(), free.len());
@@ -380,9 +380,9 @@ fn bounded_step(
         for (c, &j) in free.iter().enumerate() {
             delta[j] = sol[c] / scale[c];
         }
-        for j in 0..m {
-            if let Some(d) = fixed[j] {
-                delta[j] = d;
+        for (j, d) in fixed.iter().enumerate() {
+            if let Some(d) = d {
+                delta[j] = *d;
             }
         }
         // the first parameter outside its box is fixed at the bound

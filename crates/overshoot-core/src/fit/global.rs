@@ -215,7 +215,7 @@ fn project_offsets(
             num += r[i] / sigma[i];
             den += 1.0 / (sigma[i] * sigma[i]);
         }
-        if !(den > 0.0) {
+        if den.is_nan() || den <= 0.0 {
             continue;
         }
         let x0 = spec.from_unit(z[o.param]);
