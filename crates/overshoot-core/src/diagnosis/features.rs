@@ -19,6 +19,7 @@ use serde::Serialize;
 
 use crate::fit::quantile::chi2_cdf;
 use crate::rng::Rng;
+use crate::signal::uncertainty::Stat;
 use crate::signal::{FeatureParams, Features, Trace, compute_features};
 
 /// One feature of the recording against the model.
@@ -102,7 +103,10 @@ pub fn feature_table(
             let share_with = values.len() as f64 / copies.len().max(1) as f64;
             let row = match (r, m) {
                 (Some(r), Some(m)) => {
-                    let sigma = std_dev(&values).filter(|s| *s > 0.0);
+                    // the copies' spread, from 3 copies up
+                    let sigma = Some(Stat::of(values.iter().copied()))
+                        .filter(|s| s.n >= 3 && s.std > 0.0)
+                        .map(|s| s.std);
                     let z = sigma.map(|s| (r - m) / s);
                     let p = z.map(|z| 1.0 - chi2_cdf(z * z, 1.0));
                     FeatureResidual {
@@ -138,15 +142,6 @@ pub fn feature_table(
             Some(row)
         })
         .collect()
-}
-
-/// Sample standard deviation (n − 1), if ≥ 3 values.
-fn std_dev(v: &[f64]) -> Option<f64> {
-    if v.len() < 3 {
-        return None;
-    }
-    let mean = v.iter().sum::<f64>() / v.len() as f64;
-    Some((v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt())
 }
 
 #[cfg(test)]

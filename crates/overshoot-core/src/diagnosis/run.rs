@@ -928,19 +928,17 @@ pub fn diagnose_with(
         c.delta_bic >= request.delta_bic_threshold && c.consistent_with_noise
     });
     // the best pair of fast-model terms
-    let fast_ranked: Vec<String> = ranking
+    let best_fast: Vec<(String, f64)> = ranking
         .iter()
         .filter(|(_, o)| o.fast)
-        .map(|(c, _)| c.effect.clone())
+        .map(|(c, _)| (c.effect.clone(), c.delta_bic))
         .take(2)
         .collect();
-    let second_gains = ranking
-        .iter()
-        .filter(|(_, o)| o.fast)
-        .nth(1)
-        .is_some_and(|(c, _)| c.delta_bic > 0.0);
-    if !best_single_ok && fast_ranked.len() == 2 && second_gains {
-        let (a, b) = (fast_ranked[0].clone(), fast_ranked[1].clone());
+    if let [(a, _), (b, gain_b)] = &best_fast[..]
+        && !best_single_ok
+        && *gain_b > 0.0
+    {
+        let (a, b) = (a.clone(), b.clone());
         progress.report(0.85, &format!("diagnosis: pair {a}+{b}"));
         let mut specs = Vec::new();
         for name in [&a, &b] {
