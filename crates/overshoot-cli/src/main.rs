@@ -44,6 +44,8 @@ enum Command {
     Diagnose(commands::diagnose::DiagnoseArgs),
     /// Run the FSI solver on a scene or a case file and write CSV/JSON/ParaView output.
     Simulate(commands::simulate::SimulateArgs),
+    /// List the model's terms and the diagnosis's effect terms with their scene keys.
+    Terms(commands::terms::TermsArgs),
     /// Benchmarks printing medians (`bench optics`, `bench video`, `bench video-accuracy`, ...).
     Bench(commands::bench::BenchArgs),
 }
@@ -63,6 +65,7 @@ fn main() -> std::process::ExitCode {
         Command::Fit(args) => commands::fit::run(args),
         Command::Diagnose(args) => commands::diagnose::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
+        Command::Terms(args) => commands::terms::run(args),
         Command::Bench(args) => commands::bench::run(args),
     };
     match result {

@@ -49,3 +49,35 @@ fn bad_scene_fails_with_file_line_and_field() {
     assert!(err.contains("allowed 0 mmHg … 100 mmHg"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn terms_lists_each_model_term_with_its_scene_keys_and_reduced_support() {
+    let out = cli().args(["terms", "--json"]).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let model = v["model_terms"].as_array().expect("model terms");
+    let gravity = model
+        .iter()
+        .find(|t| t["name"] == "gravity")
+        .expect("gravity");
+    assert_eq!(
+        gravity["reduced_model"],
+        "refused: gravity is not projected"
+    );
+    assert_eq!(gravity["scene_keys"][0]["key"], "effects.gravity");
+    assert_eq!(gravity["scene_keys"][0]["unit"], "m/s^2");
+    let pretension = model
+        .iter()
+        .find(|t| t["name"] == "pretension")
+        .expect("pretension");
+    assert_eq!(pretension["reduced_model"], "projected");
+    let effects = v["effect_terms"].as_array().expect("effect terms");
+    assert!(effects.iter().any(|t| t["name"] == "globe_compliance"));
+    let text = cli().arg("terms").output().unwrap();
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(text.contains("effects.gravity [m/s^2]"), "{text}");
+}

@@ -21,3 +21,4 @@ pub mod scene;
 pub mod simulate;
 pub mod simulate_output;
 pub mod synth;
+pub mod terms;

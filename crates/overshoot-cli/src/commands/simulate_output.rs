@@ -165,24 +165,19 @@ pub fn write_csvs(dir: &Path, out: &FsiOutput, forces: &[ForceHistory]) -> Resul
         }
         write(dir.join("forces.csv"), &s)?;
     }
-    if !out.energy.is_empty() {
-        let mut s = String::from(
-            "t_s,kinetic_j,elastic_j,viscous_j,damping_j,body_work_j,wall_work_j,convection_j,residual_j\n",
-        );
+    if let Some(first) = out.energy.first() {
+        // one column per flow of the run (the core flows, then the terms')
+        let mut s = String::from("t_s,kinetic_j,elastic_j");
+        for f in &first.flows {
+            let _ = write!(s, ",{}", f.name);
+        }
+        s.push_str(",residual_j\n");
         for e in &out.energy {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{},{}",
-                e.t_s,
-                e.kinetic_j,
-                e.elastic_j,
-                e.viscous_j,
-                e.damping_j,
-                e.body_work_j,
-                e.wall_work_j,
-                e.convection_j,
-                e.residual_j
-            );
+            let _ = write!(s, "{},{},{}", e.t_s, e.kinetic_j, e.elastic_j);
+            for f in &e.flows {
+                let _ = write!(s, ",{}", f.work_j);
+            }
+            let _ = writeln!(s, ",{}", e.residual_j);
         }
         write(dir.join("energy.csv"), &s)?;
     }
@@ -225,23 +220,22 @@ pub fn summarise(
         "timings_s".into(),
         json!({ "assemble": st.assemble_s, "factor": st.factor_s, "steps": st.step_s, "solver_total": st.total_s }),
     );
-    let sum = |f: fn(&overshoot_core::fsi::output::EnergyStep) -> f64| {
-        out.energy.iter().map(f).sum::<f64>()
-    };
-    if let Some(last) = out.energy.last().copied() {
-        summary.insert(
-            "energy".into(),
-            json!({
-                "closure_rel": out.energy_closure(),
-                "final_kinetic_j": last.kinetic_j,
-                "final_elastic_j": last.elastic_j,
-                "dissipated_viscous_j": sum(|e| e.viscous_j),
-                "dissipated_damping_j": sum(|e| e.damping_j),
-                "body_work_j": sum(|e| e.body_work_j),
-                "wall_work_j": sum(|e| e.wall_work_j),
-                "convection_j": sum(|e| e.convection_j),
-            }),
-        );
+    if let Some(last) = out.energy.last() {
+        let mut energy = Map::new();
+        energy.insert("closure_rel".into(), out.energy_closure().into());
+        energy.insert("final_kinetic_j".into(), last.kinetic_j.into());
+        energy.insert("final_elastic_j".into(), last.elastic_j.into());
+        // summed flows; the two dissipations keep their earlier names
+        for f in &last.flows {
+            let total: f64 = out.energy.iter().map(|e| e.flow_j(&f.name)).sum();
+            let key = match f.name.as_ref() {
+                "viscous_j" => "dissipated_viscous_j".to_string(),
+                "damping_j" => "dissipated_damping_j".to_string(),
+                other => other.to_string(),
+            };
+            energy.insert(key, total.into());
+        }
+        summary.insert("energy".into(), Value::Object(energy));
     }
     let mut peak = Map::new();
     peak.insert("speed_m_s".into(), series.peak_speed_m_s.into());

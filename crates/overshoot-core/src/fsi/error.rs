@@ -3,6 +3,7 @@
 use crate::fem::SolveError;
 
 use super::params::ParamError;
+pub use super::reduced::error::ReducedError;
 
 /// Everything that can stop a simulation.
 #[derive(Debug, thiserror::Error)]
@@ -26,11 +27,22 @@ pub enum FsiError {
     },
     #[error("cancelled at t = {t_s:.6} s (step {step})")]
     Cancelled { t_s: f64, step: usize },
-    /// The reduced-order model cannot represent this scene or run.
+    /// The reduced-order model cannot represent this scene or run, or
+    /// failed to build (printed with its cause, which is not also the
+    /// `source()`).
     #[error("reduced-order model: {0}")]
-    Reduced(String),
+    Reduced(ReducedError),
+    /// A model term (`fsi::terms`) that is inconsistently declared.
+    #[error("model term `{term}` applies a load but books no energy flow for it")]
+    TermWithoutFlow { term: &'static str },
     #[error("steady solver did not converge in {iterations} iterations (residual {residual:.3e})")]
     NotConverged { iterations: usize, residual: f64 },
+}
+
+impl From<ReducedError> for FsiError {
+    fn from(e: ReducedError) -> Self {
+        Self::Reduced(e)
+    }
 }
 
 impl From<SolveError> for FsiError {

@@ -9,16 +9,19 @@
 //! pose pivot is D, the optical axis +y (ARCHITECTURE.md, "Frames and
 //! signs"). Damping regions are matched by prefix (`zonule_anterior` covers
 //! `zonule_anterior_left`, ...). Outer eye surfaces are traction-free; the
-//! rigid sclera carries the no-slip condition through its region.
+//! rigid sclera carries the no-slip condition through its region. The model
+//! terms (`fsi::terms`: zonular pretension, in-plane gravity) read their
+//! own scene values.
 
 use std::path::Path;
 
 use super::error::FsiError;
 use super::params::{
-    DampingParams, FsiParams, LensPoseParams, Material, ParamError, Probe, RegionParams,
-    RegionPrestress, TimeParams,
+    DampingParams, FsiParams, LensPoseParams, Material, ParamError, Probe, RegionParams, TimeParams,
 };
 use super::rotation::{CsvQuantity, RotationProfile};
+use super::terms::pretension::is_zonule_region;
+use super::terms::terms_from_scene;
 use crate::geometry::EyeGeometry;
 use crate::mesh::TriMesh;
 use crate::scene::RotationParams;
@@ -130,7 +133,7 @@ pub fn params_from_scene(
         .iter()
         .find(|r| r.name.to_lowercase().contains("lens"))
         .map(|r| r.name.clone());
-    Ok(FsiParams {
+    let mut params = FsiParams {
         regions,
         rotation,
         rotation_centre_m: [geometry.rotation_center.x, geometry.rotation_center.y],
@@ -145,7 +148,6 @@ pub fn params_from_scene(
         convection: sim.convection,
         geometric_nonlinearity: sim.geometric_nonlinearity,
         linear_solver: sim.linear_solver,
-        prestress: zonule_prestress(scene, mesh),
         probes,
         lens: lens_region.map(|region| LensPoseParams {
             region,
@@ -153,29 +155,10 @@ pub fn params_from_scene(
             optical_axis: [0.0, 1.0],
         }),
         ..Default::default()
-    })
-}
-
-/// The zonule regions' pre-stress from `[zonules] pretension` (none when 0).
-/// Whether a (lower-cased) mesh region name is one of the zonule bands,
-/// which take the scene's `[zonules]` material and pretension.
-fn is_zonule_region(lower_name: &str) -> bool {
-    lower_name.contains("zonule")
-}
-
-fn zonule_prestress(scene: &Scene, mesh: &TriMesh) -> Vec<RegionPrestress> {
-    let s = scene.zonules.pretension.si();
-    if s <= 0.0 {
-        return Vec::new();
-    }
-    mesh.regions
-        .iter()
-        .filter(|r| is_zonule_region(&r.name.to_lowercase()))
-        .map(|r| RegionPrestress {
-            region: r.name.clone(),
-            stress_pa: s,
-        })
-        .collect()
+    };
+    // each model term reads its own scene values (zonular pretension, ...)
+    terms_from_scene(scene, mesh, &mut params);
+    Ok(params)
 }
 
 /// The solver's trapezoid of a scene's trapezoidal rotation (SI → degrees);

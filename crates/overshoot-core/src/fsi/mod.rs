@@ -101,10 +101,18 @@
 //! rotation rate about a rotated state is damped), see
 //! [`benchmarks::turek_hron_csm`].
 //!
-//! ## Pre-stressed regions (switch `prestress`, scene `[zonules] pretension`)
+//! ## Model terms ([`terms`])
+//!
+//! Physics beyond the core operators is one module per term in [`terms`]
+//! (its parameters, scene keys, assembly or load contribution, energy flow
+//! and reduced-model support), iterated generically by the assembly, the
+//! step, the energy budget and the reduced model's guard. Today: gravity
+//! and pretension.
+//!
+//! ## Pre-stressed regions (term `pretension`, scene `[zonules] pretension`)
 //!
 //! A solid region may carry a resting fibre tension `σ₀ = s t⊗t` (`t` along
-//! each connected band, [`prestress`]); linearised about that state it adds
+//! each connected band, [`terms::pretension`]); linearised about that state it adds
 //! the initial-stress stiffness `∫ s (t·∇w)·(t·∇u)` to `K` (no load: the
 //! pre-stress is taken as balanced by what the model leaves out). Verified
 //! on a taut strip against Fletcher's clamped stiff-string frequency.
@@ -177,6 +185,7 @@
 
 pub mod benchmarks;
 pub mod case;
+pub mod damping_band;
 pub mod error;
 pub mod from_scene;
 pub mod locate;
@@ -184,16 +193,17 @@ pub mod nonlinear;
 pub mod operators;
 pub mod output;
 pub mod params;
-pub mod prestress;
 mod products;
 pub mod reduced;
 pub mod rotation;
+pub mod run_loop;
 pub mod solver;
 pub mod steady;
 pub mod steady_fsi;
 mod step_solver;
 pub mod stress;
 mod svk_newton;
+pub mod terms;
 pub mod vtk;
 
 #[cfg(test)]

@@ -14,6 +14,7 @@ use crate::mesh::TriMesh;
 
 use super::error::FsiError;
 use super::params::{BoundaryCondition, FsiParams, Material, VelocityProfile};
+use super::terms::FsiTerm;
 
 /// Material data of one triangle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,13 +90,10 @@ pub struct Operators {
     pub visc: CsrMatrix,
     /// Unit Kelvin–Voigt operator `2 ε:ε` over damped triangles.
     pub damp: CsrMatrix,
-    /// Solid shear stiffness `2G ε:ε`, plus the initial-stress stiffness
-    /// `s ∇w:∇u` of pre-stressed regions.
+    /// Solid shear stiffness `2G ε:ε`, plus the stiffness of the active
+    /// terms (e.g. the initial-stress stiffness of pretension,
+    /// [`super::terms`]).
     pub stiff: CsrMatrix,
-    /// Fibre pre-stress `s` (Pa) per triangle (0 where none), along
-    /// `fibre_direction` (see [`super::prestress`]).
-    pub prestress_pa: Vec<f64>,
-    pub fibre_direction: Vec<Option<[f64; 2]>>,
     /// `B_(q)(i) = ∫ q div φ_i` (n_p × 2n_v).
     pub div: CsrMatrix,
     /// Solid pressure mass `∫ q r / λ` (n_p × n_p; zero on fluid dofs).
@@ -194,22 +192,6 @@ impl Operators {
             .flat_map(|d| d.regions.iter())
             .filter_map(|n| mesh.region_index(n))
             .collect();
-        let prestress_pa: Vec<f64> = (0..nt)
-            .map(|t| {
-                params
-                    .prestress
-                    .iter()
-                    .filter(|p| mesh.region_index(&p.region) == Some(mesh.triangle_region[t]))
-                    .map(|p| p.stress_pa)
-                    .sum()
-            })
-            .collect();
-        let prestressed_regions: Vec<usize> = params
-            .prestress
-            .iter()
-            .filter_map(|p| mesh.region_index(&p.region))
-            .collect();
-        let fibre_direction = super::prestress::fibre_directions(mesh, &prestressed_regions);
         let damped: Vec<bool> = (0..nt)
             .map(|t| {
                 damped_regions.contains(&mesh.triangle_region[t]) && elem[t] != ElemMaterial::Rigid
@@ -227,8 +209,6 @@ impl Operators {
             n_p,
             elem,
             damped,
-            prestress_pa,
-            fibre_direction,
             mass: CsrMatrix::default(),
             visc: CsrMatrix::default(),
             damp: CsrMatrix::default(),
@@ -244,13 +224,18 @@ impl Operators {
             quad,
             solid_pattern: params.geometric_nonlinearity,
         };
-        ops.assemble_matrices(params.rotation_centre_m)?;
+        let terms = super::terms::active_terms(mesh, params);
+        ops.assemble_matrices(params.rotation_centre_m, &terms)?;
         ops.build_dirichlet(mesh, params);
         ops.find_pressure_pin(mesh);
         Ok(ops)
     }
 
-    fn assemble_matrices(&mut self, centre: [f64; 2]) -> Result<(), FsiError> {
+    fn assemble_matrices(
+        &mut self,
+        centre: [f64; 2],
+        terms: &[Box<dyn FsiTerm>],
+    ) -> Result<(), FsiError> {
         let (n_v, n_p) = (self.n_v, self.n_p);
         let mut tm = Triplets::new(n_v, n_v);
         let mut ta = Triplets::new(2 * n_v, 2 * n_v);
@@ -292,11 +277,10 @@ impl Operators {
                 } => {
                     let k = local::strain_p2(&qps, shear_pa);
                     push12(&mut tk, &idx, &k);
-                    if let (s, Some(dir)) = (self.prestress_pa[t], self.fibre_direction[t])
-                        && s > 0.0
-                    {
-                        let g = local::fibre_tension_p2(&qps, s, dir);
-                        push12(&mut tk, &idx, &g);
+                    for term in terms {
+                        if let Some(g) = term.solid_element_stiffness(t, &qps) {
+                            push12(&mut tk, &idx, &g);
+                        }
                     }
                     let pm = local::mass_p1(&qps, 1.0 / lambda_pa);
                     let pd = self.pspace.elem_dofs[t].expect("solid has pressure");

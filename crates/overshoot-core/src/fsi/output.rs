@@ -30,30 +30,107 @@ impl RunControl for AtomicBool {
 
 /// Energy budget of one step (J per metre of depth; 2D model).
 ///
-/// `residual = ΔE_kin + ΔE_el + D_visc + D_damp − W_body − W_wall + W_conv`
-/// is zero up to round-off for θ = 1/2; for θ > 1/2 it is the numerical
-/// dissipation of the scheme (≥ 0).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// `residual = ΔE_kin + ΔE_el + Σ dissipated − Σ supplied` over
+/// [`flows`](Self::flows) is zero up to round-off for θ = 1/2; for θ > 1/2
+/// it is the numerical dissipation of the scheme (≥ 0).
+///
+/// The full solver lists its core flows first — `viscous_j` (fluid
+/// viscosity), `damping_j` (Kelvin–Voigt), `body_work_j` (the rotating
+/// frame's Euler, centrifugal and Coriolis loads: how the rotating wall
+/// drives the contents), `wall_work_j` (prescribed-velocity boundaries,
+/// from their reaction forces), `convection_j` (kinetic energy carried
+/// out by explicit convection) — then one flow per active term that
+/// supplies work (`fsi::terms`, e.g. `gravity_work_j`), in registry order.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyStep {
     pub t_s: f64,
     /// Kinetic energy ½ ρ|v|² (relative to the rotating frame) at the step end.
     pub kinetic_j: f64,
-    /// Elastic energy (shear + volumetric) at the step end.
+    /// Elastic energy (shear + volumetric + stored terms) at the step end.
     pub elastic_j: f64,
-    /// Viscous dissipation in the fluid during the step.
-    pub viscous_j: f64,
-    /// Kelvin–Voigt dissipation during the step.
-    pub damping_j: f64,
-    /// Work of the inertial (Euler, centrifugal, Coriolis) body forces
-    /// during the step — in the eye frame this is how the rotating wall
-    /// drives the contents.
-    pub body_work_j: f64,
-    /// Work of prescribed-velocity boundaries (from their reaction forces).
-    pub wall_work_j: f64,
-    /// Kinetic energy carried out by explicit convection.
-    pub convection_j: f64,
+    /// Every energy flow of the step, in a fixed order per run.
+    pub flows: Vec<EnergyFlow>,
     /// Closure error of the budget (see the type doc).
     pub residual_j: f64,
+}
+
+/// One flow of a step's energy budget (J/m).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EnergyFlow {
+    /// Column name, e.g. `viscous_j`.
+    pub name: std::borrow::Cow<'static, str>,
+    pub work_j: f64,
+    pub kind: FlowKind,
+}
+
+/// Whether a flow leaves or enters the mechanical energy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FlowKind {
+    /// Dissipated or carried out (adds to the residual).
+    Dissipated,
+    /// Work done on the system (subtracts from the residual).
+    Supplied,
+}
+
+impl EnergyFlow {
+    pub fn dissipated(name: &'static str, work_j: f64) -> Self {
+        Self {
+            name: name.into(),
+            work_j,
+            kind: FlowKind::Dissipated,
+        }
+    }
+
+    pub fn supplied(name: &'static str, work_j: f64) -> Self {
+        Self {
+            name: name.into(),
+            work_j,
+            kind: FlowKind::Supplied,
+        }
+    }
+}
+
+impl EnergyStep {
+    /// The step's budget: energies at its end, the start's `(kinetic,
+    /// elastic)` and its flows; the residual summed in the flows' order.
+    pub fn close(
+        t_s: f64,
+        (kinetic_j, elastic_j): (f64, f64),
+        (kinetic0_j, elastic0_j): (f64, f64),
+        flows: Vec<EnergyFlow>,
+    ) -> Self {
+        let mut residual_j = (kinetic_j - kinetic0_j) + (elastic_j - elastic0_j);
+        for f in &flows {
+            match f.kind {
+                FlowKind::Dissipated => residual_j += f.work_j,
+                FlowKind::Supplied => residual_j -= f.work_j,
+            }
+        }
+        Self {
+            t_s,
+            kinetic_j,
+            elastic_j,
+            flows,
+            residual_j,
+        }
+    }
+
+    /// The flow of this name (J/m), 0 when the run has none.
+    pub fn flow_j(&self, name: &str) -> f64 {
+        self.flows
+            .iter()
+            .find(|f| f.name == name)
+            .map_or(0.0, |f| f.work_j)
+    }
+
+    /// The work supplied this step by every supplied flow (J/m).
+    pub fn supplied_j(&self) -> f64 {
+        self.flows
+            .iter()
+            .filter(|f| f.kind == FlowKind::Supplied)
+            .map(|f| f.work_j)
+            .sum()
+    }
 }
 
 /// Lens pose relative to the eye at one time.

@@ -7,6 +7,9 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use super::terms::gravity::Gravity;
+pub use super::terms::pretension::RegionPrestress;
+
 use super::rotation::RotationProfile;
 use crate::fem::LinearSolverKind;
 use crate::interp::Pchip;
@@ -146,20 +149,6 @@ impl BoundaryCondition {
     }
 }
 
-/// A fibre tension `σ₀ = s t⊗t` carried by a solid region in the
-/// reference state (e.g. the zonules' resting tension), `t` along each
-/// connected piece of the region ([`super::prestress`]). Linearised about
-/// that pre-stressed equilibrium it adds the initial-stress stiffness
-/// `∫ s (t·∇w)·(t·∇u)` (a taut band's transverse stiffness); the pre-stress
-/// itself is assumed balanced by what the model leaves out (ciliary tone),
-/// so it applies no load.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RegionPrestress {
-    pub region: String,
-    /// Tension (Pa), ≥ 0.
-    pub stress_pa: f64,
-}
-
 /// A named point whose displacement and velocity are recorded.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Probe {
@@ -226,7 +215,8 @@ pub struct FsiParams {
     /// Sparse factorisation of the step matrix (LDLᵀ by default).
     #[serde(default)]
     pub linear_solver: LinearSolverKind,
-    /// Pre-stressed solid regions (none by default).
+    /// Pre-stressed solid regions (none by default; term
+    /// [`super::terms::pretension`]).
     #[serde(default)]
     pub prestress: Vec<RegionPrestress>,
     pub boundary_conditions: Vec<BoundaryCondition>,
@@ -237,33 +227,10 @@ pub struct FsiParams {
     /// Divergence guard: stop if the total energy exceeds this many times
     /// the work put in so far (plus a floor). Default 10, allowed > 1.
     pub energy_growth_limit: f64,
-    /// Uniform gravity in the lab frame (none by default).
+    /// Uniform gravity in the lab frame (none by default; term
+    /// [`super::terms::gravity`]).
     #[serde(default)]
     pub gravity: Option<Gravity>,
-}
-
-/// A uniform gravitational acceleration, fixed in the lab (inertial) frame:
-/// the body force `ρ g_frame(t) · ramp(t)` with `g_frame` the lab vector
-/// turned by `−θ(t)` into the rotating frame, and `ramp` the solver's
-/// `(1 − cos(π t / ramp_s))/2` (1 after `ramp_s`, and from the start for
-/// `ramp_s = 0`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Gravity {
-    /// The acceleration in the lab frame (m/s²), e.g. `[0, −9.81]`.
-    pub accel_m_s2: [f64; 2],
-    /// Time over which it is switched on (s), ≥ 0.
-    pub ramp_s: f64,
-}
-
-impl Gravity {
-    /// The ramped acceleration at `t_s` in a frame turned by `angle_rad`
-    /// (counter-clockwise) against the lab: `ramp(t) R(−θ) g` (m/s²).
-    pub fn in_frame(&self, angle_rad: f64, t_s: f64) -> [f64; 2] {
-        let (s, c) = angle_rad.sin_cos();
-        let r = super::operators::ramp(t_s, self.ramp_s);
-        let [gx, gy] = self.accel_m_s2;
-        [r * (c * gx + s * gy), r * (-s * gx + c * gy)]
-    }
 }
 
 impl Default for FsiParams {
@@ -322,7 +289,8 @@ pub enum ParamError {
     BadRotation(String),
 }
 
-fn range(
+/// `Ok` when `ok` and `value` is finite, else the field's range error.
+pub(crate) fn range(
     field: impl Into<String>,
     value: f64,
     ok: bool,
@@ -408,17 +376,6 @@ impl FsiParams {
         )?;
         for (i, c) in self.rotation_centre_m.iter().enumerate() {
             range(format!("rotation_centre_m[{i}]"), *c, true, "finite")?;
-        }
-        if let Some(g) = &self.gravity {
-            for (i, a) in g.accel_m_s2.iter().enumerate() {
-                range(
-                    format!("gravity.accel_m_s2[{i}]"),
-                    *a,
-                    a.is_finite(),
-                    "finite m/s²",
-                )?;
-            }
-            range("gravity.ramp_s", g.ramp_s, g.ramp_s >= 0.0, "[0, ∞) s")?;
         }
         match &self.rotation {
             RotationProfile::Trapezoidal {
@@ -519,7 +476,7 @@ impl FsiParams {
                 )?;
             }
         }
-        Ok(())
+        super::terms::validate_terms(self, None)
     }
 
     /// [`validate`](Self::validate) plus name checks against `mesh`.
@@ -564,18 +521,7 @@ impl FsiParams {
         if let Some(l) = &self.lens {
             region("lens.region", &l.region)?;
         }
-        for ps in &self.prestress {
-            region("prestress.region", &ps.region)?;
-            let solid = self
-                .material(&ps.region)
-                .is_some_and(|m| matches!(m, Material::Solid { .. }));
-            range(
-                format!("prestress[{}].stress_pa", ps.region),
-                ps.stress_pa,
-                solid && ps.stress_pa >= 0.0,
-                "a tension ≥ 0 Pa in a solid region",
-            )?;
-        }
+        super::terms::validate_terms(self, Some(mesh))?;
         let boundary = |field: &str, name: &str| {
             if mesh.boundary_index(name).is_none() {
                 Err(ParamError::UnknownBoundary {

@@ -9,20 +9,22 @@ use crate::fem::local;
 use crate::fem::space::P2Space;
 use crate::mesh::TriMesh;
 
+use super::damping_band::DampingBand;
 use super::error::FsiError;
 use super::locate::{RigidFit, interpolate, locate};
-use super::nonlinear::{SvkTangent, svk_energy_remainder, svk_remainder_forces};
+use super::nonlinear::svk_energy_remainder;
 use super::operators::{ElemMaterial, Operators};
 use super::output::{
-    EnergyStep, FieldFrame, ForceHistory, ForceSample, FsiOutput, LensPose, ProbeHistory,
-    ProbeSample, RunControl, RunStats,
+    FieldFrame, ForceHistory, FsiOutput, LensPose, ProbeHistory, ProbeSample, RunControl, RunStats,
 };
 use super::params::FsiParams;
+use super::run_loop::{PollAt, StepPlan, run_steps};
+use super::terms::{FsiTerm, LoadContext, TermEnergy, active_terms};
+
+mod step;
 use super::products::StateProducts;
 use super::step_solver::StepSolver;
-use super::svk_newton::{
-    self, Iterate, MAX_REBUILDS_PER_STEP, REFRESH_AFTER_CORRECTIONS, SvkNewton,
-};
+use super::svk_newton::SvkNewton;
 
 /// State of the discrete system at one time level.
 #[derive(Clone, Debug)]
@@ -75,16 +77,6 @@ impl LensSetup {
     }
 }
 
-/// The damping level a run starts at and whether it stays there: the
-/// scene's fixed level, or `C(0)` raised by half the tolerance band.
-pub(super) fn initial_damping_level(params: &FsiParams) -> (f64, bool) {
-    let fixed = params.damping.as_ref().and_then(|d| d.fixed_level_pa_s);
-    let eta = params.damping.as_ref().map_or(0.0, |d| {
-        fixed.unwrap_or_else(|| d.c_pa_s(0.0) * (1.0 + 0.5 * d.level_tolerance))
-    });
-    (eta, fixed.is_some())
-}
-
 /// The divergence test of every step: the mechanical energy `total_j`
 /// (kinetic + elastic, J/m) must stay finite and below `limit` × the
 /// energy put in so far (`input_j`); otherwise what went wrong.
@@ -98,7 +90,8 @@ pub struct FsiSolver {
     pub params: FsiParams,
     pub ops: Operators,
     pub(super) lu: StepSolver,
-    pub(super) eta_level: f64,
+    /// The matrix's damping level and how it follows `C(t)`.
+    pub(super) band: DampingBand,
     pub state: FsiState,
     fluid_elems: Vec<usize>,
     force_sets: Vec<ForceSet>,
@@ -110,8 +103,6 @@ pub struct FsiSolver {
     pub(super) n_vertices: usize,
     last_r: Vec<f64>,
     pub(super) extra_load: Option<ExtraLoad>,
-    /// Set by [`FsiSolver::fix_damping_level`]: never refactorise.
-    pub(super) fixed_level: bool,
     /// `(step, kinetic, elastic)` of the current state, so each step
     /// evaluates the energies of the new level only.
     energy_cache: Option<(usize, f64, f64)>,
@@ -124,9 +115,8 @@ pub struct FsiSolver {
     div_t_fixed: Vec<Vec<(usize, f64)>>,
     /// Tangent and refresh state of the SVK Newton iterations.
     svk: SvkNewton,
-    /// `∫ ρ φ_i` per velocity dof (N·s²/m⁴ · m² = kg/m), for gravity;
-    /// empty without it.
-    rho_phi: Vec<f64>,
+    /// The active model terms ([`super::terms`]), attached to `ops`.
+    terms: Vec<Box<dyn FsiTerm>>,
 }
 
 /// Extra body force per unit volume `f(t_s, x_m, region) → [N/m³]`
@@ -170,15 +160,17 @@ impl FsiSolver {
         let clock = Instant::now();
         let ops = Operators::assemble(mesh, &params, vspace)?;
         let assemble_s = clock.elapsed().as_secs_f64();
-        let (eta_level, fixed_level) = initial_damping_level(&params);
-        let eta_level = eta_override.unwrap_or(eta_level);
+        let mut band = DampingBand::initial(&params);
+        if let Some(level) = eta_override {
+            band.level_pa_s = level;
+        }
         let clock = Instant::now();
         let lu = StepSolver::factor(
             &ops,
             params.linear_solver,
             params.time.dt_s,
             params.time.theta,
-            eta_level,
+            band.level_pa_s,
         )?;
         let factor_s = clock.elapsed().as_secs_f64();
         let n_v = ops.n_v;
@@ -261,7 +253,7 @@ impl FsiSolver {
         };
         let mut solver = Self {
             lu,
-            eta_level,
+            band,
             state: FsiState {
                 t_s: 0.0,
                 step: 0,
@@ -281,26 +273,27 @@ impl FsiSolver {
             n_vertices: mesh.nodes.len(),
             last_r: Vec::new(),
             extra_load: None,
-            fixed_level,
             energy_cache: None,
             products: None,
             solve_s: 0.0,
             div_t_fixed: Vec::new(),
             svk: SvkNewton::default(),
-            rho_phi: Vec::new(),
+            terms: Vec::new(),
             params,
             ops,
         };
         solver.energy0_j = solver.kinetic_j(&solver.state.v);
         solver.div_t_fixed = fixed_rows_of_transpose(&solver.ops);
-        if solver.params.gravity.is_some() {
-            // ∫ ρ φ_i = Σ_j M_ij (the P2 basis sums to one)
-            let m = &solver.ops.mass;
-            solver.rho_phi = (0..n_v)
-                .map(|i| m.val[m.row_ptr[i]..m.row_ptr[i + 1]].iter().sum())
-                .collect();
+        solver.terms = active_terms(mesh, &solver.params);
+        for term in &mut solver.terms {
+            term.attach(&solver.ops);
         }
         Ok(solver)
+    }
+
+    /// The active model terms, in registry order.
+    pub fn terms(&self) -> &[Box<dyn FsiTerm>] {
+        &self.terms
     }
 
     fn kinetic_j(&self, v: &[f64]) -> f64 {
@@ -328,6 +321,30 @@ impl FsiSolver {
         Ok(0.5 * dot(u, ku) + 0.5 * dot(p_level, &pp) + nonlinear)
     }
 
+    /// The load vector (velocity dofs) of every active term that has one at
+    /// the θ-point `t_theta_s`, with the name of its energy flow.
+    fn term_loads(&self, t_theta_s: f64) -> Result<Vec<(&'static str, Vec<f64>)>, FsiError> {
+        if self.terms.is_empty() {
+            return Ok(Vec::new());
+        }
+        let ctx = LoadContext {
+            ops: &self.ops,
+            t_theta_s,
+            frame_angle_rad: self.params.rotation.angle_rad(t_theta_s),
+        };
+        let mut loads = Vec::new();
+        for term in &self.terms {
+            let mut load = vec![0.0; 2 * self.ops.n_v];
+            if term.add_load(&ctx, &mut load) {
+                let TermEnergy::Supplied(name) = term.energy() else {
+                    return Err(FsiError::TermWithoutFlow { term: term.name() });
+                };
+                loads.push((name, load));
+            }
+        }
+        Ok(loads)
+    }
+
     /// `∫ ρ (v·∇)v · φ` over fluid triangles.
     fn convection(&self, v: &[f64]) -> Result<Vec<f64>, FsiError> {
         let mut out = vec![0.0; 2 * self.ops.n_v];
@@ -341,387 +358,6 @@ impl FsiSolver {
             }
         }
         Ok(out)
-    }
-
-    /// Advances one step Δt.
-    pub fn step(&mut self) -> Result<EnergyStep, FsiError> {
-        let clock = Instant::now();
-        let (dt, th) = (self.params.time.dt_s, self.params.time.theta);
-        let ops = &self.ops;
-        let (n_v, n_p, n) = (ops.n_v, ops.n_p, ops.n());
-        let st = &self.state;
-        let t0 = st.t_s;
-        let tth = t0 + th * dt;
-        let t1 = t0 + dt;
-        let omega = self.params.rotation.omega_rad_s(tth);
-        // Euler and centrifugal loads from the step means of α and ω² (exact
-        // impulse across the trapezoid's kinks, see `RotationProfile::step_means`)
-        let means = self.params.rotation.step_means(t0, t1);
-        let (alpha, omega_sq) = (means.alpha_rad_s2, means.omega_sq_rad2_s2);
-        let v_star: Vec<f64> = if st.step == 0 {
-            st.v.clone()
-        } else {
-            st.v.iter()
-                .zip(&st.v_prev)
-                .map(|(a, b)| a + th * (a - b))
-                .collect()
-        };
-        let prod = match self.products.take() {
-            Some(p) if p.step == st.step => p,
-            _ => StateProducts::of_state(&self.ops, &self.state),
-        };
-        // SVK: the predicted θ-point x⁰ = (v⁰, p), u_θ(v⁰) = u + θΔt v*
-        let svk_on = self.params.geometric_nonlinearity;
-        let u_star: Vec<f64> = if svk_on {
-            st.u.iter()
-                .zip(&v_star)
-                .map(|(u, v)| u + th * dt * v)
-                .collect()
-        } else {
-            Vec::new()
-        };
-        // damping level: refactor when C(t) leaves the tolerance band
-        let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
-        let mut refactor = svk_on && self.svk.refresh_due;
-        if let Some(d) = self.params.damping.as_ref().filter(|_| !self.fixed_level) {
-            // keep η_k ≥ C(t): the explicit remainder (C − η_k) D v^n is then
-            // non-positive, which keeps the IMEX split stable for stiff modes
-            // (a positive explicit part makes Crank–Nicolson unstable).
-            if eta > self.eta_level || eta < self.eta_level / (1.0 + d.level_tolerance) {
-                self.eta_level = eta * (1.0 + 0.5 * d.level_tolerance);
-                refactor = true;
-            }
-        }
-        if refactor {
-            let c = Instant::now();
-            if svk_on {
-                self.svk.tangent = Some(SvkTangent::at(&self.ops, &u_star, &st.p, dt, th)?);
-                self.svk.refresh_due = false;
-                self.output.stats.tangent_factorisations += 1;
-            }
-            let refactored = self.lu.refactor_with_tangent(
-                &self.ops,
-                dt,
-                th,
-                self.eta_level,
-                self.svk.tangent.as_ref(),
-            );
-            if let Err(e) = refactored {
-                return Err(self.tangent_factor_error(t1, e));
-            }
-            self.output.stats.factor_s += c.elapsed().as_secs_f64();
-            self.output.stats.factorisations += 1;
-        }
-        let ops = &self.ops;
-        let st = &self.state;
-        let eta_l = self.eta_level;
-        let mut forces = vec![0.0; 2 * n_v]; // F_body + F_Coriolis − N − (η − η_l) D v*
-        // Euler and centrifugal: F = ρ(ᾱ y + ω²‾ x, −ᾱ x + ω²‾ y)
-        for i in 0..n_v {
-            forces[i] += alpha * ops.gy[i] + omega_sq * ops.gx[i];
-            forces[n_v + i] += -alpha * ops.gx[i] + omega_sq * ops.gy[i];
-        }
-        // Coriolis −2ρ Ω × v* = 2ρω (v_y, −v_x), with M v* from the kept
-        // products (v* = v + θ(v − v_prev) is linear in them)
-        if omega != 0.0 {
-            let extrapolate = if st.step == 0 { 0.0 } else { th };
-            for i in 0..n_v {
-                let mvs = |j: usize| prod.mv[j] + extrapolate * (prod.mv[j] - prod.mv_prev[j]);
-                forces[i] += 2.0 * omega * mvs(n_v + i);
-                forces[n_v + i] -= 2.0 * omega * mvs(i);
-            }
-        }
-        if let Some(g) = &self.params.gravity {
-            // the lab vector in the rotating frame, R(−θ) g, ramped
-            let [gx, gy] = g.in_frame(self.params.rotation.angle_rad(tth), tth);
-            for (i, m) in self.rho_phi.iter().enumerate() {
-                forces[i] += gx * m;
-                forces[n_v + i] += gy * m;
-            }
-        }
-        if let Some(load) = &self.extra_load {
-            for t in 0..ops.elem.len() {
-                if ops.elem[t] == ElemMaterial::Rigid {
-                    continue;
-                }
-                let qps = ops.qps(t)?;
-                let region = ops.tri_region[t];
-                let r = local::load_p2(&qps, |x| load(tth, x, region));
-                for l in 0..12 {
-                    forces[ops.vidx(t, l)] += r[l];
-                }
-            }
-        }
-        // the body work counts the loads only: the SVK remainder's work is
-        // in the elastic energy (`elastic_j`)
-        let body = forces.clone();
-        // St. Venant–Kirchhoff remainder, first at the extrapolated θ-point
-        // with the last θ-point pressure (see `nonlinear`)
-        let mut nl_old = if svk_on {
-            let nl = svk_remainder_forces(ops, &u_star, &st.p)?;
-            for (f, n) in forces.iter_mut().zip(&nl.force) {
-                *f -= n;
-            }
-            Some(nl)
-        } else {
-            None
-        };
-        let conv = if self.params.convection {
-            Some(self.convection(&v_star)?)
-        } else {
-            None
-        };
-        if let Some(c) = &conv {
-            for (f, ci) in forces.iter_mut().zip(c) {
-                *f -= ci;
-            }
-        }
-        let damp_expl: Vec<f64> = if eta != eta_l {
-            prod.dv.iter().map(|d| (eta - eta_l) * d).collect()
-        } else {
-            vec![0.0; 2 * n_v]
-        };
-        if eta != eta_l {
-            for (f, d) in forces.iter_mut().zip(&damp_expl) {
-                *f -= d;
-            }
-        }
-        // M v/Δt − (1−θ)(A + η_l D) v − K w + forces, K w = K u + θ(1−θ)Δt K v
-        let w_coef = th * (1.0 - th) * dt;
-        let mut rhs = vec![0.0; n];
-        for i in 0..2 * n_v {
-            rhs[i] = prod.mv[i] / dt
-                - (1.0 - th) * (prod.av[i] + eta_l * prod.dv[i])
-                - (prod.ku[i] + w_coef * prod.kv[i])
-                + forces[i];
-        }
-        for k in 0..n_p {
-            let svk = nl_old.as_ref().map_or(0.0, |nl| nl.constraint[k]);
-            rhs[2 * n_v + k] = if ops.p_solid[k] {
-                (prod.bu[k] + w_coef * prod.bv[k] + svk) / (th * th * dt)
-            } else {
-                0.0
-            };
-        }
-        for (i, g) in ops.dirichlet_values(t1) {
-            rhs[i] = g;
-        }
-        if let Some(k) = ops.pinned {
-            rhs[k] = 0.0;
-        }
-        // Newton form of the first solve: J x¹ = b + g(x⁰) + T x⁰
-        let x_pred: Option<Vec<f64>> = self.svk.tangent.as_ref().filter(|_| svk_on).map(|t| {
-            let mut x0: Vec<f64> = (0..2 * n_v)
-                .map(|i| (v_star[i] - (1.0 - th) * st.v[i]) / th)
-                .collect();
-            x0.extend_from_slice(&st.p);
-            for (r, tx) in rhs.iter_mut().zip(t.apply(ops, &x0)) {
-                *r += tx;
-            }
-            x0
-        });
-        let mut x = rhs;
-        let solve_clock = Instant::now();
-        let solved = self.lu.solve_in_place(&mut x);
-        self.solve_s += solve_clock.elapsed().as_secs_f64();
-        if let Err(e) = solved {
-            return Err(match e {
-                SolveError::NonFinite => {
-                    self.diverged(t1, "NaN or infinity in the solution".into())
-                }
-                other if svk_on => {
-                    let hint = self.svk_solver_hint();
-                    self.diverged(
-                        t1,
-                        format!(
-                            "linear solve with the St. Venant–Kirchhoff tangent: {other}{hint}"
-                        ),
-                    )
-                }
-                other => other.into(),
-            });
-        }
-        let ops = &self.ops;
-        // prescribed values exactly (pivoting leaves round-off at fixed dofs)
-        for (i, g) in ops.dirichlet_values(t1) {
-            x[i] = g;
-        }
-        // SVK: Newton corrections at the new θ-point (see `svk_newton`)
-        if let Some(remainder) = nl_old.as_mut() {
-            let mut t_dx = match (&self.svk.tangent, &x_pred) {
-                (Some(t), Some(x0)) => {
-                    let d: Vec<f64> = x.iter().zip(x0).map(|(a, b)| a - b).collect();
-                    t.apply(ops, &d)
-                }
-                _ => vec![0.0; n],
-            };
-            let mut corrections = 0;
-            let mut rebuilds = 0;
-            loop {
-                let round = svk_newton::correct(
-                    &self.ops,
-                    &self.lu,
-                    self.svk.tangent.as_ref(),
-                    &self.state,
-                    (dt, th),
-                    Iterate {
-                        x: &mut x,
-                        remainder,
-                        t_dx: &mut t_dx,
-                        forces: &mut forces,
-                    },
-                )?;
-                self.solve_s += round.solve_s;
-                corrections += round.corrections;
-                if let Some(why) = round.failure {
-                    let hint = self.svk_solver_hint();
-                    return Err(
-                        self.diverged(t1, format!("St. Venant–Kirchhoff correction: {why}{hint}"))
-                    );
-                }
-                if round.converged {
-                    break;
-                }
-                if rebuilds == MAX_REBUILDS_PER_STEP {
-                    return Err(self.diverged(
-                        t1,
-                        format!(
-                            "St. Venant–Kirchhoff Newton iterations did not converge in \
-                             {corrections} corrections (last velocity increment {:.2e} of \
-                             the velocity)",
-                            round.last_ratio
-                        ),
-                    ));
-                }
-                // rebuild the tangent at the current iterate
-                let c = Instant::now();
-                let u_th = svk_newton::theta_point_displacement(&self.state, &x[..2 * n_v], dt, th);
-                let tangent = SvkTangent::at(&self.ops, &u_th, &x[2 * n_v..], dt, th)?;
-                self.lu
-                    .refactor_with_tangent(&self.ops, dt, th, self.eta_level, Some(&tangent))
-                    .map_err(|e| self.tangent_factor_error(t1, e))?;
-                self.svk.tangent = Some(tangent);
-                self.output.stats.factor_s += c.elapsed().as_secs_f64();
-                self.output.stats.factorisations += 1;
-                self.output.stats.tangent_factorisations += 1;
-                rebuilds += 1;
-            }
-            self.output.stats.newton_corrections += corrections;
-            self.svk.refresh_due = corrections > REFRESH_AFTER_CORRECTIONS;
-            let ops = &self.ops;
-            for (i, g) in ops.dirichlet_values(t1) {
-                x[i] = g;
-            }
-        }
-        let st = &self.state;
-        let v1 = &x[..2 * n_v];
-        let p1 = &x[2 * n_v..];
-        let vth: Vec<f64> = v1
-            .iter()
-            .zip(&st.v)
-            .map(|(a, b)| th * a + (1.0 - th) * b)
-            .collect();
-        let u1: Vec<f64> = st.u.iter().zip(&vth).map(|(u, v)| u + dt * v).collect();
-        let pl1: Vec<f64> = (0..n_p)
-            .map(|k| {
-                if ops.p_solid[k] {
-                    (p1[k] - (1.0 - th) * st.p_level[k]) / th
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        // energy budget, from the products of the new level
-        let next = prod.advance(ops, v1, &u1, dt, th);
-        let av = StateProducts::blend(&next.av, &prod.av, th);
-        let viscous_j = dt * dot(&vth, &av);
-        let dv = StateProducts::blend(&next.dv, &prod.dv, th);
-        let damping_j = dt * (eta_l * dot(&vth, &dv) + dot(&vth, &damp_expl));
-        let body_work_j = dt * dot(&vth, &body);
-        let convection_j = conv.as_ref().map_or(0.0, |c| dt * dot(&vth, c));
-        // full momentum residual r = LHS − RHS: zero (to round-off) except at
-        // the fixed dofs, so it is evaluated on those rows only
-        let dvel: Vec<f64> = v1.iter().zip(&st.v).map(|(a, b)| (a - b) / dt).collect();
-        let uth: Vec<f64> =
-            st.u.iter()
-                .zip(&vth)
-                .map(|(u, v)| u + th * dt * v)
-                .collect();
-        let mut r = vec![0.0; 2 * n_v];
-        for (k, &i) in ops.dirichlet.index.iter().enumerate() {
-            let (c, a) = (i / n_v, i % n_v);
-            let m_dv = ops.mass.row_dot(a, &dvel[c * n_v..(c + 1) * n_v]);
-            let bt_p: f64 = self.div_t_fixed[k].iter().map(|&(q, b)| b * p1[q]).sum();
-            r[i] = m_dv + av[i] + eta_l * dv[i] - forces[i] + ops.stiff.row_dot(i, &uth) - bt_p;
-        }
-        let wall_work_j: f64 = dt
-            * ops
-                .dirichlet
-                .index
-                .iter()
-                .map(|&i| vth[i] * r[i])
-                .sum::<f64>();
-        let (kinetic0, elastic0) = match self.energy_cache {
-            Some((step, k, e)) if step == st.step => (k, e),
-            _ => (
-                0.5 * dot(&st.v, &prod.mv),
-                self.elastic_j(&prod.ku, &st.u, &st.p_level)?,
-            ),
-        };
-        let kinetic_j = 0.5 * dot(v1, &next.mv);
-        let elastic_j = self.elastic_j(&next.ku, &u1, &pl1)?;
-        let residual_j = (kinetic_j - kinetic0) + (elastic_j - elastic0) + viscous_j + damping_j
-            - body_work_j
-            + convection_j
-            - wall_work_j;
-        let rec = EnergyStep {
-            t_s: t1,
-            kinetic_j,
-            elastic_j,
-            viscous_j,
-            damping_j,
-            body_work_j,
-            wall_work_j,
-            convection_j,
-            residual_j,
-        };
-        // forces on tagged boundaries (fluid traction, reaction form)
-        let mut fsamples = Vec::new();
-        for fs in &self.force_sets {
-            let f = self.fluid_force(fs, &dvel, &vth, conv.is_some().then_some(&v_star[..]), p1)?;
-            fsamples.push(ForceSample {
-                t_s: t1,
-                drag_n_per_m: f[0],
-                lift_n_per_m: f[1],
-            });
-        }
-        let new_state = FsiState {
-            t_s: t1,
-            step: st.step + 1,
-            v_prev: st.v.clone(),
-            v: v1.to_vec(),
-            u: u1,
-            p: p1.to_vec(),
-            p_level: pl1,
-        };
-        self.state = new_state;
-        self.energy_cache = Some((self.state.step, kinetic_j, elastic_j));
-        self.products = Some(next);
-        self.last_r = r;
-        self.energy_in_j += rec.body_work_j.abs() + rec.wall_work_j.abs();
-        let total = kinetic_j + elastic_j;
-        let input = self.energy0_j + self.energy_in_j;
-        if let Some(why) = energy_growth(total, input, self.params.energy_growth_limit) {
-            return Err(self.diverged(t1, why));
-        }
-        self.output.energy.push(rec);
-        for (fh, s) in self.output.forces.iter_mut().zip(fsamples) {
-            fh.samples.push(s);
-        }
-        self.output.stats.steps += 1;
-        self.output.stats.refinement_steps = self.lu.refinements();
-        self.output.stats.step_s += clock.elapsed().as_secs_f64();
-        Ok(rec)
     }
 
     /// Fluid force on the body (N/m): `F = −Σ_{i ∈ body} r_f,i` with `r_f` the
@@ -886,27 +522,24 @@ impl FsiSolver {
         sink: &mut dyn FnMut(&FieldFrame),
     ) -> Result<FsiOutput, FsiError> {
         let clock = Instant::now();
-        let tp = &self.params.time;
-        let n_steps = ((tp.end_s - self.state.t_s) / tp.dt_s).round().max(0.0) as usize;
-        let every = ((tp.output_interval_s / tp.dt_s).round() as usize).max(1);
+        let plan = StepPlan::new(&self.params.time, self.state.t_s);
         if self.state.step == 0 {
             self.record();
             sink(&self.frame());
         }
-        for k in 1..=n_steps {
-            self.step()?;
-            if self.state.step.is_multiple_of(every) || k == n_steps {
-                self.record();
-                sink(&self.frame());
-            }
-            control.progress(k as f64 / n_steps as f64, self.state.t_s);
-            if control.cancelled() {
-                return Err(FsiError::Cancelled {
-                    t_s: self.state.t_s,
-                    step: self.state.step,
-                });
-            }
-        }
+        run_steps(
+            self,
+            plan,
+            control,
+            PollAt::EveryStep,
+            |s| s.step().map(drop),
+            |s| {
+                s.record();
+                sink(&s.frame());
+                Ok(())
+            },
+            |s| (s.state.t_s, s.state.step),
+        )?;
         self.output.stats.total_s += clock.elapsed().as_secs_f64();
         Ok(self.output.clone())
     }
@@ -930,8 +563,7 @@ impl FsiSolver {
         self.lu.refactor(&self.ops, dt, th, eta_pa_s)?;
         self.output.stats.factor_s += c.elapsed().as_secs_f64();
         self.output.stats.factorisations += 1;
-        self.eta_level = eta_pa_s;
-        self.fixed_level = true;
+        self.band.fix_at(eta_pa_s);
         Ok(())
     }
 

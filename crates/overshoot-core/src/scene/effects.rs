@@ -16,11 +16,17 @@
 //!   `globe_natural_frequency` and `globe_damping_ratio`. 0 Hz = rigidly
 //!   held.
 //!
-//! Both change the rotation that drives the FSI and the globe angle the
-//! optics sees, on the full and the fast model alike
-//! (`model::effects::rotation`).
+//! * **In-plane gravity** — `gravity` (m/s², default 0) pointing along
+//!   `gravity_direction` in the lab frame (default −90°: −y). The study's
+//!   stage turns about a vertical axis, so gravity is normal to the
+//!   model's plane and this is 0; a tilted stage or a vertical section
+//!   puts a component in the plane. Solver term: `fsi::terms::gravity`.
+//!
+//! Stage overshoot and globe compliance change the rotation that drives the
+//! FSI and the globe angle the optics sees, on the full and the fast model
+//! alike (`model::effects::rotation`).
 
-use super::quantity::{Angle, Frequency, Quantity};
+use super::quantity::{Acceleration, Angle, Frequency, Quantity};
 use super::validate::Validator;
 use serde::{Deserialize, Serialize};
 
@@ -44,6 +50,14 @@ pub struct EffectsParams {
     /// Damping ratio of the globe on its holder. Default 0.3; 0.02…5.
     #[serde(default = "globe_damping")]
     pub globe_damping_ratio: f64,
+    /// In-plane gravity (magnitude). Default 0 m/s² (normal to the plane);
+    /// 0…100 m/s².
+    #[serde(default = "zero_acceleration")]
+    pub gravity: Quantity<Acceleration>,
+    /// Direction of in-plane gravity in the lab frame, counter-clockwise
+    /// from +x. Default −90 deg (−y); −180…180 deg.
+    #[serde(default = "down")]
+    pub gravity_direction: Quantity<Angle>,
 }
 
 fn zero_angle() -> Quantity<Angle> {
@@ -54,6 +68,12 @@ fn stage_frequency() -> Quantity<Frequency> {
 }
 fn zero_frequency() -> Quantity<Frequency> {
     Quantity::new(0.0, "Hz").expect("Hz is a frequency unit")
+}
+fn zero_acceleration() -> Quantity<Acceleration> {
+    Quantity::new(0.0, "m/s^2").expect("m/s^2 is an acceleration unit")
+}
+fn down() -> Quantity<Angle> {
+    Quantity::new(-90.0, "deg").expect("deg is an angle unit")
 }
 fn stage_damping() -> f64 {
     0.3
@@ -71,6 +91,8 @@ impl Default for EffectsParams {
             stage_overshoot_damping_ratio: stage_damping(),
             globe_natural_frequency: zero_frequency(),
             globe_damping_ratio: globe_damping(),
+            gravity: zero_acceleration(),
+            gravity_direction: down(),
         }
     }
 }
@@ -83,7 +105,16 @@ impl EffectsParams {
 
     /// Whether every effect is neutral (the study's model).
     pub fn is_neutral(&self) -> bool {
-        self.stage_overshoot.si() == 0.0 && self.globe_natural_frequency.si() == 0.0
+        self.stage_overshoot.si() == 0.0
+            && self.globe_natural_frequency.si() == 0.0
+            && self.gravity.si() == 0.0
+    }
+
+    /// In-plane gravity in the lab frame (m/s²), `None` when 0.
+    pub fn gravity_m_s2(&self) -> Option<[f64; 2]> {
+        let g = self.gravity.si();
+        let (s, c) = self.gravity_direction.si().sin_cos();
+        (g > 0.0).then_some([g * c, g * s])
     }
 
     pub(crate) fn validate(&self, v: &mut Validator) {
@@ -119,6 +150,14 @@ impl EffectsParams {
             self.globe_damping_ratio,
             0.02,
             5.0,
+        );
+        v.quantity(&format!("{e}.gravity"), &self.gravity, 0.0, 100.0, "m/s^2");
+        v.quantity(
+            &format!("{e}.gravity_direction"),
+            &self.gravity_direction,
+            -180.0,
+            180.0,
+            "deg",
         );
     }
 }

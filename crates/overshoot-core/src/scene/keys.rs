@@ -12,8 +12,8 @@
 
 use super::Scene;
 use super::quantity::{
-    Angle, AngularAcceleration, AngularVelocity, Density, Dimension, Frequency, Length, Pressure,
-    Time, Viscosity,
+    Acceleration, Angle, AngularAcceleration, AngularVelocity, Density, Dimension, Frequency,
+    Length, Pressure, Time, Viscosity,
 };
 
 /// Why a key could not be read or written.
@@ -133,6 +133,7 @@ fn unit_factor(unit: &str) -> Option<(f64, &'static str)> {
         .or_else(|| find::<AngularVelocity>(unit))
         .or_else(|| find::<AngularAcceleration>(unit))
         .or_else(|| find::<Frequency>(unit))
+        .or_else(|| find::<Acceleration>(unit))
 }
 
 /// `"950 kPa"` → (950, "kPa").

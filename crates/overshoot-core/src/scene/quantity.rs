@@ -4,7 +4,7 @@
 //! A [`Quantity<D>`] remembers the number and unit the user wrote, so a scene
 //! saved back keeps the user's units and loads to exactly the same value
 //! (the number is printed with Rust's shortest round-trip formatting).
-//! [`Quantity::si`] converts to SI (m, Pa, Pa·s, kg/m³, s, rad, rad/s, rad/s², Hz).
+//! [`Quantity::si`] converts to SI (m, Pa, Pa·s, kg/m³, s, rad, rad/s, rad/s², m/s², Hz).
 //! A unit of the wrong dimension is refused at parse time with the list of
 //! accepted units, so the TOML reader reports the line and column.
 
@@ -67,6 +67,10 @@ dimension!(
 dimension!(
     /// Angular acceleration; SI unit rad/s².
     AngularAcceleration, "angular acceleration", [("rad/s^2", 1.0), ("deg/s^2", DEG), ("°/s^2", DEG), ("rad/s2", 1.0), ("deg/s2", DEG)]
+);
+dimension!(
+    /// Linear acceleration; SI unit m/s² (`g` = standard gravity 9.80665 m/s²).
+    Acceleration, "acceleration", [("m/s^2", 1.0), ("m/s2", 1.0), ("g", 9.806_65)]
 );
 dimension!(
     /// Frequency and frame rate; SI unit hertz.

@@ -13,6 +13,7 @@ use super::super::error::FsiError;
 use super::super::operators::Operators;
 use super::super::step_solver::StepSolver;
 use super::dense;
+use super::error::ReducedError;
 
 /// `out = M v` for a velocity-layout vector (`[x (n_v), y (n_v)]`, the
 /// scalar ρ-mass applied per component).
@@ -272,9 +273,7 @@ pub(super) fn m_orthonormal(
         .filter(|&k| eig.eigenvalues[k] > rel_tol * rel_tol * lmax)
         .collect();
     if keep.is_empty() {
-        return Err(FsiError::Reduced(
-            "the Krylov vectors are all zero: the loads do not move anything".into(),
-        ));
+        return Err(ReducedError::NothingMoves.into());
     }
     let mut t = DMatrix::<f64>::zeros(m, keep.len());
     for (c, &k) in keep.iter().enumerate() {
@@ -290,13 +289,11 @@ pub(super) fn m_orthonormal(
     // second pass: V ← V L⁻ᵀ with L Lᵀ = Vᵀ M V
     let gram2 = dense::tr_mul_par(&v, &mv, par);
     let gram2 = 0.5 * (&gram2 + gram2.transpose());
-    let chol = gram2.cholesky().ok_or_else(|| {
-        FsiError::Reduced("the reduced basis lost its rank in re-orthonormalisation".into())
-    })?;
+    let chol = gram2.cholesky().ok_or(ReducedError::BasisRankLost)?;
     let l_inv = chol
         .l()
         .solve_lower_triangular(&DMatrix::identity(keep.len(), keep.len()))
-        .ok_or_else(|| FsiError::Reduced("singular Cholesky factor of the basis".into()))?;
+        .ok_or(ReducedError::SingularBasisFactor)?;
     let r_inv = l_inv.transpose();
     v = dense::mul(&v, &r_inv, par);
     mv = dense::mul(&mv, &r_inv, par);

@@ -18,6 +18,7 @@ use crate::fem::{CsrMatrix, SparseLdlt, Triplets};
 
 use super::super::error::FsiError;
 use super::super::operators::Operators;
+use super::error::ReducedError;
 
 /// Projector onto `{v : B_f v = 0}` in the `W` metric.
 pub(super) struct DivergenceProjector {
@@ -81,11 +82,7 @@ impl DivergenceProjector {
             }
         }
         let schur = SparseLdlt::factor(&CsrMatrix::from_triplets(&s), vec![1; rows.len()])
-            .map_err(|e| {
-                FsiError::Reduced(format!(
-                    "the fluid divergence projector could not be factorised: {e}"
-                ))
-            })?;
+            .map_err(ReducedError::DivergenceProjector)?;
         Ok(Self {
             rows,
             b_f,

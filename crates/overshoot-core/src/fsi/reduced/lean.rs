@@ -23,6 +23,7 @@ use nalgebra::DVector;
 
 use super::super::error::FsiError;
 use super::super::output::{FsiOutput, RunControl};
+use super::super::run_loop::{PollAt, StepPlan, run_steps};
 use super::ReducedSolver;
 use super::stepper::step_matrix;
 
@@ -76,30 +77,30 @@ impl ReducedSolver {
         observe: &mut StepObserver,
     ) -> Result<FsiOutput, FsiError> {
         let clock = std::time::Instant::now();
-        let tp = self.params.time.clone();
-        let (dt, th) = (tp.dt_s, tp.theta);
-        let n_steps = ((tp.end_s - self.state.t_s) / dt).round().max(0.0) as usize;
-        let every = ((tp.output_interval_s / dt).round() as usize).max(1);
-        let r = self.state.b.len();
-        let mut ws = Workspace::new(r);
+        let (dt, th) = (self.params.time.dt_s, self.params.time.theta);
+        let plan = StepPlan::new(&self.params.time, self.state.t_s);
+        // beside the solver (the loop borrows `self`), shared by both closures
+        let ws = std::cell::RefCell::new(Workspace::new(self.state.b.len()));
         if self.state.step == 0 {
             self.record();
         }
-        for k in 1..=n_steps {
-            self.lean_step(&mut ws, dt, th)?;
-            observe(self.state.step, &self.state.a, &self.state.b);
-            if self.state.step.is_multiple_of(every) || k == n_steps {
-                self.lean_energy_check(&mut ws)?;
-                self.record();
-                control.progress(k as f64 / n_steps as f64, self.state.t_s);
-                if control.cancelled() {
-                    return Err(FsiError::Cancelled {
-                        t_s: self.state.t_s,
-                        step: self.state.step,
-                    });
-                }
-            }
-        }
+        run_steps(
+            self,
+            plan,
+            control,
+            PollAt::OutputSteps,
+            |s| {
+                s.lean_step(&mut ws.borrow_mut(), dt, th)?;
+                observe(s.state.step, &s.state.a, &s.state.b);
+                Ok(())
+            },
+            |s| {
+                s.lean_energy_check(&mut ws.borrow_mut())?;
+                s.record();
+                Ok(())
+            },
+            |s| (s.state.t_s, s.state.step),
+        )?;
         self.output.stats.total_s += clock.elapsed().as_secs_f64();
         self.output.stats.step_s += clock.elapsed().as_secs_f64();
         Ok(self.output.clone())
@@ -113,18 +114,15 @@ impl ReducedSolver {
         let omega = self.params.rotation.omega_rad_s(tth);
         let means = self.params.rotation.step_means(t0, t1);
         let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
-        if let Some(d) = self.params.damping.as_ref().filter(|_| !self.fixed_level)
-            && (eta > self.eta_level || eta < self.eta_level / (1.0 + d.level_tolerance))
-        {
-            self.eta_level = eta * (1.0 + 0.5 * d.level_tolerance);
+        if self.band.follow(eta) {
             let c = std::time::Instant::now();
-            self.step_factor = step_matrix(&self.ops, dt, th, self.eta_level)?;
+            self.step_factor = step_matrix(&self.ops, dt, th, self.band.level_pa_s)?;
             self.output.stats.factor_s += c.elapsed().as_secs_f64();
             self.output.stats.factorisations += 1;
         }
         let ops = &self.ops;
         let st = &mut self.state;
-        let eta_l = self.eta_level;
+        let eta_l = self.band.level_pa_s;
         // b* = b + θ (b − b_prev), b at the first step
         ws.b_star.copy_from(&st.b);
         if st.step > 0 {

@@ -88,6 +88,7 @@
 mod basis;
 mod dense;
 mod divergence;
+pub mod error;
 mod lean;
 #[cfg(test)]
 mod lean_tests;
@@ -106,12 +107,15 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::mesh::TriMesh;
 
+use super::damping_band::DampingBand;
 use super::error::FsiError;
 use super::locate::{FitRest, interpolate};
 use super::output::{FsiOutput, ProbeHistory, RunStats};
 use super::params::FsiParams;
 use super::solver::FsiSolver;
 use super::step_solver::StepSolver;
+use super::terms::ReducedSupport;
+use error::ReducedError;
 use project::ReducedOperators;
 
 /// How the reduced basis is built.
@@ -219,10 +223,9 @@ impl ReducedState {
 pub struct ReducedSolver {
     params: FsiParams,
     ops: ReducedOperators,
-    /// Cholesky factor of the reduced step matrix at `eta_level`.
+    /// Cholesky factor of the reduced step matrix at `band`'s level.
     step_factor: nalgebra::Cholesky<f64, nalgebra::Dyn>,
-    eta_level: f64,
-    fixed_level: bool,
+    band: DampingBand,
     state: ReducedState,
     lens: Option<ReducedLens>,
     /// `(probe index, rows of V interpolated at the probe: 2 × r)`.
@@ -237,7 +240,7 @@ pub struct ReducedSolver {
     energy_in_j: f64,
     build_times: BuildTimes,
     /// The state of the build, for [`Self::reset`].
-    eta_level0: f64,
+    band0: DampingBand,
     step_factor0: nalgebra::Cholesky<f64, nalgebra::Dyn>,
     factorisations0: usize,
     factor_s0: f64,
@@ -390,7 +393,7 @@ impl ReducedSolver {
     fn reset(mut self) -> Self {
         let r = self.state.b.len();
         self.state = ReducedState::at_rest(r);
-        self.eta_level = self.eta_level0;
+        self.band = self.band0;
         self.step_factor = self.step_factor0.clone();
         let stats = RunStats {
             steps: 0,
@@ -460,7 +463,7 @@ impl ReducedSolver {
         clock: Instant,
     ) -> Result<(Self, DMatrix<f64>), FsiError> {
         let (dt, th) = (params.time.dt_s, params.time.theta);
-        let (eta_level0, fixed_level0) = super::solver::initial_damping_level(&params);
+        let band0 = DampingBand::initial(&params);
         let n_v = full.ops.n_v;
         let KrylovVectors {
             mut vectors,
@@ -557,8 +560,7 @@ impl ReducedSolver {
                 }
             }
         }
-        let (eta_level, fixed_level) = (eta_level0, fixed_level0);
-        let step_factor = stepper::step_matrix(&ops, dt, th, eta_level)?;
+        let step_factor = stepper::step_matrix(&ops, dt, th, band0.level_pa_s)?;
         let step_factor_copy = step_factor.clone();
         let factorisations_total = full_output.stats.factorisations + factorisations;
         let factor_s_total = full_output.stats.factor_s + factor_s;
@@ -590,8 +592,7 @@ impl ReducedSolver {
             params,
             ops,
             step_factor,
-            eta_level,
-            fixed_level,
+            band: band0,
             state: ReducedState::at_rest(r),
             lens,
             probes,
@@ -601,7 +602,7 @@ impl ReducedSolver {
             energy0_j: 0.0,
             energy_in_j: 0.0,
             build_times,
-            eta_level0: eta_level,
+            band0,
             step_factor0: step_factor_copy,
             factorisations0: factorisations_total,
             factor_s0: factor_s_total,
@@ -688,7 +689,7 @@ fn krylov_vectors(
                 full.params.linear_solver,
                 shift_dt,
                 th,
-                full.eta_level,
+                full.band.level_pa_s,
             )?;
             factor_s += c.elapsed().as_secs_f64();
             factorisations += 1;
@@ -704,8 +705,13 @@ fn krylov_vectors(
             states_per_sequence: opts.states_per_sequence,
         };
         let workers = sequences::worker_count(opts.threads, levels.len(), full.lu.factor_entries());
-        let done =
-            sequences::at_levels(&problem, &mut full.lu, &mut full.eta_level, levels, workers)?;
+        let done = sequences::at_levels(
+            &problem,
+            &mut full.lu,
+            &mut full.band.level_pa_s,
+            levels,
+            workers,
+        )?;
         vectors.extend(done.vectors);
         factor_s += done.factor_s;
         factorisations += done.factorisations;
@@ -728,10 +734,12 @@ fn check_options(opts: &ReducedOptions) -> Result<(), FsiError> {
             .iter()
             .any(|k| !(*k > 0.0 && k.is_finite()))
     {
-        return Err(FsiError::Reduced(format!(
-            "states per sequence must be ≥ 1, the tolerance in (0, 1) and the shift multiples finite and > 0, at least one (got {}, {}, {:?})",
-            opts.states_per_sequence, opts.rel_tol, opts.shift_steps
-        )));
+        return Err(ReducedError::BadOptions {
+            states_per_sequence: opts.states_per_sequence,
+            rel_tol: opts.rel_tol,
+            shift_steps: opts.shift_steps.clone(),
+        }
+        .into());
     }
     Ok(())
 }
@@ -739,7 +747,7 @@ fn check_options(opts: &ReducedOptions) -> Result<(), FsiError> {
 /// Refuses what the reduced model does not represent.
 fn check_scope(full: &FsiSolver) -> Result<(), FsiError> {
     let p = &full.params;
-    let refuse = |what: &str| Err(FsiError::Reduced(format!("{what}; run the full solver")));
+    let refuse = |what: &'static str| Err(ReducedError::OutOfScope { what }.into());
     if full.state.step != 0 {
         return refuse("the full solver has already stepped");
     }
@@ -752,8 +760,10 @@ fn check_scope(full: &FsiSolver) -> Result<(), FsiError> {
     if full.extra_load.is_some() {
         return refuse("extra body loads are not projected");
     }
-    if p.gravity.is_some() {
-        return refuse("gravity is not projected");
+    for term in full.terms() {
+        if let ReducedSupport::Refused(why) = term.reduced_support() {
+            return refuse(why);
+        }
     }
     if !p.force_boundaries.is_empty() {
         return refuse("boundary forces need the fluid pressure, which is not reconstructed");
@@ -775,9 +785,7 @@ fn damping_levels(params: &FsiParams, opts: &ReducedOptions) -> Result<Vec<f64>,
             .iter()
             .find(|&&c| !(c >= 0.0 && c.is_finite()))
         {
-            return Err(FsiError::Reduced(format!(
-                "damping level {bad} Pa·s is not finite and ≥ 0"
-            )));
+            return Err(ReducedError::BadDampingLevel { level_pa_s: *bad }.into());
         }
         return Ok(opts.damping_levels_pa_s.clone());
     }

@@ -56,12 +56,14 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use crate::fem::space::P2Space;
 use crate::mesh::TriMesh;
 
+use super::super::damping_band::DampingBand;
 use super::super::error::FsiError;
 use super::super::operators::Operators;
 use super::super::output::{FsiOutput, NoControl, RunControl, RunStats};
 use super::super::params::{FsiParams, Material, RegionPrestress};
 use super::super::rotation::RotationProfile;
 use super::super::solver::FsiSolver;
+use super::error::ReducedError;
 use super::project::{ReducedOperators, project_stiffness};
 use super::{ReducedOptions, ReducedSolver, ReducedState, krylov_vectors, levels_between};
 
@@ -195,9 +197,10 @@ fn check_box(b: &ParameterBox) -> Result<(), FsiError> {
         (if positive { lo > 0.0 } else { lo >= 0.0 }) && hi >= lo && hi.is_finite()
     };
     if !(ok(e0, e1, true) && ok(s0, s1, false) && ok(c0, c1, false)) {
-        return Err(FsiError::Reduced(format!(
-            "parameter box: need 0 < E_lo ≤ E_hi, 0 ≤ s_lo ≤ s_hi, 0 ≤ C_lo ≤ C_hi (got {b:?})"
-        )));
+        return Err(ReducedError::BadBox {
+            detail: format!("{b:?}"),
+        }
+        .into());
     }
     Ok(())
 }
@@ -218,9 +221,7 @@ impl ParametricModel {
     ) -> Result<Self, FsiError> {
         check_box(bounds)?;
         if zonules.is_empty() || training.is_empty() {
-            return Err(FsiError::Reduced(
-                "the fast model needs the zonule regions and at least one training point".into(),
-            ));
+            return Err(ReducedError::MissingInputs.into());
         }
         let clock = Instant::now();
         let mut build = ParametricBuild::default();
@@ -346,9 +347,7 @@ impl ParametricModel {
         let mut snaps_a: Vec<DVector<f64>> = Vec::new();
         let mut snaps_b: Vec<DVector<f64>> = Vec::new();
         for (k, point) in training.iter().enumerate() {
-            let mut rom = model
-                .at(point)
-                .map_err(|e| FsiError::Reduced(e.to_string()))?;
+            let mut rom = model.at(point).map_err(ReducedError::from)?;
             rom.run_lean_observed(&NoControl, &mut |step, a, b| {
                 if step % 2 == 0 {
                     snaps_a.push(a.clone());
@@ -436,9 +435,9 @@ impl ParametricModel {
             d.control_points = point.damping_points.clone();
         }
         params.rotation = point.rotation.clone();
-        let (eta_level, fixed_level) = super::super::solver::initial_damping_level(&params);
+        let band = DampingBand::initial(&params);
         let (dt, th) = (params.time.dt_s, params.time.theta);
-        let step_factor = super::stepper::step_matrix(&ops, dt, th, eta_level)
+        let step_factor = super::stepper::step_matrix(&ops, dt, th, band.level_pa_s)
             .map_err(|_| PointError::BadDamping)?;
         let r = base.dimension();
         let mut output = FsiOutput {
@@ -458,9 +457,8 @@ impl ParametricModel {
             params,
             step_factor0: step_factor.clone(),
             step_factor,
-            eta_level,
-            eta_level0: eta_level,
-            fixed_level,
+            band,
+            band0: band,
             state: ReducedState::at_rest(r),
             lens: base.lens.clone(),
             probes: base.probes.clone(),
@@ -484,9 +482,7 @@ impl ParametricModel {
         point: &ParametricPoint,
         control: &dyn RunControl,
     ) -> Result<FsiOutput, FsiError> {
-        let mut rom = self
-            .at(point)
-            .map_err(|e| FsiError::Reduced(e.to_string()))?;
+        let mut rom = self.at(point).map_err(ReducedError::from)?;
         rom.run_lean(control)
     }
 
@@ -494,9 +490,7 @@ impl ParametricModel {
     /// per-step energy budget): the reference the lean run is measured
     /// against (`overshoot-cli bench fit --evaluations-only`).
     pub fn evaluate_recorded(&self, point: &ParametricPoint) -> Result<FsiOutput, FsiError> {
-        let mut rom = self
-            .at(point)
-            .map_err(|e| FsiError::Reduced(e.to_string()))?;
+        let mut rom = self.at(point).map_err(ReducedError::from)?;
         rom.run(&NoControl, None)
     }
 
@@ -547,7 +541,7 @@ fn pod_basis(
     tolerance: f64,
 ) -> Result<DMatrix<f64>, FsiError> {
     let Some(first) = a.first() else {
-        return Err(FsiError::Reduced("no training snapshots".into()));
+        return Err(ReducedError::NoSnapshots.into());
     };
     let r = first.len();
     let mut gram = DMatrix::<f64>::zeros(r, r);
@@ -567,9 +561,7 @@ fn pod_basis(
     order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
     let total: f64 = eig.eigenvalues.iter().map(|l| l.max(0.0)).sum();
     if !(total > 0.0) {
-        return Err(FsiError::Reduced(
-            "the training runs did not move (all snapshots zero)".into(),
-        ));
+        return Err(ReducedError::StillSnapshots.into());
     }
     let mut kept = 0;
     let mut left = total;

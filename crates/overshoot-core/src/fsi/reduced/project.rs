@@ -11,6 +11,7 @@ use super::super::error::FsiError;
 use super::super::operators::Operators;
 use super::basis::dot;
 use super::dense;
+use super::error::ReducedError;
 
 /// The reduced operators (`M_r = I`: the basis is M-orthonormal).
 #[derive(Clone)]
@@ -170,9 +171,10 @@ impl ReducedOperators {
                 let stiffness = scope.spawn(|| project_stiffness(ops, v, vt));
                 let rest = project_fluid_and_damping(ops, v, vt, mv);
                 let stiffness = stiffness.join().unwrap_or_else(|_| {
-                    Err(FsiError::Reduced(
-                        "the stiffness projection thread panicked".into(),
-                    ))
+                    Err(ReducedError::ThreadPanicked {
+                        task: "stiffness projection",
+                    }
+                    .into())
                 });
                 (stiffness, rest)
             })
@@ -215,9 +217,7 @@ fn solve_pressure_mass(p: &CsrMatrix, solid: &[bool], y: &[f64]) -> Result<Vec<f
         .map(|i| if solid[i] { p.get(i, i) } else { 0.0 })
         .collect();
     if let Some(i) = (0..n).find(|&i| solid[i] && !(diag[i] > 0.0)) {
-        return Err(FsiError::Reduced(format!(
-            "solid pressure unknown {i} has no positive mass (1/λ = 0?)"
-        )));
+        return Err(ReducedError::NoSolidPressureMass { unknown: i }.into());
     }
     let apply = |x: &[f64], out: &mut [f64]| {
         p.mul_vec(x, out);
@@ -260,7 +260,5 @@ fn solve_pressure_mass(p: &CsrMatrix, solid: &[bool], y: &[f64]) -> Result<Vec<f
             d[i] = z[i] + beta * d[i];
         }
     }
-    Err(FsiError::Reduced(
-        "the solid pressure mass solve did not converge in 500 iterations".into(),
-    ))
+    Err(ReducedError::PressureMassSolve { iterations: 500 }.into())
 }

@@ -19,6 +19,7 @@ use super::super::error::FsiError;
 use super::super::operators::Operators;
 use super::super::step_solver::StepSolver;
 use super::basis;
+use super::error::ReducedError;
 use crate::fem::LinearSolverKind;
 
 /// Factor entries above which the levels stay on one thread when the
@@ -119,7 +120,10 @@ pub(super) fn at_levels(
             results.push(run_worker(problem, Held::Caller(lu, eta_level), &tasks[0]));
             for h in handles {
                 results.push(h.join().unwrap_or_else(|_| {
-                    Err(FsiError::Reduced("a Krylov worker thread panicked".into()))
+                    Err(ReducedError::ThreadPanicked {
+                        task: "Krylov worker",
+                    }
+                    .into())
                 }));
             }
         });

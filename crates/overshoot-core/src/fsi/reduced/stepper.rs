@@ -7,8 +7,12 @@ use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 
 use super::super::error::FsiError;
 use super::super::locate::FitMoments;
-use super::super::output::{EnergyStep, FieldFrame, FsiOutput, LensPose, ProbeSample, RunControl};
+use super::super::output::{
+    EnergyFlow, EnergyStep, FieldFrame, FsiOutput, LensPose, ProbeSample, RunControl,
+};
+use super::super::run_loop::{PollAt, StepPlan, run_steps};
 use super::ReducedSolver;
+use super::error::ReducedError;
 use super::project::ReducedOperators;
 
 /// Cholesky factor of `I/Δt + θ(A_r + η D_r) + θ²Δt K_r` (symmetric
@@ -24,9 +28,10 @@ pub(super) fn step_matrix(
         + theta * (&ops.a + eta_pa_s * &ops.d)
         + (theta * theta * dt_s) * &ops.k;
     s.cholesky().ok_or_else(|| {
-        FsiError::Reduced(format!(
-            "the reduced step matrix at damping level {eta_pa_s} Pa·s is not positive definite"
-        ))
+        ReducedError::StepMatrixIndefinite {
+            level_pa_s: eta_pa_s,
+        }
+        .into()
     })
 }
 
@@ -46,18 +51,15 @@ impl ReducedSolver {
             &st.b + th * (&st.b - &st.b_prev)
         };
         let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
-        if let Some(d) = self.params.damping.as_ref().filter(|_| !self.fixed_level)
-            && (eta > self.eta_level || eta < self.eta_level / (1.0 + d.level_tolerance))
-        {
-            self.eta_level = eta * (1.0 + 0.5 * d.level_tolerance);
+        if self.band.follow(eta) {
             let c = Instant::now();
-            self.step_factor = step_matrix(&self.ops, dt, th, self.eta_level)?;
+            self.step_factor = step_matrix(&self.ops, dt, th, self.band.level_pa_s)?;
             self.output.stats.factor_s += c.elapsed().as_secs_f64();
             self.output.stats.factorisations += 1;
         }
         let ops = &self.ops;
         let st = &self.state;
-        let eta_l = self.eta_level;
+        let eta_l = self.band.level_pa_s;
         let mut forces =
             means.alpha_rad_s2 * &ops.f_alpha + means.omega_sq_rad2_s2 * &ops.f_centrifugal;
         if omega != 0.0 {
@@ -86,19 +88,16 @@ impl ReducedSolver {
         let viscous_j = dt * bth.dot(&(&ops.a * &bth));
         let damping_j = dt * (eta_l * bth.dot(&(&ops.d * &bth)) + bth.dot(&damp_expl));
         let body_work_j = dt * bth.dot(&body);
-        let residual_j =
-            (kinetic_j - kinetic0) + (elastic_j - elastic0) + viscous_j + damping_j - body_work_j;
-        let rec = EnergyStep {
-            t_s: t1,
-            kinetic_j,
-            elastic_j,
-            viscous_j,
-            damping_j,
-            body_work_j,
-            wall_work_j: 0.0,
-            convection_j: 0.0,
-            residual_j,
-        };
+        // the same flows as the full solver's core (no walls or convection
+        // in the reduced model; no term with a load is projected)
+        let flows = vec![
+            EnergyFlow::dissipated("viscous_j", viscous_j),
+            EnergyFlow::dissipated("damping_j", damping_j),
+            EnergyFlow::supplied("body_work_j", body_work_j),
+            EnergyFlow::supplied("wall_work_j", 0.0),
+            EnergyFlow::dissipated("convection_j", 0.0),
+        ];
+        let rec = EnergyStep::close(t1, (kinetic_j, elastic_j), (kinetic0, elastic0), flows);
         let next_step = st.step + 1;
         self.state.b_prev = std::mem::replace(&mut self.state.b, b1);
         self.state.a = a1;
@@ -112,7 +111,7 @@ impl ReducedSolver {
         {
             return Err(self.diverged(t1, why));
         }
-        self.output.energy.push(rec);
+        self.output.energy.push(rec.clone());
         self.output.stats.steps += 1;
         self.output.stats.step_s += clock.elapsed().as_secs_f64();
         Ok(rec)
@@ -172,31 +171,28 @@ impl ReducedSolver {
         mut sink: Option<&mut dyn FnMut(&FieldFrame)>,
     ) -> Result<FsiOutput, FsiError> {
         let clock = Instant::now();
-        let tp = &self.params.time;
-        let n_steps = ((tp.end_s - self.state.t_s) / tp.dt_s).round().max(0.0) as usize;
-        let every = ((tp.output_interval_s / tp.dt_s).round() as usize).max(1);
+        let plan = StepPlan::new(&self.params.time, self.state.t_s);
         if self.state.step == 0 {
             self.record();
             if let Some(s) = sink.as_mut() {
                 s(&self.frame());
             }
         }
-        for k in 1..=n_steps {
-            self.step()?;
-            if self.state.step.is_multiple_of(every) || k == n_steps {
-                self.record();
-                if let Some(s) = sink.as_mut() {
-                    s(&self.frame());
+        run_steps(
+            self,
+            plan,
+            control,
+            PollAt::EveryStep,
+            |s| s.step().map(drop),
+            |s| {
+                s.record();
+                if let Some(sink) = sink.as_mut() {
+                    sink(&s.frame());
                 }
-            }
-            control.progress(k as f64 / n_steps as f64, self.state.t_s);
-            if control.cancelled() {
-                return Err(FsiError::Cancelled {
-                    t_s: self.state.t_s,
-                    step: self.state.step,
-                });
-            }
-        }
+                Ok(())
+            },
+            |s| (s.state.t_s, s.state.step),
+        )?;
         self.output.stats.total_s += clock.elapsed().as_secs_f64();
         Ok(self.output.clone())
     }

@@ -7,6 +7,7 @@ use crate::fsi::{FsiError, FsiSolver, NoControl};
 use crate::mesh::TriMesh;
 use crate::study::history_deviation::{CameraSampling, HistoryDeviation, pose_deviation};
 
+use super::error::ReducedError;
 use super::{ReducedOptions, ReducedSolver};
 
 /// The toy eye turned by the paper's trapezoid (90°, 1700 °/s), damping
@@ -131,7 +132,9 @@ fn reduced_model_refuses_what_it_does_not_represent() {
         ),
     ] {
         match ReducedSolver::new(&mesh, p, &ReducedOptions::default()) {
-            Err(FsiError::Reduced(m)) => assert!(m.contains(what), "{m}"),
+            Err(FsiError::Reduced(ReducedError::OutOfScope { what: m })) => {
+                assert!(m.contains(what), "{m}")
+            }
             other => panic!("{what}: expected a refusal, got {:?}", other.err()),
         }
     }
@@ -141,7 +144,7 @@ fn reduced_model_refuses_what_it_does_not_represent() {
     };
     assert!(matches!(
         ReducedSolver::new(&mesh, params.clone(), &bad),
-        Err(FsiError::Reduced(_))
+        Err(FsiError::Reduced(ReducedError::BadOptions { .. }))
     ));
     let bad = ReducedOptions {
         shift_steps: vec![12.0, f64::NAN],
@@ -149,7 +152,7 @@ fn reduced_model_refuses_what_it_does_not_represent() {
     };
     assert!(matches!(
         ReducedSolver::new(&mesh, params, &bad),
-        Err(FsiError::Reduced(_))
+        Err(FsiError::Reduced(ReducedError::BadOptions { .. }))
     ));
 }
 
