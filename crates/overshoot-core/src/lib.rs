@@ -16,6 +16,7 @@
 //! Frames: see `ARCHITECTURE.md` ("Frames and signs").
 
 pub mod atomic_io;
+pub mod case;
 pub mod diagnosis;
 pub mod fem;
 pub mod fit;
@@ -32,3 +33,4 @@ pub mod scene;
 pub mod signal;
 pub mod study;
 pub mod synth;
+pub mod verification;

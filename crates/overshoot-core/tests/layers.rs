@@ -11,8 +11,8 @@
 //! 2 mesh
 //! 3 fem
 //! 4 fsi
-//! 5 optics, signal
-//! 6 imaging, study
+//! 5 optics, signal, verification   (verification: the fsi benchmark catalogue)
+//! 6 imaging, study, case   (case: the solver case-file format)
 //! 7 model
 //! 8 synth, fit
 //! ```
@@ -31,6 +31,8 @@ const LAYERS: &[(&str, u32)] = &[
     ("fsi", 4),
     ("optics", 5),
     ("signal", 5),
+    ("verification", 5),
+    ("case", 6),
     ("imaging", 6),
     ("study", 6),
     ("model", 7),

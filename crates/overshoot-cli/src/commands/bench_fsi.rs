@@ -15,8 +15,8 @@ use super::bench_fsi_porcine::{PorcinePreset, PorcineSweep};
 use anyhow::Result;
 use clap::Args;
 use overshoot_core::fem::{LinearSolverKind, SparseLdlt, SparseLu};
-use overshoot_core::fsi::benchmarks::eye_checks;
 use overshoot_core::fsi::{FsiSolver, RotationProfile};
+use overshoot_core::verification::eye_checks;
 
 #[derive(Args)]
 pub struct BenchFsiArgs {

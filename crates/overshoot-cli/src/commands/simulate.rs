@@ -5,7 +5,7 @@
 //!
 //! The argument is either an eye **scene** (meshed with `--preset` by the
 //! built-in eye mesher and mapped by `fsi::from_scene`) or a **case file**
-//! (`fsi::case`, e.g. `scenes/benchmarks/*.toml`; the mesh is in the file,
+//! (`case`, e.g. `scenes/benchmarks/*.toml`; the mesh is in the file,
 //! `--preset` does not apply). Case files with `[[references]]` also print
 //! each result beside its published value; `--check` makes a result outside
 //! its tolerance an error (exit code 1).
@@ -16,8 +16,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
+use overshoot_core::case::{Case, SolveMode, is_case_file, run_case};
 use overshoot_core::fsi::RunControl;
-use overshoot_core::fsi::case::{Case, SolveMode, is_case_file, run_case};
 use serde_json::{Map, Value};
 
 use super::simulate_output::{VtuSeries, summarise, write, write_csvs};

@@ -99,7 +99,7 @@
 //! quasi-static steps (CSM1) use the LU back end. **Limitation:** the
 //! Kelvin–Voigt damping acts on `sym ∇v`, which is not objective (a rigid
 //! rotation rate about a rotated state is damped), see
-//! [`benchmarks::turek_hron_csm`].
+//! [`crate::verification::turek_hron_csm`].
 //!
 //! ## Model terms ([`terms`])
 //!
@@ -183,8 +183,6 @@
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod benchmarks;
-pub mod case;
 pub mod damping_band;
 pub mod error;
 pub mod from_scene;

@@ -272,9 +272,9 @@ impl FsiOutput {
 
 #[cfg(test)]
 mod pose_sign_tests {
-    use crate::fsi::benchmarks::eye_checks;
     use crate::fsi::rotation::RotationProfile;
     use crate::fsi::solver::FsiSolver;
+    use crate::verification::eye_checks;
 
     /// The solver's `dec_mm` is along the optical axis turned by +90° (−x of
     /// the eye); `dec_plus_x_mm` — what the optics, synth and purkinje-trace

@@ -398,13 +398,13 @@ impl StepSolver {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fsi::benchmarks::channel_mesh::{ChannelResolution, channel_mesh};
-    use crate::fsi::benchmarks::eye_checks;
-    use crate::fsi::benchmarks::turek_hron::channel_params;
     use crate::fsi::params::FsiParams;
     use crate::fsi::rotation::RotationProfile;
     use crate::fsi::solver::FsiSolver;
     use crate::mesh::TriMesh;
+    use crate::verification::channel_mesh::{ChannelResolution, channel_mesh};
+    use crate::verification::eye_checks;
+    use crate::verification::turek_hron::channel_params;
 
     fn run(
         mesh: &TriMesh,

@@ -1,11 +1,11 @@
 //! The reduced model against the full solver on the toy eye.
 
-use crate::fsi::benchmarks::eye_checks;
 use crate::fsi::params::{DampingParams, FsiParams};
 use crate::fsi::rotation::RotationProfile;
 use crate::fsi::{FsiError, FsiSolver, NoControl};
 use crate::mesh::TriMesh;
 use crate::study::history_deviation::{CameraSampling, HistoryDeviation, pose_deviation};
+use crate::verification::eye_checks;
 
 use super::error::ReducedError;
 use super::{ReducedOptions, ReducedSolver};

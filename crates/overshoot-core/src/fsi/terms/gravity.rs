@@ -12,7 +12,7 @@
 //!   turns about a vertical axis, so there it is 0).
 //! * Energy: its work is the flow `gravity_work_j` (supplied).
 //! * Reduced model: not projected (refused).
-//! * Verified on Turek–Hron CSM1 (`fsi::benchmarks::turek_hron_csm`) and
+//! * Verified on Turek–Hron CSM1 (`verification::turek_hron_csm`) and
 //!   the hydrostatic and free-fall tests of `fsi::gravity_tests`.
 
 use serde::{Deserialize, Serialize};

@@ -1,13 +1,13 @@
 //! Case files: the shipped benchmark files build exactly the problems of
-//! `fsi::benchmarks`, and bad files give `file:line:` errors.
+//! `verification`, and bad files give `file:line:` errors.
 
 use std::path::{Path, PathBuf};
 
 use super::*;
 use crate::fem::P2Space;
-use crate::fsi::benchmarks::{channel_mesh, eye_checks, spin_up, turek_hron};
 use crate::fsi::params::{BoundaryCondition, FsiParams, TimeParams};
 use crate::mesh::TriMesh;
+use crate::verification::{channel_mesh, eye_checks, spin_up, turek_hron};
 
 pub(crate) fn benchmark_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -358,7 +358,7 @@ fn pretension_and_geometric_nonlinearity_reach_the_params() {
 
 /// Turek–Hron CSM1 from its case file (gravity ramped on, St. Venant–
 /// Kirchhoff, LU): both tip references within their 1 % (measured 0.36 %
-/// and 0.20 %, see `fsi::benchmarks::turek_hron_csm`).
+/// and 0.20 %, see `verification::turek_hron_csm`).
 #[test]
 fn csm1_file_meets_its_references() {
     let case = load("turek_hron_csm1.toml");

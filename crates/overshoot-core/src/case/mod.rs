@@ -21,6 +21,10 @@
 //! * [`run`] — transient or steady run, per-group forces, result keys.
 //! * [`reference`] — result keys and the comparison with references.
 
+// Numeric kernels index several arrays by the same dof index on purpose;
+// `!(x > 0.0)` also rejects NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod build;
 pub mod error;
 pub mod format;

@@ -13,7 +13,6 @@ use super::format::{
 };
 use crate::fem::P2Space;
 use crate::fem::test_meshes;
-use crate::fsi::benchmarks::{channel_mesh, eye_checks};
 use crate::fsi::params::{
     BoundaryCondition, DampingParams, FsiParams, Gravity, LensPoseParams, Material, ParamError,
     Probe, RegionParams, RegionPrestress, TimeParams, VelocityProfile,
@@ -23,6 +22,7 @@ use crate::fsi::steady_fsi::SteadyFsiControls;
 use crate::mesh::{RegionKind, TriMesh};
 use crate::scene::find_line;
 use crate::scene::quantity::{Dimension, Quantity};
+use crate::verification::{channel_mesh, eye_checks};
 
 /// How the problem is solved.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -200,7 +200,7 @@ fn build_mesh(ctx: &Ctx, spec: &MeshSpec) -> Result<TriMesh, CaseError> {
                     "1 … 2000 cells along the flag, 1 … 200 across".into(),
                 ));
             }
-            Ok(crate::fsi::benchmarks::turek_hron_csm::csm_flag_mesh(
+            Ok(crate::verification::turek_hron_csm::csm_flag_mesh(
                 *cells_x, *cells_y,
             ))
         }

@@ -12,6 +12,10 @@
 //!   Venant–Kirchhoff at large deflection).
 //! * [`eye_checks`]: rigid-body sanity checks (no rotation, glued lens).
 
+// Numeric kernels index several arrays by the same dof index on purpose;
+// `!(x > 0.0)` also rejects NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod bessel;
 pub mod channel_mesh;
 pub mod eye_checks;

@@ -211,7 +211,7 @@ fn dof_sides(s: &FsiSolver) -> Vec<bool> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fsi::benchmarks::mms::orders;
+    use crate::verification::mms::orders;
 
     #[test]
     fn tractions_balance_on_the_interface() {

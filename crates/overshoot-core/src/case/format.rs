@@ -59,7 +59,7 @@ pub type PointSpec = [Quantity<Length>; 2];
 #[derive(Clone, Debug, Deserialize)]
 #[serde(tag = "source", rename_all = "snake_case", deny_unknown_fields)]
 pub enum MeshSpec {
-    /// The Turek–Hron channel mesher (`fsi::benchmarks::channel_mesh`):
+    /// The Turek–Hron channel mesher (`verification::channel_mesh`):
     /// regions `fluid` (+ `bar` with `with_bar`), boundaries `inlet`,
     /// `outlet`, `walls`, `cylinder`, `bar`.
     TurekHronChannel {
@@ -80,7 +80,7 @@ pub enum MeshSpec {
         curved: Vec<CircleSpec>,
     },
     /// The Turek–Hron flag alone (CSM tests,
-    /// `fsi::benchmarks::turek_hron_csm`): `cells_x × cells_y` cells,
+    /// `verification::turek_hron_csm`): `cells_x × cells_y` cells,
     /// region `flag`, boundaries `bottom`, `right`, `top`, `left` (the
     /// cylinder arc, to be clamped); tip point A = (0.6, 0.2) m.
     TurekHronFlag { cells_x: usize, cells_y: usize },
@@ -94,7 +94,7 @@ pub enum MeshSpec {
         #[serde(default)]
         curved: Vec<CircleSpec>,
     },
-    /// The toy eye of `fsi::benchmarks::eye_checks` (regions `vitreous`,
+    /// The toy eye of `verification::eye_checks` (regions `vitreous`,
     /// `lens`, `sclera`, `zonules`; boundary `wall`).
     ToyEye {
         rings: usize,
