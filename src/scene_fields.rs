@@ -12,8 +12,9 @@
 //! beside it; typing a bare number keeps that unit, typing `"12000 kPa"`
 //! switches unit.
 
+use overshoot_core::fsi::terms::gravity::ENTRY as GRAVITY;
 use overshoot_core::scene::quantity::{
-    Density, Dimension, Length, Pressure, Quantity, Time, Viscosity,
+    Acceleration, Angle, Density, Dimension, Length, Pressure, Quantity, Time, Viscosity,
 };
 use overshoot_core::scene::{MeshPreset, Scene, SceneError};
 
@@ -597,6 +598,27 @@ pub fn field_groups() -> Vec<FieldGroup> {
                 ),
             ],
         },
+        // the solver's model terms with scene values of their own; the help
+        // is the term's own (`fsi::terms`, also `overshoot-cli terms`)
+        FieldGroup {
+            title: "Model terms",
+            fields: vec![
+                quantity_field!(
+                    "effects.gravity",
+                    "In-plane gravity",
+                    GRAVITY.scene_keys[0].help,
+                    Acceleration,
+                    |s| s.effects.gravity
+                ),
+                quantity_field!(
+                    "effects.gravity_direction",
+                    "Gravity direction",
+                    GRAVITY.scene_keys[1].help,
+                    Angle,
+                    |s| s.effects.gravity_direction
+                ),
+            ],
+        },
     ]
 }
 
@@ -662,6 +684,19 @@ mod tests {
         let s = apply_edit(&scene, &field("damping.level_tolerance"), "0.1").unwrap();
         assert!((s.damping.level_tolerance - 0.1).abs() < 1e-15);
         assert!(apply_edit(&scene, &field("damping.level_tolerance"), "-1").is_err());
+    }
+
+    #[test]
+    fn in_plane_gravity_is_editable_with_its_terms_help_and_range() {
+        let scene = Scene::porcine_default();
+        let f = field("effects.gravity");
+        assert_eq!(f.help, GRAVITY.scene_keys[0].help);
+        let s = apply_edit(&scene, &f, "9.81 m/s^2").unwrap();
+        assert!((s.effects.gravity.si() - 9.81).abs() < 1e-12);
+        let e = apply_edit(&scene, &f, "-1 m/s^2").unwrap_err();
+        assert!(e.contains("out of range"), "{e}");
+        let d = apply_edit(&s, &field("effects.gravity_direction"), "0 deg").unwrap();
+        assert_eq!(d.effects.gravity_m_s2(), Some([9.81, 0.0]));
     }
 
     #[test]
