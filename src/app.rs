@@ -18,6 +18,7 @@
 use crate::command::Command;
 use crate::experiment_view::ExperimentView;
 use crate::file_dialog::{DialogPurpose, FileDialogs};
+use crate::lab::{LabView, LabWorld};
 use crate::mesh_source::MeshProduct;
 use crate::mesh_view::{self, MeshView, MeshViewSettings, ViewStatus};
 use crate::optics_view::{FollowedPose, OpticsView};
@@ -25,8 +26,8 @@ use crate::panels::menu_bar::MenuInfo;
 use crate::panels::status_bar::StatusInfo;
 use crate::panels::{MenuBar, Message, SceneEditor, StatusBar};
 use crate::recent::RecentFiles;
+use crate::remesh::{RemeshWorker, WorkerEvent};
 use crate::simulation::{RunInputs, Simulation};
-use crate::worker::{RemeshWorker, WorkerEvent};
 use overshoot_core::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -39,7 +40,39 @@ pub struct AppOptions {
     /// Leave wall-clock timings out of the status texts, so image snapshots
     /// do not depend on the machine's speed.
     pub hide_timings: bool,
+    /// Start in this workspace (`None`: the lab when a recording is open,
+    /// else the model workspace).
+    pub workspace: Option<Workspace>,
+    /// How the lab builds its fast model (`None`: the defaults, coarse
+    /// preset; tests give a tiny model).
+    pub lab: Option<crate::lab::fast_model::FastModelSettings>,
 }
+
+impl AppOptions {
+    /// The defaults, starting in the model workspace (scene editor, mesh,
+    /// timeline, Optics | Experiment tabs) whether or not a recording is open.
+    pub fn model_workspace() -> Self {
+        Self {
+            workspace: Some(Workspace::Model),
+            ..Self::default()
+        }
+    }
+}
+
+/// The app's workspaces.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Workspace {
+    /// Model and recording side by side (`lab`): the default once a
+    /// recording is open.
+    #[default]
+    Lab,
+    /// The scene editor, the mesh view with the simulation timeline, and
+    /// the Optics | Experiment tabs.
+    Model,
+}
+
+/// Scene edits kept for Undo.
+const UNDO_DEPTH: usize = 100;
 
 const VIEW_SETTINGS_KEY: &str = "overshoot.mesh_view";
 
@@ -87,6 +120,10 @@ pub struct OvershootApp {
     confirm_discard: Option<Command>,
     /// The simulation: its worker, the last run, the timeline.
     simulation: Simulation,
+    workspace: Workspace,
+    lab: LabView,
+    /// Earlier scenes, newest last, with what changed (Edit > Undo).
+    undo: Vec<(Scene, bool, String)>,
 }
 
 impl OvershootApp {
@@ -134,7 +171,18 @@ impl OvershootApp {
             hide_timings: options.hide_timings,
             confirm_discard: None,
             simulation: Simulation::default(),
+            workspace: Workspace::Model,
+            lab: LabView::new(options.lab.clone().unwrap_or_default()),
+            undo: Vec::new(),
         };
+        app.workspace =
+            options
+                .workspace
+                .unwrap_or(if app.experiment_view.recording_path().is_some() {
+                    Workspace::Lab
+                } else {
+                    Workspace::Model
+                });
         if let Some(path) = options.scene_path {
             app.commands.push(Command::OpenScene(path));
         }
@@ -232,6 +280,27 @@ impl OvershootApp {
         }
     }
 
+    pub fn workspace(&self) -> Workspace {
+        self.workspace
+    }
+
+    pub fn set_workspace(&mut self, workspace: Workspace) {
+        self.workspace = workspace;
+    }
+
+    pub fn lab(&self) -> &LabView {
+        &self.lab
+    }
+
+    pub fn lab_mut(&mut self) -> &mut LabView {
+        &mut self.lab
+    }
+
+    /// How many scene edits Undo can take back.
+    pub fn undo_depth(&self) -> usize {
+        self.undo.len()
+    }
+
     pub fn lab_tab(&self) -> LabTab {
         self.lab_tab
     }
@@ -279,6 +348,17 @@ impl OvershootApp {
         self.simulation.shortcuts(ui, &mut self.commands);
         self.simulation.advance(&ctx);
 
+        if self.workspace == Workspace::Lab {
+            let sim_stale = self.simulation_is_stale();
+            let mut world = LabWorld {
+                scene: &self.scene,
+                experiment: &mut self.experiment_view,
+                simulation: &self.simulation,
+                sim_stale,
+            };
+            self.lab.tick(&ctx, &mut world, &mut self.commands);
+        }
+
         let remeshing = self.worker.progress();
         egui::Panel::top("menu_bar").show(ui, |ui| {
             self.menu.ui(
@@ -308,6 +388,118 @@ impl OvershootApp {
                 &mut self.commands,
             );
         });
+        egui::Panel::top("workspace_bar").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.label("Workspace:");
+                ui.selectable_value(&mut self.workspace, Workspace::Lab, "Lab")
+                    .on_hover_text("model and recording side by side on one time axis; live parameters, fit, diagnose");
+                ui.selectable_value(&mut self.workspace, Workspace::Model, "Model")
+                    .on_hover_text("scene editor, mesh view and simulation timeline, Optics and Experiment tabs");
+                ui.separator();
+                if ui
+                    .add_enabled(!self.undo.is_empty(), egui::Button::new("Undo"))
+                    .on_hover_text(match self.undo.last() {
+                        Some((_, _, change)) => format!("undo: {change} (Ctrl+Z)"),
+                        None => "nothing to undo".to_string(),
+                    })
+                    .clicked()
+                {
+                    self.commands.push(Command::UndoScene);
+                }
+            });
+        });
+        if self.workspace == Workspace::Lab {
+            self.lab_layout(ui, remeshing);
+        } else {
+            self.model_layout(ui, remeshing);
+        }
+
+        self.discard_dialog(&ctx);
+
+        let commands = std::mem::take(&mut self.commands);
+        for command in commands {
+            self.apply(command, &ctx);
+        }
+        if self.remesh_requested {
+            self.remesh_requested = false;
+            self.start_remesh(&ctx);
+        }
+        self.update_title(&ctx);
+    }
+
+    /// The lab workspace: controls left, frames and mesh above, the time axis below.
+    fn lab_layout(&mut self, ui: &mut egui::Ui, remeshing: Option<crate::worker::JobProgress>) {
+        let sim_stale = self.simulation_is_stale();
+        egui::Panel::left("lab_controls")
+            .resizable(true)
+            .default_size(390.0)
+            .min_size(300.0)
+            .show(ui, |ui| {
+                let world = LabWorld {
+                    scene: &self.scene,
+                    experiment: &mut self.experiment_view,
+                    simulation: &self.simulation,
+                    sim_stale,
+                };
+                self.lab.controls_ui(ui, &world, &mut self.commands);
+            });
+        egui::Panel::bottom("lab_timeline")
+            .resizable(true)
+            .default_size(430.0)
+            .min_size(200.0)
+            .show(ui, |ui| {
+                let world = LabWorld {
+                    scene: &self.scene,
+                    experiment: &mut self.experiment_view,
+                    simulation: &self.simulation,
+                    sim_stale,
+                };
+                self.lab.timeline_ui(ui, &world);
+            });
+        if self.mesh_view.settings.color_mode == crate::command::ColorMode::VonMises && !sim_stale {
+            self.simulation.prepare_von_mises();
+        }
+        egui::CentralPanel::default_margins().show(ui, |ui| {
+            let height = (ui.available_height() - 40.0).max(120.0);
+            ui.columns(3, |cols| {
+                self.lab
+                    .recorded_frame_ui(&mut cols[0], &mut self.experiment_view, height);
+                self.lab.simulated_frame_ui(&mut cols[1], height);
+                cols[2].strong("Deformed mesh").on_hover_text(
+                    "the full FE run's stored frame nearest to the cursor; the fast model gives the lens pose only",
+                );
+                self.mesh_view_ui(&mut cols[2], remeshing, sim_stale);
+            });
+        });
+    }
+
+    /// The mesh view with the simulation's cursor frame.
+    fn mesh_view_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        remeshing: Option<crate::worker::JobProgress>,
+        sim_stale: bool,
+    ) {
+        let stale = (!self.mesh_is_current && remeshing.is_none() && self.mesh.is_some())
+            .then_some("the mesh is of an earlier scene (Mesh > Remesh now)");
+        let (field, simulation_note) = match self.simulation.field_state(sim_stale) {
+            Ok(field) => (Some(field), None),
+            Err(why) => (None, Some(why)),
+        };
+        self.mesh_view.ui(
+            ui,
+            self.mesh.as_deref().map(|m| (m, self.mesh_generation)),
+            field,
+            ViewStatus {
+                remeshing,
+                error: self.mesh_error.as_deref().or(stale),
+                simulation_note,
+            },
+        );
+    }
+
+    /// The model workspace (the layout in the module doc).
+    fn model_layout(&mut self, ui: &mut egui::Ui, remeshing: Option<crate::worker::JobProgress>) {
         let followed = self.followed_pose();
         egui::Panel::right("lab_panel")
             .resizable(true)
@@ -343,35 +535,8 @@ impl OvershootApp {
             self.simulation.prepare_von_mises();
         }
         egui::CentralPanel::default_margins().show(ui, |ui| {
-            let stale = (!self.mesh_is_current && remeshing.is_none() && self.mesh.is_some())
-                .then_some("the mesh is of an earlier scene (Mesh > Remesh now)");
-            let (field, simulation_note) = match self.simulation.field_state(sim_stale) {
-                Ok(field) => (Some(field), None),
-                Err(why) => (None, Some(why)),
-            };
-            self.mesh_view.ui(
-                ui,
-                self.mesh.as_deref().map(|m| (m, self.mesh_generation)),
-                field,
-                ViewStatus {
-                    remeshing,
-                    error: self.mesh_error.as_deref().or(stale),
-                    simulation_note,
-                },
-            );
+            self.mesh_view_ui(ui, remeshing, sim_stale);
         });
-
-        self.discard_dialog(&ctx);
-
-        let commands = std::mem::take(&mut self.commands);
-        for command in commands {
-            self.apply(command, &ctx);
-        }
-        if self.remesh_requested {
-            self.remesh_requested = false;
-            self.start_remesh(&ctx);
-        }
-        self.update_title(&ctx);
     }
 
     /// Whether the "discard unsaved changes?" question is on screen.
@@ -415,6 +580,10 @@ impl OvershootApp {
         use egui::{Key, KeyboardShortcut, Modifiers};
         let open = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
         let save = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
+        let undo = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
+        if ui.input_mut(|i| i.consume_shortcut(&undo)) {
+            self.commands.push(Command::UndoScene);
+        }
         if ui.input_mut(|i| i.consume_shortcut(&open)) {
             self.commands.push(Command::OpenSceneDialog);
         }
@@ -510,12 +679,17 @@ impl OvershootApp {
         };
         match command {
             Command::SetScene { scene, change } => {
-                self.scene = *scene;
+                let previous = std::mem::replace(&mut self.scene, *scene);
+                self.undo.push((previous, self.dirty, change.clone()));
+                if self.undo.len() > UNDO_DEPTH {
+                    self.undo.remove(0);
+                }
                 self.dirty = true;
                 self.status.message = Some(Message::info(format!("{change}; remeshing")));
                 self.remesh_requested = true;
             }
             Command::NewDefaultScene => {
+                self.undo.clear();
                 self.scene = Scene::porcine_default();
                 self.scene_path = None;
                 self.dirty = false;
@@ -534,6 +708,7 @@ impl OvershootApp {
             }
             Command::OpenScene(path) => match Scene::load(&path) {
                 Ok(scene) => {
+                    self.undo.clear();
                     self.scene = scene;
                     self.dirty = false;
                     self.recent.push(&path);
@@ -596,6 +771,16 @@ impl OvershootApp {
                 self.apply_confirmed(*command, ctx);
             }
             Command::KeepEditing => self.confirm_discard = None,
+            Command::UndoScene => match self.undo.pop() {
+                Some((scene, dirty, change)) => {
+                    self.scene = scene;
+                    self.dirty = dirty;
+                    self.editor.reset();
+                    self.remesh_requested = true;
+                    self.status.message = Some(Message::info(format!("undone: {change}")));
+                }
+                None => self.status.message = Some(Message::info("nothing to undo")),
+            },
             Command::Simulation(command) => {
                 // Only Run uses the inputs; making them is two clones (scene, Arc).
                 let inputs = self.run_inputs();

@@ -61,6 +61,8 @@ pub enum Command {
     DiscardChangesAnd(Box<Command>),
     /// Keep the edited scene: forget the command that asked to replace it.
     KeepEditing,
+    /// Go back to the scene before the last `SetScene` (Ctrl+Z).
+    UndoScene,
     /// Run, cancel, scrub or play the simulation.
     Simulation(crate::simulation::SimCommand),
     /// Ask for a recording (a file, or a folder of frames) with a dialog, then open it.

@@ -18,7 +18,12 @@
 //! - [`panels`]: one struct per panel (menu bar, scene editor, status bar).
 //! - [`mesh_view`]: the central mesh view, drawn by a wgpu paint callback.
 //! - [`mesh_source`]: the one function that turns a scene into view data.
-//! - [`worker`]: remeshing off the UI thread with progress and cancel.
+//! - [`worker`]: the one background job type (progress, cancel, latest
+//!   wins); [`remesh`] runs the mesher on it.
+//! - [`lab`]: the lab workspace — recorded and simulated frames, the mesh
+//!   and one time axis; live parameters on the fast model; fit and
+//!   diagnosis in the app.
+//! - [`trace_plot`]: the one reusable plot of any number of traces.
 //! - [`simulation`]: the FSI run off the UI thread (progress, cancel), its
 //!   stored frames under a memory budget, and the timeline panel with the
 //!   lens-pose plots.
@@ -33,13 +38,16 @@ pub mod app;
 pub mod command;
 pub mod experiment_view;
 pub mod file_dialog;
+pub mod lab;
 pub mod mesh_source;
 pub mod mesh_view;
 pub mod optics_view;
 pub mod panels;
 pub mod recent;
+pub mod remesh;
 pub mod scene_fields;
 pub mod simulation;
+pub mod trace_plot;
 pub mod worker;
 
 pub use app::{AppOptions, OvershootApp};

@@ -23,7 +23,7 @@ fn snapshot_options() -> SnapshotOptions {
 
 #[test]
 fn replacing_an_edited_scene_asks_first() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_mesh(&mut harness, 0);
     type_into_field(&mut harness, "Lens thickness", "7.1");
     assert!(harness.state().is_dirty());
@@ -51,13 +51,13 @@ fn replacing_an_edited_scene_asks_first() {
 fn snapshot_app() -> AppOptions {
     AppOptions {
         hide_timings: true,
-        ..AppOptions::default()
+        ..AppOptions::model_workspace()
     }
 }
 
 #[test]
 fn opens_the_default_scene_and_shows_its_mesh() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_mesh(&mut harness, 0);
     let app = harness.state();
     assert_eq!(
@@ -75,7 +75,7 @@ fn opens_the_default_scene_and_shows_its_mesh() {
 
 #[test]
 fn editing_a_value_remeshes_and_the_mesh_changes() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_mesh(&mut harness, 0);
     let before = harness.state().mesh().unwrap().mesh.clone();
     let generation = harness.state().mesh_generation();
@@ -103,7 +103,7 @@ fn editing_a_value_remeshes_and_the_mesh_changes() {
 
 #[test]
 fn a_value_in_a_unit_of_another_dimension_is_refused_with_its_message() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_mesh(&mut harness, 0);
     let scene_before = harness.state().scene().clone();
     let generation = harness.state().mesh_generation();
@@ -127,7 +127,7 @@ fn a_value_in_a_unit_of_another_dimension_is_refused_with_its_message() {
 
 #[test]
 fn out_of_range_and_inconsistent_values_are_refused() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_mesh(&mut harness, 0);
     let scene_before = harness.state().scene().clone();
 
@@ -157,7 +157,7 @@ fn out_of_range_and_inconsistent_values_are_refused() {
 
 #[test]
 fn a_remesh_can_be_cancelled_and_the_last_mesh_stays() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_mesh(&mut harness, 0);
     let generation = harness.state().mesh_generation();
     // The paper preset (~48k elements) takes long enough to be cancelled.
@@ -211,7 +211,7 @@ fn save_open_recent_and_a_broken_file() {
     let dir = std::env::temp_dir().join(format!("overshoot-gui-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("edited.toml");
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_mesh(&mut harness, 0);
     type_into_field(&mut harness, "Lens thickness", "7.1");
     harness
@@ -280,7 +280,7 @@ fn snapshot_refused_value() {
 
 #[test]
 fn pointer_clicks_reach_the_view_toolbar() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_mesh(&mut harness, 0);
     harness.get_by_label("Quality").click();
     harness.run_steps(3);

@@ -44,7 +44,7 @@ fn wait_for_frame(harness: &mut Harness, index: usize) {
 
 #[test]
 fn moving_the_tilt_slider_changes_the_dx_shown() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     assert_eq!(harness.state().lab_tab(), LabTab::Optics);
     wait_for_optics(&mut harness);
     let before = harness.state().optics_view().frame().unwrap();
@@ -86,7 +86,7 @@ fn moving_the_tilt_slider_changes_the_dx_shown() {
 
 #[test]
 fn dragging_through_many_poses_shows_the_last_one() {
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_optics(&mut harness);
     // Many poses in a row, one per frame, faster than they can be traced.
     for k in 1..=20 {
@@ -110,7 +110,7 @@ fn dragging_through_many_poses_shows_the_last_one() {
 fn a_recording_opens_on_frame_0_with_overlays_and_scrubs() {
     let dir = temp_dir("scrub");
     write_recording(&dir, 12, true);
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     open_recording(&mut harness, &dir);
     wait_for_frame(&mut harness, 0);
     let view = harness.state().experiment_view();
@@ -175,7 +175,7 @@ fn a_recording_opens_on_frame_0_with_overlays_and_scrubs() {
 fn analyze_completes_and_plots_the_trace_with_its_features() {
     let dir = temp_dir("analyze");
     write_recording(&dir, FRAMES, true);
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     open_recording(&mut harness, &dir);
     wait_for_frame(&mut harness, 0);
     harness.get_by_label("Analyze").click_accesskit();
@@ -225,7 +225,7 @@ fn analyze_completes_and_plots_the_trace_with_its_features() {
 fn analyze_can_be_cancelled_and_keeps_the_frames_done() {
     let dir = temp_dir("cancel");
     write_recording(&dir, FRAMES, false);
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     open_recording(&mut harness, &dir);
     wait_for_frame(&mut harness, 0);
     // Cancel at once (the button): the analysis stops after the batch it is
@@ -261,7 +261,7 @@ fn a_corrupt_frame_shows_its_error_and_the_other_frames_stay_usable() {
     let dir = temp_dir("corrupt");
     write_recording(&dir, 6, true);
     recording::corrupt_frame(&dir, 3);
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     open_recording(&mut harness, &dir);
     wait_for_frame(&mut harness, 0);
     harness
@@ -298,7 +298,7 @@ fn an_unreadable_file_shows_the_core_message_and_keeps_the_open_recording() {
     write_recording(&dir, 3, true);
     let broken = dir.join("broken.cih");
     std::fs::write(&broken, "this is not a Photron header\n").unwrap();
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     harness.run_steps(1);
     harness.state_mut().set_lab_tab(LabTab::Experiment);
     harness.run_steps(1);

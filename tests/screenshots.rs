@@ -39,7 +39,7 @@ fn shoot(harness: &mut Harness<'_, OvershootApp>, name: &str) {
 #[test]
 fn screenshots() {
     // 1. The default scene as it opens, coloured by region.
-    let mut harness = app_harness(AppOptions::default());
+    let mut harness = app_harness(AppOptions::model_workspace());
     wait_for_mesh(&mut harness, 0);
     shoot(&mut harness, "01_default_scene_regions");
 
@@ -129,7 +129,7 @@ fn simulation_screenshots() {
     use overshoot::simulation::SimCommand;
     let mut harness = app_harness(AppOptions {
         hide_timings: true,
-        ..AppOptions::default()
+        ..AppOptions::model_workspace()
     });
     wait_for_mesh(&mut harness, 0);
     let end_s = screenshot_run_end_s();
@@ -192,7 +192,7 @@ fn lab_screenshots() {
     //    rendered Purkinje image with its traced spots and fitted circles.
     let mut harness = app_harness(AppOptions {
         hide_timings: true,
-        ..AppOptions::default()
+        ..AppOptions::model_workspace()
     });
     wait_for_mesh(&mut harness, 0);
     let view = harness.state_mut().optics_view_mut();

@@ -43,7 +43,7 @@ fn start_run(end_s: &str) -> Harness<'static, OvershootApp> {
 fn start_run_with(end_s: &str, reduced_preview: bool) -> Harness<'static, OvershootApp> {
     let mut harness = app_harness(AppOptions {
         hide_timings: true,
-        ..AppOptions::default()
+        ..AppOptions::model_workspace()
     });
     wait_for_mesh(&mut harness, 0);
     harness

@@ -30,6 +30,9 @@ pub struct AnalysisResult {
     pub features: Result<Features, String>,
     /// Stopped by the user before the end.
     pub cancelled: bool,
+    /// Every per-frame column (σ of Δx, the P1 track, confidence), for
+    /// the lab view's bands and tracks.
+    pub traces: RecordedTraces,
 }
 
 impl AnalysisResult {
@@ -141,7 +144,7 @@ fn run(
     }
     let features = compute_features(&traces.dx, t_stop_s, &FeatureParams::default())
         .map_err(|e| e.to_string());
-    let (t_s, dx_mm) = (traces.dx.t_s, traces.dx.value_mm);
+    let (t_s, dx_mm) = (traces.dx.t_s.clone(), traces.dx.value_mm.clone());
     Ok(AnalysisResult {
         detections,
         calibration: cal,
@@ -151,5 +154,6 @@ fn run(
         stop_note,
         features,
         cancelled,
+        traces,
     })
 }

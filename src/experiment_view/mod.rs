@@ -73,6 +73,8 @@ pub struct ExperimentView {
     job: Option<AnalysisJob>,
     analysis: Option<AnalysisResult>,
     analysis_error: Option<String>,
+    /// Counts changes of `analysis` (the lab view re-reads it then).
+    analysis_generation: u64,
 }
 
 impl ExperimentView {
@@ -132,6 +134,11 @@ impl ExperimentView {
         self.analysis.as_ref()
     }
 
+    /// A counter that changes whenever the analysis is replaced or cleared.
+    pub fn analysis_generation(&self) -> u64 {
+        self.analysis_generation
+    }
+
     pub fn analysis_error(&self) -> Option<&str> {
         self.analysis_error.as_deref()
     }
@@ -188,6 +195,7 @@ impl ExperimentView {
         }
         self.analysis = None;
         self.analysis_error = None;
+        self.analysis_generation += 1;
     }
 
     /// Start "Analyze" on the open recording.
@@ -213,6 +221,19 @@ impl ExperimentView {
 
     // --- the frame ---------------------------------------------------------
 
+    /// Take in loaded frames, dialog answers and a finished analysis, and
+    /// ask for the frame the scrubber points at (the lab view calls this
+    /// when the tab itself is not drawn).
+    pub fn tick(&mut self, ctx: &egui::Context) {
+        self.poll(ctx);
+    }
+
+    /// The frame on screen with its overlays in `height` points (the lab
+    /// view's recorded frame).
+    pub fn frame_ui(&mut self, ui: &mut egui::Ui, height: f32) {
+        self.frame_with_height(ui, height);
+    }
+
     fn poll(&mut self, ctx: &egui::Context) {
         if let Some(path) = self.dialog.poll() {
             self.open(&path);
@@ -222,7 +243,10 @@ impl ExperimentView {
         {
             self.job = None;
             match outcome {
-                Ok(result) => self.analysis = Some(result),
+                Ok(result) => {
+                    self.analysis = Some(result);
+                    self.analysis_generation += 1;
+                }
                 Err(e) => self.analysis_error = Some(e),
             }
         }
@@ -400,6 +424,7 @@ impl ExperimentView {
         if applied.body_returned == Some(true) {
             // A trace in the old calibration would be misleading.
             self.analysis = None;
+            self.analysis_generation += 1;
         }
     }
 
@@ -450,6 +475,10 @@ impl ExperimentView {
 
     fn frame(&mut self, ui: &mut egui::Ui) {
         let height = ((ui.available_height() - 80.0) * 0.55).max(180.0);
+        self.frame_with_height(ui, height);
+    }
+
+    fn frame_with_height(&mut self, ui: &mut egui::Ui, height: f32) {
         let Some(shown) = &self.shown else {
             ui.horizontal(|ui| {
                 ui.spinner();

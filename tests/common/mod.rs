@@ -3,6 +3,7 @@
 
 #![allow(dead_code)]
 
+pub mod lab;
 pub mod recording;
 
 use egui_kittest::kittest::Queryable;
@@ -89,4 +90,23 @@ pub fn wait_for_optics(harness: &mut Harness<'_, OvershootApp>) {
         a.optics_view().frame().is_some() && !a.optics_view().is_rendering()
     });
     harness.run_steps(2);
+}
+
+/// As [`step_until`] with a timeout of `seconds` (the ignored long tests).
+pub fn step_until_long(
+    harness: &mut Harness<'_, OvershootApp>,
+    what: &str,
+    seconds: u64,
+    done: impl Fn(&OvershootApp) -> bool,
+) {
+    let timeout = Duration::from_secs(seconds);
+    let start = Instant::now();
+    while !done(harness.state()) {
+        assert!(
+            start.elapsed() < timeout,
+            "{what}: not done after {timeout:?}"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(50));
+    }
 }

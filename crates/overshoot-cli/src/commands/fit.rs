@@ -26,7 +26,6 @@ use overshoot_core::model::ForwardOverrides;
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::{MeshPreset, Scene};
 use overshoot_core::signal::align::{P1StopParams, stop_from_p1};
-use serde_json::{Map, Value, json};
 
 use super::fit_plot::fit_png;
 use super::purkinje_trace::HeaderCsv;
@@ -125,67 +124,7 @@ pub(crate) fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget
     })
 }
 
-pub(crate) fn fit_json(result: &SceneFitResult) -> Value {
-    let r = &result.report;
-    let entry = |p: &overshoot_core::fit::ParamReport| {
-        json!({
-            "value": p.value,
-            "stderr": p.stderr,
-            "ci95": p.ci95,
-            "ci95_hits_bound": p.ci95_hits_bound,
-            "ci95_wald": p.ci95_wald,
-            "unit": p.unit,
-            "identifiability": p.identifiability,
-            "bounds": p.bounds,
-        })
-    };
-    let params: Map<String, Value> = r
-        .params
-        .iter()
-        .map(|(k, p)| (k.clone(), entry(p)))
-        .collect();
-    let nuisance: Map<String, Value> = r
-        .nuisance
-        .iter()
-        .map(|(k, p)| (k.clone(), entry(p)))
-        .collect();
-    json!({
-        "params": params,
-        "nuisance": nuisance,
-        "order": r.order,
-        "chi2": r.chi2,
-        "chi2_red": r.chi2_red,
-        "aic": r.aic,
-        "bic": r.bic,
-        "r2": r.r2,
-        "n_data": r.n_data,
-        "dof": r.dof,
-        "correlation": r.correlation,
-        "evaluations": r.evaluations,
-        "evaluation_times": result.evaluation_times,
-        "wall_s": result.wall_s,
-        "fit_wall_s": r.wall_s,
-        "model": result.model,
-        "full_model_reason": result.full_model_reason,
-        "fast_build": result.fast_build,
-        "full_model_check": result.full_model_check,
-        "warnings": r.warning_messages(),
-        "stop_reason": format!("{:?}", r.stop_reason),
-    })
-}
-
-fn residuals_csv(result: &SceneFitResult) -> String {
-    let mut s = String::from("t_from_stop_s,data_mm,sigma_mm,fitted_mm,residual_sigma\n");
-    for i in 0..result.times_from_stop_s.len() {
-        let (d, sg, f) = (result.data_mm[i], result.sigma_mm[i], result.fitted_mm[i]);
-        s += &format!(
-            "{},{d},{sg},{f},{}\n",
-            result.times_from_stop_s[i],
-            (f - d) / sg
-        );
-    }
-    s
-}
+pub(crate) use overshoot_core::fit::outputs::{fit_json, residuals_csv};
 
 pub fn run(args: FitArgs) -> Result<()> {
     let scene = Scene::load(&args.scene)?;

@@ -56,6 +56,7 @@ pub mod global;
 pub mod lm;
 pub mod model;
 pub(crate) mod objective;
+pub mod outputs;
 pub mod param;
 pub(crate) mod profile;
 pub mod quantile;

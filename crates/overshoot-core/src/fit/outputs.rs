@@ -1,0 +1,75 @@
+//! The text outputs of a scene fit, one writer for every front end (the
+//! CLI's `fit --out DIR` and the app's Export): `fit.json` (parameters
+//! with intervals and identifiability, nuisances, χ², AIC/BIC, R²,
+//! correlations, the model used and its checks, warnings; values SI) and
+//! `residuals.csv` (per sample: τ, data, σ, fitted, weighted residual).
+
+use serde_json::{Map, Value, json};
+
+use super::report::ParamReport;
+use super::scene_fit::SceneFitResult;
+
+fn entry(p: &ParamReport) -> Value {
+    json!({
+        "value": p.value,
+        "stderr": p.stderr,
+        "ci95": p.ci95,
+        "ci95_hits_bound": p.ci95_hits_bound,
+        "ci95_wald": p.ci95_wald,
+        "unit": p.unit,
+        "identifiability": p.identifiability,
+        "bounds": p.bounds,
+    })
+}
+
+/// The `fit.json` of `result`.
+pub fn fit_json(result: &SceneFitResult) -> Value {
+    let r = &result.report;
+    let params: Map<String, Value> = r
+        .params
+        .iter()
+        .map(|(k, p)| (k.clone(), entry(p)))
+        .collect();
+    let nuisance: Map<String, Value> = r
+        .nuisance
+        .iter()
+        .map(|(k, p)| (k.clone(), entry(p)))
+        .collect();
+    json!({
+        "params": params,
+        "nuisance": nuisance,
+        "order": r.order,
+        "chi2": r.chi2,
+        "chi2_red": r.chi2_red,
+        "aic": r.aic,
+        "bic": r.bic,
+        "r2": r.r2,
+        "n_data": r.n_data,
+        "dof": r.dof,
+        "correlation": r.correlation,
+        "evaluations": r.evaluations,
+        "evaluation_times": result.evaluation_times,
+        "wall_s": result.wall_s,
+        "fit_wall_s": r.wall_s,
+        "model": result.model,
+        "full_model_reason": result.full_model_reason,
+        "fast_build": result.fast_build,
+        "full_model_check": result.full_model_check,
+        "warnings": r.warning_messages(),
+        "stop_reason": format!("{:?}", r.stop_reason),
+    })
+}
+
+/// The `residuals.csv` of `result`.
+pub fn residuals_csv(result: &SceneFitResult) -> String {
+    let mut s = String::from("t_from_stop_s,data_mm,sigma_mm,fitted_mm,residual_sigma\n");
+    for i in 0..result.times_from_stop_s.len() {
+        let (d, sg, f) = (result.data_mm[i], result.sigma_mm[i], result.fitted_mm[i]);
+        s += &format!(
+            "{},{d},{sg},{f},{}\n",
+            result.times_from_stop_s[i],
+            (f - d) / sg
+        );
+    }
+    s
+}

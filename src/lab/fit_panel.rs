@@ -1,0 +1,477 @@
+//! Fit in the app: the same fit as `overshoot-cli fit` (`fit::scene_fit`),
+//! on the lab's fast model, off the UI thread with progress and cancel.
+//!
+//! Choose the parameters (a checkbox each, bounds typed as the CLI's
+//! `--param` ranges, checked by `ParamSpec::parse` and against the scene
+//! by the core), the target (the whole trace, or a window of the stop
+//! axis), and the search (from the scene's current values by
+//! Levenberg–Marquardt, or the CLI's multi-start). The nuisances
+//! `stop_offset_s` (±3 ms) and `dx_baseline` (±0.5 mm) are added as the
+//! CLI adds them. The result: a table (value ± standard error, 95 %
+//! interval, identifiability), correlations, χ²_red, the fitted trace over
+//! the recording; Apply writes the values into the scene (one
+//! `SetScene`, undone by Edit > Undo / Ctrl+Z), Export writes `fit.json`,
+//! `residuals.csv` and `fitted_scene.toml` as the CLI does
+//! (`fit::outputs`, one atomic set). Not yet: `fit.png` (the CLI draws it
+//! with its own plotting code) and the features target (Table 2).
+
+use super::params::LiveParam;
+use crate::command::Command;
+use crate::worker::{JobOutcome, JobProgress, JobSlot};
+use overshoot_core::atomic_io::write_all_atomic;
+use overshoot_core::fit::scene_fit::{
+    EngineChoice, RecordedTarget, SceneFitRequest, SceneFitResult, fit_scene_with,
+};
+use overshoot_core::fit::scene_model::{BASELINE_KEY, Engine, STOP_OFFSET_KEY};
+use overshoot_core::fit::{FitOptions, ParamSpec};
+use overshoot_core::fsi::reduced::parametric::ParametricOptions;
+use overshoot_core::model::{FastModel, ForwardOverrides};
+use overshoot_core::scene::Scene;
+use overshoot_core::scene::keys::{get_si, set_si_all};
+use overshoot_core::signal::Trace;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// One parameter row of the fit.
+#[derive(Clone, Debug)]
+pub struct FitChoice {
+    pub key: String,
+    pub label: String,
+    pub on: bool,
+    /// The bounds as typed, `LO..HI UNIT` (the CLI's `--param` range).
+    pub bounds: String,
+}
+
+/// Which samples the fit uses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FitWindow {
+    /// Every analysed frame.
+    Whole,
+    /// From 5 ms before the stop to the end (the CLI's default).
+    FromStop,
+    /// A window of the stop axis (ms).
+    Window { from_ms: f64, to_ms: f64 },
+}
+
+impl FitWindow {
+    fn window_s(self) -> Option<(f64, f64)> {
+        match self {
+            FitWindow::Whole => None,
+            FitWindow::FromStop => Some((-0.005, f64::INFINITY)),
+            FitWindow::Window { from_ms, to_ms } => Some((from_ms * 1e-3, to_ms * 1e-3)),
+        }
+    }
+}
+
+/// What a fit needs from the lab.
+pub struct FitInputs<'a> {
+    pub scene: &'a Scene,
+    pub target: Option<RecordedTarget>,
+    pub fast: Option<Arc<FastModel>>,
+    pub overrides: &'a ForwardOverrides,
+}
+
+/// The fit panel.
+pub struct FitPanel {
+    pub choices: Vec<FitChoice>,
+    pub window: FitWindow,
+    /// Multi-start over the box (the CLI's) instead of LM from the scene's values.
+    pub multi_start: bool,
+    /// The closing full FE run at the optimum (`fit --no-full-check` off).
+    pub full_check: bool,
+    job: JobSlot<Result<SceneFitResult, String>>,
+    result: Option<SceneFitResult>,
+    error: Option<String>,
+    pub export_dir: String,
+    export_message: Option<Result<String, String>>,
+}
+
+impl Default for FitPanel {
+    fn default() -> Self {
+        Self {
+            choices: Vec::new(),
+            window: FitWindow::FromStop,
+            multi_start: false,
+            full_check: false,
+            job: JobSlot::default(),
+            result: None,
+            error: None,
+            export_dir: std::env::temp_dir()
+                .join("overshoot-fit")
+                .display()
+                .to_string(),
+            export_message: None,
+        }
+    }
+}
+
+/// A range as the CLI's `--param` writes it, in the live parameter's unit.
+fn bounds_text(p: &LiveParam) -> String {
+    let unit = match p.unit {
+        "Pa·s" => "Pa*s",
+        "°" => "deg",
+        u => u,
+    };
+    let v = |si: f64| {
+        let x = si / p.unit_si;
+        format!("{}", (x * 1e6).round() / 1e6)
+    };
+    format!("{}..{} {unit}", v(p.lo_si), v(p.hi_si))
+        .trim()
+        .to_string()
+}
+
+impl FitPanel {
+    /// Fill the parameter rows from the live parameters (once; the zonular
+    /// modulus is on by default, as in the study's fit).
+    pub fn ensure_choices(&mut self, params: &[LiveParam]) {
+        if !self.choices.is_empty() {
+            return;
+        }
+        self.choices = params
+            .iter()
+            .map(|p| FitChoice {
+                key: p.key.clone(),
+                label: p.label.clone(),
+                on: p.key == "zonules.youngs_modulus",
+                bounds: bounds_text(p),
+            })
+            .collect();
+    }
+
+    pub fn is_running(&self) -> bool {
+        self.job.is_busy()
+    }
+
+    pub fn progress(&self) -> Option<JobProgress> {
+        self.job.progress()
+    }
+
+    pub fn result(&self) -> Option<&SceneFitResult> {
+        self.result.as_ref()
+    }
+
+    pub fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    /// The fitted trace over the recording (stop axis, mm).
+    pub fn fitted_trace(&self) -> Option<Trace> {
+        let r = self.result.as_ref()?;
+        Some(Trace {
+            t_s: r.times_from_stop_s.clone(),
+            value_mm: r.fitted_mm.clone(),
+        })
+    }
+
+    /// The parameter specs of the chosen rows, started at `scene`'s values,
+    /// with the CLI's nuisances.
+    pub fn specs(&self, scene: &Scene) -> Result<Vec<ParamSpec>, String> {
+        let mut specs = Vec::new();
+        for c in self.choices.iter().filter(|c| c.on) {
+            let mut spec = ParamSpec::parse(&format!("{}={}", c.key, c.bounds))
+                .map_err(|e| format!("{}: {e}", c.label))?;
+            if let Ok(v) = get_si(scene, &c.key)
+                && v >= spec.lo_si
+                && v <= spec.hi_si
+            {
+                spec = spec.with_start(v).map_err(|e| e.to_string())?;
+            }
+            specs.push(spec);
+        }
+        if specs.is_empty() {
+            return Err("choose at least one parameter to fit".into());
+        }
+        let nuisance = |t: String| ParamSpec::parse(&t).map(ParamSpec::nuisance);
+        specs.push(nuisance(format!("{STOP_OFFSET_KEY}=-3ms..3ms")).map_err(|e| e.to_string())?);
+        specs.push(nuisance(format!("{BASELINE_KEY}=-0.5mm..0.5mm")).map_err(|e| e.to_string())?);
+        Ok(specs)
+    }
+
+    /// Start the fit (refused with a message when something is missing).
+    pub fn start(&mut self, inputs: FitInputs<'_>, ctx: &egui::Context) {
+        self.error = None;
+        let Some(target) = inputs.target else {
+            self.error = Some("no analysed recording: open one and let it be analysed".into());
+            return;
+        };
+        let Some(fast) = inputs.fast else {
+            self.error = Some(
+                "the fast model is not built (Parameters > Build the fast model): a fit on the full FE model is not offered in the app (hours)".into(),
+            );
+            return;
+        };
+        let params = match self.specs(inputs.scene) {
+            Ok(p) => p,
+            Err(e) => {
+                self.error = Some(e);
+                return;
+            }
+        };
+        let mut options = FitOptions::default();
+        if !self.multi_start {
+            options.global = None;
+        }
+        let request = SceneFitRequest {
+            scene: inputs.scene.clone(),
+            scene_dir: None,
+            params,
+            target,
+            window_s: self.window.window_s(),
+            overrides: inputs.overrides.clone(),
+            allow_fast: true,
+            refine_above: 0.02,
+            full_check: self.full_check,
+            options,
+            fast_options: ParametricOptions::default(),
+        };
+        let repaint = {
+            let ctx = ctx.clone();
+            move || ctx.request_repaint()
+        };
+        self.job.start("fit", repaint, move |job| {
+            let choice = EngineChoice {
+                fast_build: Some(fast.parametric().build.clone()),
+                engine: Engine::Fast(fast),
+                full_model_reason: None,
+            };
+            job.report(0.0, "fitting on the fast model");
+            job.with_progress(0.0, 1.0, |p| fit_scene_with(&request, choice, p))
+                .map_err(|e| e.to_string())
+        });
+    }
+
+    pub fn cancel(&mut self) {
+        self.job.cancel();
+    }
+
+    /// Take in a finished fit.
+    pub fn poll(&mut self) {
+        match self.job.poll() {
+            Some(JobOutcome::Done(Ok(r))) => {
+                self.result = Some(r);
+                self.error = None;
+            }
+            Some(JobOutcome::Done(Err(e))) | Some(JobOutcome::Lost(e)) => self.error = Some(e),
+            None => {}
+        }
+    }
+
+    /// The scene with the fitted values (the nuisances stay out).
+    pub fn applied_scene(&self, scene: &Scene) -> Result<Scene, String> {
+        let r = self.result.as_ref().ok_or("no fit result")?;
+        let values: Vec<(&str, f64)> = r
+            .report
+            .params
+            .iter()
+            .map(|(k, p)| (k.as_str(), p.value))
+            .collect();
+        set_si_all(scene, &values).map_err(|e| e.to_string())
+    }
+
+    /// Write fit.json, residuals.csv and fitted_scene.toml into `dir`.
+    pub fn export(&self, dir: &Path) -> Result<Vec<PathBuf>, String> {
+        let r = self.result.as_ref().ok_or("no fit result to export")?;
+        std::fs::create_dir_all(dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
+        let json = serde_json::to_string_pretty(&overshoot_core::fit::outputs::fit_json(r))
+            .map_err(|e| e.to_string())?;
+        let files = vec![
+            (
+                dir.join("residuals.csv"),
+                overshoot_core::fit::outputs::residuals_csv(r).into_bytes(),
+            ),
+            (
+                dir.join("fitted_scene.toml"),
+                r.fitted_scene.to_toml().into_bytes(),
+            ),
+            (dir.join("fit.json"), json.into_bytes()),
+        ];
+        write_all_atomic(&files).map_err(|e| e.to_string())?;
+        Ok(files.into_iter().map(|(p, _)| p).collect())
+    }
+
+    /// The panel. `inputs` is what Run needs; `commands` receives Apply.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        inputs: FitInputs<'_>,
+        offset_s: &mut f64,
+        commands: &mut Vec<Command>,
+    ) {
+        ui.label("Parameters (bounds as `LO..HI UNIT`, like `overshoot-cli fit --param`):");
+        egui::Grid::new("fit_params").num_columns(2).show(ui, |ui| {
+            for c in &mut self.choices {
+                ui.checkbox(&mut c.on, &c.label)
+                    .on_hover_text(format!("fit {} (scene key)", c.key));
+                ui.add(egui::TextEdit::singleline(&mut c.bounds).desired_width(150.0))
+                    .on_hover_text(
+                        "bounds of the search, with units; must lie inside the fast model's box",
+                    );
+                ui.end_row();
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("Target:");
+            ui.selectable_value(&mut self.window, FitWindow::Whole, "whole trace")
+                .on_hover_text("every analysed frame");
+            ui.selectable_value(&mut self.window, FitWindow::FromStop, "from the stop")
+                .on_hover_text("from 5 ms before the stop to the end (the CLI's default)");
+            let is_window = matches!(self.window, FitWindow::Window { .. });
+            if ui.selectable_label(is_window, "window").clicked() && !is_window {
+                self.window = FitWindow::Window {
+                    from_ms: -5.0,
+                    to_ms: 60.0,
+                };
+            }
+        });
+        if let FitWindow::Window { from_ms, to_ms } = &mut self.window {
+            ui.horizontal(|ui| {
+                ui.add(egui::DragValue::new(from_ms).suffix(" ms").speed(0.5));
+                ui.label("…");
+                ui.add(egui::DragValue::new(to_ms).suffix(" ms").speed(0.5));
+                ui.label("(t − t_stop)");
+            });
+        }
+        ui.checkbox(
+            &mut self.multi_start,
+            "multi-start search (the CLI's; many evaluations)",
+        )
+        .on_hover_text(
+            "off: Levenberg–Marquardt from the scene's current values (a few dozen evaluations)",
+        );
+        ui.checkbox(&mut self.full_check, "closing full FE run at the optimum")
+            .on_hover_text("one full finite-element run at the optimum (≈ 25 s on the coarse preset; it cannot be cancelled mid-run); refines with the full model when the fast one is > 2 % off");
+        ui.horizontal(|ui| {
+            if let Some(p) = self.job.progress() {
+                ui.add(
+                    egui::ProgressBar::new(p.fraction as f32)
+                        .desired_width(160.0)
+                        .text(format!("{} ({:.0} s)", p.stage, p.elapsed_secs)),
+                );
+                if ui
+                    .add_enabled(!self.job.is_cancelling(), egui::Button::new("Cancel fit"))
+                    .clicked()
+                {
+                    self.cancel();
+                }
+            } else if ui
+                .add_enabled(inputs.fast.is_some(), egui::Button::new("Fit"))
+                .on_hover_text("fit the chosen parameters to the recorded Δx on the fast model")
+                .on_disabled_hover_text("needs the fast model: build it first (Parameters tab)")
+                .clicked()
+            {
+                let ctx = ui.ctx().clone();
+                self.start(inputs, &ctx);
+            }
+        });
+        if let Some(e) = &self.error {
+            ui.colored_label(ui.visuals().error_fg_color, format!("fit: {e}"));
+        }
+        self.result_ui(ui, offset_s, commands);
+    }
+
+    fn result_ui(&mut self, ui: &mut egui::Ui, offset_s: &mut f64, commands: &mut Vec<Command>) {
+        let Some(r) = &self.result else { return };
+        let rep = &r.report;
+        ui.separator();
+        ui.label(
+            egui::RichText::new(format!(
+                "χ²_red {:.3} · R² {:.4} · {} evaluations · {:.1} s · model: {}",
+                rep.chi2_red, rep.r2, rep.evaluations, r.wall_s, r.model
+            ))
+            .strong(),
+        );
+        egui::Grid::new("fit_result").striped(true).show(ui, |ui| {
+            ui.strong("parameter");
+            ui.strong("value ± σ");
+            ui.strong("95 %");
+            ui.strong("identifiability");
+            ui.end_row();
+            for key in &rep.order {
+                let Some(p) = rep.param(key) else { continue };
+                ui.label(key);
+                ui.label(format!("{:.5e} ± {:.2e} {}", p.value, p.stderr, p.unit));
+                ui.label(format!("[{:.4e}, {:.4e}]", p.ci95[0], p.ci95[1]));
+                ui.label(format!("{:.2}", p.identifiability));
+                ui.end_row();
+            }
+        });
+        if rep.order.len() > 1 {
+            ui.collapsing("correlations", |ui| {
+                egui::Grid::new("fit_corr").show(ui, |ui| {
+                    for (i, row) in rep.correlation.iter().enumerate() {
+                        ui.label(rep.order.get(i).map_or("", String::as_str));
+                        for v in row {
+                            ui.label(format!("{v:+.2}"));
+                        }
+                        ui.end_row();
+                    }
+                });
+            });
+        }
+        for w in rep.warning_messages() {
+            ui.colored_label(
+                egui::Color32::from_rgb(190, 110, 0),
+                format!("warning: {w}"),
+            );
+        }
+        let mut apply = false;
+        let mut export = false;
+        ui.horizontal(|ui| {
+            apply = ui
+                .button("Apply to scene")
+                .on_hover_text("write the fitted values into the scene and the fitted stop offset into the lab's alignment (Edit > Undo / Ctrl+Z undoes the scene change)")
+                .clicked();
+            ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(180.0))
+                .on_hover_text("folder Export writes fit.json, residuals.csv and fitted_scene.toml into");
+            export = ui.button("Export").clicked();
+        });
+        if apply {
+            let scene = r.fitted_scene.clone();
+            if let Some(p) = rep.nuisance.get(STOP_OFFSET_KEY) {
+                *offset_s = p.value;
+            }
+            commands.push(Command::SetScene {
+                scene: Box::new(scene),
+                change: "fitted values applied".into(),
+            });
+        }
+        if export {
+            self.export_message =
+                Some(self.export(Path::new(self.export_dir.trim())).map(|files| {
+                    format!("wrote {} files to {}", files.len(), self.export_dir.trim())
+                }));
+        }
+        match &self.export_message {
+            Some(Ok(m)) => {
+                ui.label(m);
+            }
+            Some(Err(e)) => {
+                ui.colored_label(ui.visuals().error_fg_color, format!("export: {e}"));
+            }
+            None => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lab::fast_model::default_ranges;
+    use crate::lab::params::live_params;
+
+    #[test]
+    fn every_prefilled_range_parses_as_the_cli_would() {
+        let scene = Scene::porcine_default();
+        let mut panel = FitPanel::default();
+        panel.ensure_choices(&live_params(&scene, &default_ranges(&scene)));
+        for c in &mut panel.choices {
+            c.on = true;
+        }
+        let specs = panel.specs(&scene).expect("every row parses");
+        assert_eq!(specs.len(), panel.choices.len() + 2);
+        panel.choices[0].bounds = "10 kPa..2 parsecs".into();
+        let e = panel.specs(&scene).unwrap_err();
+        assert!(e.contains("unknown unit"), "{e}");
+    }
+}

@@ -1,0 +1,336 @@
+//! GUI tests of the lab workspace (egui_kittest, wgpu), driven as a person
+//! would: the app opens on the bundled synthetic recording in the lab,
+//! analyses it, builds a (tiny, for speed) fast model, shows the recorded
+//! and the simulated frame side by side and both traces; moving the
+//! zonular modulus changes the simulated trace; a refused value shows the
+//! core's message; builds, fits and diagnoses cancel; a fit and a
+//! diagnosis on the tiny model show their results.
+//!
+//! The tiny model (`common::lab::tiny_settings`: 0.12 s span, Δt 0.8 ms,
+//! 4 Krylov states, 2 moduli) is far from the verified accuracy: these
+//! tests check the app's wiring, not the physics. The accuracy check — Fit
+//! recovers the bundled recording's zonular modulus within 5 % on the
+//! default model — is `fit_recovers_the_bundled_modulus` (ignored, minutes).
+
+mod common;
+
+use common::{app_harness, step_until};
+use egui::accesskit::Role;
+use egui_kittest::kittest::Queryable;
+use overshoot::app::Workspace;
+use overshoot::lab::LabPanel;
+use overshoot::{AppOptions, OvershootApp};
+
+type Harness = egui_kittest::Harness<'static, OvershootApp>;
+
+fn lab_app(settings: overshoot::lab::fast_model::FastModelSettings) -> Harness {
+    app_harness(AppOptions {
+        hide_timings: true,
+        lab: Some(settings),
+        ..AppOptions::default()
+    })
+}
+
+/// Open the lab, wait for the recording's analysis, build the fast model
+/// with the button, and wait for the first simulated trace.
+fn ready_lab() -> Harness {
+    let mut harness = lab_app(common::lab::tiny_settings());
+    harness.run_steps(2);
+    assert_eq!(harness.state().workspace(), Workspace::Lab);
+    step_until(&mut harness, "the recording's analysis", |a| {
+        a.lab().recorded().is_some()
+    });
+    harness
+        .get_by_label("Build the fast model")
+        .click_accesskit();
+    harness.run_steps(1);
+    assert!(harness.state().lab().is_building());
+    step_until(&mut harness, "the fast model's build", |a| {
+        !a.lab().is_building()
+    });
+    assert!(
+        harness.state().lab().fast_model().is_some(),
+        "{:?}",
+        harness.state().lab().fast_model_error()
+    );
+    step_until(&mut harness, "the first simulated trace", |a| {
+        a.lab().simulated().is_some() && !a.lab().is_previewing()
+    });
+    harness
+}
+
+fn dx_of(harness: &Harness) -> Vec<f64> {
+    harness
+        .state()
+        .lab()
+        .simulated()
+        .unwrap()
+        .dx
+        .value_mm
+        .clone()
+}
+
+#[test]
+fn the_lab_shows_the_recording_and_the_model_side_by_side() {
+    let mut harness = ready_lab();
+    step_until(&mut harness, "both frames on screen", |a| {
+        a.lab().sim_frame().shown().is_some()
+            && a.experiment_view()
+                .shown_frame()
+                .is_some_and(|(_, d)| d.is_ok())
+    });
+    harness.run_steps(2);
+    harness.get_by_label("Recorded frame");
+    harness.get_by_label("Simulated frame");
+    harness.get_by_label("Deformed mesh");
+    harness.get_by_label_contains("shown: fast parametric model");
+    harness.get_by_label_contains("simulated Δx P4−P1 =");
+    // The recorded frame is the one at the cursor; moving the cursor moves it.
+    let lab = harness.state().lab();
+    let rec = lab.recorded().unwrap();
+    assert_eq!(rec.len(), 166);
+    let sim = lab.simulated().unwrap();
+    assert_eq!(sim.dx.t_s.len(), rec.len());
+    assert!(sim.dx.value_mm.iter().filter(|v| v.is_finite()).count() > 100);
+    let (a, b) = rec.span_s().unwrap();
+    harness.state_mut().lab_mut().cursor_s = 0.5 * (a + b);
+    step_until(&mut harness, "the recorded frame at the cursor", |a| {
+        let lab = a.lab();
+        let rec = lab.recorded().unwrap();
+        let k = rec.nearest_sample(lab.cursor_s).unwrap();
+        a.experiment_view()
+            .shown_frame()
+            .is_some_and(|(i, _)| i == rec.frame_index[k])
+    });
+    // Play advances the cursor; the time axis is the stop axis.
+    let before = harness.state().lab().cursor_s;
+    harness.get_by_label("Play").click_accesskit();
+    for _ in 0..5 {
+        harness.step();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(harness.state().lab().cursor_s > before);
+    harness.get_by_label("Pause").click_accesskit();
+    harness.run_steps(1);
+}
+
+#[test]
+fn moving_the_zonular_modulus_changes_the_simulated_trace() {
+    let mut harness = ready_lab();
+    let before = dx_of(&harness);
+    harness
+        .get_by_role_and_label(Role::Slider, "Zonular modulus E")
+        .set_value_accesskit(300.0);
+    harness.run_steps(1);
+    let e = harness.state().scene().zonules.youngs_modulus.si();
+    assert!(
+        (e - 300e3).abs() < 1.0,
+        "the scene holds the new modulus: {e}"
+    );
+    step_until(&mut harness, "the preview of the new modulus", |a| {
+        a.lab()
+            .simulated()
+            .is_some_and(|s| (s.scene.zonules.youngs_modulus.si() - 300e3).abs() < 1.0)
+    });
+    let after = dx_of(&harness);
+    let moved = before
+        .iter()
+        .zip(&after)
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(moved > 1e-4, "a 3× stiffer suspension moves Δx: {moved} mm");
+    let latency = harness.state().lab().last_latency_ms().unwrap();
+    println!("edit → redraw on the tiny model in the test harness: {latency:.0} ms");
+    // The edit is undoable.
+    assert!(harness.state().undo_depth() >= 1);
+    harness.get_by_label("Undo").click_accesskit();
+    harness.run_steps(2);
+    assert!((harness.state().scene().zonules.youngs_modulus.si() - 300e3).abs() > 1.0);
+}
+
+#[test]
+fn a_refused_value_shows_the_core_message() {
+    let mut harness = ready_lab();
+    // Invalid for the scene: the core's validation refuses it, the scene stays.
+    let e_before = harness.state().scene().zonules.youngs_modulus.si();
+    harness
+        .get_by_role_and_label(Role::Slider, "Zonular modulus E")
+        .set_value_accesskit(-5.0);
+    harness.run_steps(2);
+    assert_eq!(
+        harness.state().scene().zonules.youngs_modulus.si(),
+        e_before
+    );
+    let message = harness
+        .state()
+        .lab()
+        .param_error("zonules.youngs_modulus")
+        .expect("a refusal")
+        .to_string();
+    assert!(message.contains("zonules.youngs_modulus"), "{message}");
+    harness.get_by_label(&message);
+    // Valid for the scene, outside the fast model's box: its own message.
+    harness
+        .get_by_role_and_label(Role::Slider, "Zonular modulus E")
+        .set_value_accesskit(5000.0);
+    harness.run_steps(1);
+    step_until(&mut harness, "the fast model's refusal", |a| {
+        a.lab().preview_error().is_some() && !a.lab().is_previewing()
+    });
+    let message = harness.state().lab().preview_error().unwrap().to_string();
+    assert!(
+        message.contains("outside the fast model's box"),
+        "{message}"
+    );
+    harness.run_steps(1);
+    harness.get_by_label_contains("outside the fast model's box");
+}
+
+#[test]
+fn a_build_can_be_cancelled() {
+    // The default model: its build takes minutes, so Cancel meets it running.
+    let mut harness = lab_app(overshoot::lab::fast_model::FastModelSettings::default());
+    harness.run_steps(2);
+    harness
+        .get_by_label("Build the fast model")
+        .click_accesskit();
+    harness.run_steps(2);
+    assert!(harness.state().lab().is_building());
+    harness.get_by_label("Cancel build").click_accesskit();
+    harness.run_steps(1);
+    step_until(&mut harness, "the cancelled build", |a| {
+        !a.lab().is_building()
+    });
+    assert!(harness.state().lab().fast_model().is_none());
+    let e = harness.state().lab().fast_model_error().unwrap();
+    assert!(e.contains("cancel"), "{e}");
+}
+
+#[test]
+fn fit_runs_shows_its_table_and_cancels() {
+    let mut harness = ready_lab();
+    harness.state_mut().lab_mut().panel = LabPanel::Fit;
+    harness.run_steps(2);
+    // Cancel at once: the fit stops at its next evaluation.
+    harness.get_by_label("Fit").click_accesskit();
+    harness.run_steps(1);
+    assert!(harness.state().lab().fit.is_running());
+    harness.get_by_label("Cancel fit").click_accesskit();
+    harness.run_steps(1);
+    step_until(&mut harness, "the cancelled fit", |a| {
+        !a.lab().fit.is_running()
+    });
+    let e = harness
+        .state()
+        .lab()
+        .fit
+        .error()
+        .unwrap_or_default()
+        .to_string();
+    assert!(e.contains("cancel"), "{e}");
+    // Run it through: the zonular modulus, LM from the scene's value.
+    harness.get_by_label("Fit").click_accesskit();
+    harness.run_steps(1);
+    step_until(&mut harness, "the fit", |a| !a.lab().fit.is_running());
+    let lab = harness.state().lab();
+    let r = lab
+        .fit
+        .result()
+        .unwrap_or_else(|| panic!("{:?}", lab.fit.error()));
+    let e = r.report.params["zonules.youngs_modulus"].value;
+    assert!(
+        (common::lab::TINY_E_LO_PA..=common::lab::TINY_E_HI_PA).contains(&e),
+        "{e}"
+    );
+    harness.run_steps(2);
+    harness.get_by_label_contains("χ²_red");
+    harness.get_by_label("zonules.youngs_modulus");
+    // Export writes the CLI's files; Apply writes the value into the scene.
+    let dir = common::recording::temp_dir("fit-export");
+    harness.state().lab().fit.export(&dir).expect("export");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fit.json")).unwrap()).unwrap();
+    assert!(
+        json["params"]["zonules.youngs_modulus"]["value"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    harness.get_by_label("Apply to scene").click_accesskit();
+    harness.run_steps(2);
+    let applied = harness.state().scene().zonules.youngs_modulus.si();
+    assert!((applied - e).abs() <= 1e-6 * e, "{applied} vs {e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+#[ignore = "minutes: the default fast model's build and a fit (cargo test --release -p overshoot --test lab_view -- --ignored)"]
+fn fit_recovers_the_bundled_modulus() {
+    let mut harness = lab_app(overshoot::lab::fast_model::FastModelSettings::default());
+    harness.run_steps(2);
+    step_until(&mut harness, "the analysis", |a| {
+        a.lab().recorded().is_some()
+    });
+    harness
+        .get_by_label("Build the fast model")
+        .click_accesskit();
+    harness.run_steps(1);
+    common::step_until_long(&mut harness, "the build", 1800, |a| !a.lab().is_building());
+    harness.state_mut().lab_mut().panel = LabPanel::Fit;
+    harness.run_steps(2);
+    harness.get_by_label("Fit").click_accesskit();
+    harness.run_steps(1);
+    common::step_until_long(&mut harness, "the fit", 1800, |a| !a.lab().fit.is_running());
+    let lab = harness.state().lab();
+    let r = lab
+        .fit
+        .result()
+        .unwrap_or_else(|| panic!("{:?}", lab.fit.error()));
+    let e = r.report.params["zonules.youngs_modulus"].value;
+    // truth: 0.1 × the scene's 950 kPa (assets/synthetic_porcine/truth)
+    assert!((e - 95e3).abs() < 0.05 * 95e3, "E = {e} Pa");
+}
+
+#[test]
+fn diagnose_shows_a_verdict_and_cancels() {
+    let mut harness = ready_lab();
+    {
+        let lab = harness.state_mut().lab_mut();
+        lab.panel = LabPanel::Diagnose;
+        // what the tiny model's box holds: the modulus free, one fast term
+        lab.diagnose.baseline = vec!["zonules.youngs_modulus=50kPa..2MPa".into()];
+        lab.diagnose.candidates = vec!["stage_overshoot_deg".into()];
+    }
+    harness.run_steps(2);
+    harness.get_by_label("Diagnose").click_accesskit();
+    harness.run_steps(1);
+    assert!(harness.state().lab().diagnose.is_running());
+    harness.get_by_label("Cancel diagnosis").click_accesskit();
+    harness.run_steps(1);
+    step_until(&mut harness, "the cancelled diagnosis", |a| {
+        !a.lab().diagnose.is_running()
+    });
+    let e = harness
+        .state()
+        .lab()
+        .diagnose
+        .error()
+        .unwrap_or_default()
+        .to_string();
+    assert!(e.contains("cancel"), "{e}");
+    harness.get_by_label("Diagnose").click_accesskit();
+    harness.run_steps(1);
+    common::step_until_long(&mut harness, "the diagnosis", 600, |a| {
+        !a.lab().diagnose.is_running()
+    });
+    let lab = harness.state().lab();
+    let d = lab
+        .diagnose
+        .result()
+        .unwrap_or_else(|| panic!("{:?}", lab.diagnose.error()));
+    assert!(!d.verdict.effect.is_empty());
+    assert!(!d.where_.is_empty());
+    harness.run_steps(2);
+    harness.get_by_label_contains("Verdict:");
+}
