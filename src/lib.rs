@@ -51,3 +51,6 @@ pub mod trace_plot;
 pub mod worker;
 
 pub use app::{AppOptions, OvershootApp};
+
+#[cfg(test)]
+mod glyph_tests;

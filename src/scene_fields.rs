@@ -586,7 +586,7 @@ pub fn field_groups() -> Vec<FieldGroup> {
                 flag_field!(
                     "simulation.geometric_nonlinearity",
                     "Geometric nonlinearity",
-                    "St. Venant–Kirchhoff solids (F = I + ∇u), modified Newton per step: ≈ 3× the run time; on the untensioned default scene it changes the lens-pose history completely (docs/porcine-gap.md §4)",
+                    "St. Venant–Kirchhoff solids (F = I + grad u), modified Newton per step: ≈ 3× the run time; on the untensioned default scene it changes the lens-pose history completely (docs/porcine-gap.md §4)",
                     |s| s.simulation.geometric_nonlinearity
                 ),
                 flag_field!(

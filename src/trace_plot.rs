@@ -2,9 +2,9 @@
 //! `signal::Trace` or plain time/value columns), each a line broken at
 //! non-finite samples or a set of points, optionally with a ±σ band;
 //! shaded time spans (phases) behind them; a cursor line; a time axis in
-//! ms that other plots can share ([`TracePlot::link`]). Clicking or dragging
-//! in the plot reports the time under the pointer, so any plot of the app
-//! can drive a scrubber.
+//! ms that other plots can share ([`TracePlot::link`]). A click (and, in a
+//! plot that cannot pan, a drag) reports the time under the pointer, so any
+//! plot of the app can drive a scrubber.
 //!
 //! Times come in seconds and are drawn in ms; values are multiplied by the
 //! plot's `value_scale` (1 for mm, 1000 for µm) so the axis label carries
@@ -120,7 +120,13 @@ pub struct TracePlot<'a> {
     y_axis_width: f32,
     legend: bool,
     include_zero: bool,
+    include_x_s: Vec<f64>,
+    interactive: bool,
+    overlay: Option<Overlay<'a>>,
 }
+
+/// Extra items drawn over the series (feature marks, rejected frames).
+pub type Overlay<'a> = Box<dyn FnOnce(&mut egui_plot::PlotUi<'_>) + 'a>;
 
 impl<'a> TracePlot<'a> {
     pub fn new(id: impl Into<String>) -> Self {
@@ -137,7 +143,28 @@ impl<'a> TracePlot<'a> {
             y_axis_width: 56.0,
             legend: true,
             include_zero: false,
+            include_x_s: Vec::new(),
+            interactive: true,
+            overlay: None,
         }
+    }
+
+    /// Always show this time (s) on the axis.
+    pub fn include_x(mut self, t_s: f64) -> Self {
+        self.include_x_s.push(t_s);
+        self
+    }
+
+    /// `false`: no pan, zoom or scroll (plots that only pick a time).
+    pub fn interactive(mut self, on: bool) -> Self {
+        self.interactive = on;
+        self
+    }
+
+    /// Draw `f` after the series (in plot units: ms and the scaled values).
+    pub fn overlay(mut self, f: impl FnOnce(&mut egui_plot::PlotUi<'_>) + 'a) -> Self {
+        self.overlay = Some(Box::new(f));
+        self
     }
 
     pub fn height(mut self, h: f32) -> Self {
@@ -213,6 +240,19 @@ impl<'a> TracePlot<'a> {
         if self.include_zero {
             plot = plot.include_y(0.0);
         }
+        for t in &self.include_x_s {
+            plot = plot.include_x(t * 1e3);
+        }
+        if !self.interactive {
+            plot = plot
+                .allow_drag(false)
+                .allow_zoom(false)
+                .allow_scroll(false)
+                .allow_boxed_zoom(false)
+                .allow_double_click_reset(false);
+        }
+        let overlay = self.overlay;
+        let interactive = self.interactive;
         if let Some(group) = &self.link {
             plot = plot
                 .link_axis(egui::Id::unique(group.as_str()), [true, false])
@@ -230,6 +270,9 @@ impl<'a> TracePlot<'a> {
             for s in &self.series {
                 draw_series(p, s, scale);
             }
+            if let Some(f) = overlay {
+                f(p);
+            }
             if let Some(t) = self.cursor_s.filter(|t| t.is_finite()) {
                 p.vline(
                     VLine::new("cursor", t * 1e3)
@@ -239,11 +282,11 @@ impl<'a> TracePlot<'a> {
             }
         });
         let r = &response.response;
-        let picked_s = ((r.clicked() || r.dragged())
-            && !r.dragged_by(egui::PointerButton::Secondary))
-        .then(|| r.interact_pointer_pos())
-        .flatten()
-        .map(|pos| response.transform.value_from_position(pos).x * 1e-3);
+        // a drag pans an interactive plot; it scrubs one that cannot pan
+        let picked_s = (r.clicked() || (!interactive && r.dragged()))
+            .then(|| r.interact_pointer_pos())
+            .flatten()
+            .map(|pos| response.transform.value_from_position(pos).x * 1e-3);
         TracePlotResponse {
             picked_s,
             hovered: r.hovered(),

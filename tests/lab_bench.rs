@@ -15,6 +15,8 @@
 
 mod common;
 
+use egui_kittest::kittest::Queryable;
+
 use overshoot::lab::fast_model::{self, FastModelSettings};
 use overshoot::lab::simulated::{self, SimSource};
 use overshoot::worker::JobContext;
@@ -63,4 +65,83 @@ fn fast_model_edit_latency() {
             traces.dx.t_s.len()
         );
     }
+}
+
+/// Frame times of the UI thread (`Harness::step`: the app's frame, layout
+/// and tessellation; GPU rendering apart) while a job runs, until `done`.
+fn frame_times(
+    harness: &mut egui_kittest::Harness<'static, overshoot::OvershootApp>,
+    what: &str,
+    limit_s: u64,
+    done: impl Fn(&overshoot::OvershootApp) -> bool,
+) {
+    let start = Instant::now();
+    let mut times = Vec::new();
+    while !done(harness.state()) && start.elapsed().as_secs() < limit_s {
+        let t = Instant::now();
+        harness.step();
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        std::thread::sleep(std::time::Duration::from_millis(15));
+    }
+    times.sort_by(f64::total_cmp);
+    let at = |q: f64| times[((times.len() - 1) as f64 * q) as usize];
+    println!(
+        "{what}: {} frames over {:.1} s — worst {:.1} ms, p99 {:.1} ms, median {:.1} ms",
+        times.len(),
+        start.elapsed().as_secs_f64(),
+        at(1.0),
+        at(0.99),
+        at(0.5)
+    );
+}
+
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg").unwrap_or_default()
+}
+
+#[test]
+#[ignore = "a benchmark: minutes (a fast-model build, a full FE run, a fit); prints figures"]
+fn worst_frame_time_while_building() {
+    use overshoot::command::Command;
+    use overshoot::lab::LabPanel;
+    use overshoot::simulation::SimCommand;
+    println!("load average at start: {}", load_average());
+    let mut harness = common::app_harness(overshoot::AppOptions {
+        hide_timings: true,
+        lab: Some(settings()),
+        ..overshoot::AppOptions::default()
+    });
+    common::wait_for_mesh(&mut harness, 0);
+    frame_times(&mut harness, "idle / analysing the recording", 120, |a| {
+        a.lab().recorded().is_some()
+    });
+    harness
+        .get_by_label("Build the fast model")
+        .click_accesskit();
+    harness.run_steps(1);
+    frame_times(&mut harness, "fast-model build", 3600, |a| {
+        !a.lab().is_building()
+    });
+    frame_times(&mut harness, "first preview", 120, |a| {
+        a.lab().simulated().is_some() && !a.lab().is_previewing()
+    });
+    harness
+        .state_mut()
+        .submit(Command::Simulation(SimCommand::Run));
+    harness.run_steps(1);
+    frame_times(&mut harness, "full FE run", 3600, |a| {
+        !a.simulation().is_running()
+    });
+    harness.state_mut().lab_mut().panel = LabPanel::Fit;
+    harness.run_steps(2);
+    harness.get_by_label("Run fit").click_accesskit();
+    harness.run_steps(1);
+    frame_times(&mut harness, "fit", 3600, |a| !a.lab().fit.is_running());
+    if let Some(r) = harness.state().lab().fit.result() {
+        println!(
+            "fit: E = {:.4e} Pa, {} evaluations, {:.1} s",
+            r.report.params["zonules.youngs_modulus"].value, r.report.evaluations, r.wall_s
+        );
+    }
+    println!("load average at the end: {}", load_average());
 }

@@ -213,9 +213,10 @@ fn fit_runs_shows_its_table_and_cancels() {
     harness.state_mut().lab_mut().panel = LabPanel::Fit;
     harness.run_steps(2);
     // Cancel at once: the fit stops at its next evaluation.
-    harness.get_by_label("Fit").click_accesskit();
+    harness.get_by_label("Run fit").click_accesskit();
     harness.run_steps(1);
     assert!(harness.state().lab().fit.is_running());
+    harness.run_steps(1); // the frame that draws the running fit
     harness.get_by_label("Cancel fit").click_accesskit();
     harness.run_steps(1);
     step_until(&mut harness, "the cancelled fit", |a| {
@@ -230,7 +231,7 @@ fn fit_runs_shows_its_table_and_cancels() {
         .to_string();
     assert!(e.contains("cancel"), "{e}");
     // Run it through: the zonular modulus, LM from the scene's value.
-    harness.get_by_label("Fit").click_accesskit();
+    harness.get_by_label("Run fit").click_accesskit();
     harness.run_steps(1);
     step_until(&mut harness, "the fit", |a| !a.lab().fit.is_running());
     let lab = harness.state().lab();
@@ -244,8 +245,8 @@ fn fit_runs_shows_its_table_and_cancels() {
         "{e}"
     );
     harness.run_steps(2);
-    harness.get_by_label_contains("χ²_red");
-    harness.get_by_label("zonules.youngs_modulus");
+    assert!(harness.query_all_by_label_contains("χ²_red").count() >= 1);
+    assert!(harness.query_all_by_label("zonules.youngs_modulus").count() >= 1);
     // Export writes the CLI's files; Apply writes the value into the scene.
     let dir = common::recording::temp_dir("fit-export");
     harness.state().lab().fit.export(&dir).expect("export");
@@ -279,7 +280,7 @@ fn fit_recovers_the_bundled_modulus() {
     common::step_until_long(&mut harness, "the build", 1800, |a| !a.lab().is_building());
     harness.state_mut().lab_mut().panel = LabPanel::Fit;
     harness.run_steps(2);
-    harness.get_by_label("Fit").click_accesskit();
+    harness.get_by_label("Run fit").click_accesskit();
     harness.run_steps(1);
     common::step_until_long(&mut harness, "the fit", 1800, |a| !a.lab().fit.is_running());
     let lab = harness.state().lab();
@@ -303,9 +304,10 @@ fn diagnose_shows_a_verdict_and_cancels() {
         lab.diagnose.candidates = vec!["stage_overshoot_deg".into()];
     }
     harness.run_steps(2);
-    harness.get_by_label("Diagnose").click_accesskit();
+    harness.get_by_label("Run diagnosis").click_accesskit();
     harness.run_steps(1);
     assert!(harness.state().lab().diagnose.is_running());
+    harness.run_steps(1); // the frame that draws the running diagnosis
     harness.get_by_label("Cancel diagnosis").click_accesskit();
     harness.run_steps(1);
     step_until(&mut harness, "the cancelled diagnosis", |a| {
@@ -319,7 +321,7 @@ fn diagnose_shows_a_verdict_and_cancels() {
         .unwrap_or_default()
         .to_string();
     assert!(e.contains("cancel"), "{e}");
-    harness.get_by_label("Diagnose").click_accesskit();
+    harness.get_by_label("Run diagnosis").click_accesskit();
     harness.run_steps(1);
     common::step_until_long(&mut harness, "the diagnosis", 600, |a| {
         !a.lab().diagnose.is_running()

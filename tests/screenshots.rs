@@ -233,3 +233,58 @@ fn lab_screenshots() {
     shoot(&mut harness, "10_experiment_tab");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The lab workspace on the bundled recording, with the tiny fast model of
+/// the tests (`common::lab::tiny_settings`, labelled in the pictures by the
+/// model line): 11 the lab after the first preview, 12 after a fit of the
+/// zonular modulus, 13 after a diagnosis.
+#[test]
+fn lab_view_screenshots() {
+    use overshoot::lab::LabPanel;
+    let mut harness = app_harness(AppOptions {
+        hide_timings: true,
+        lab: Some(common::lab::tiny_settings()),
+        ..AppOptions::default()
+    });
+    harness.run_steps(2);
+    step_until(&mut harness, "the analysis", |a| {
+        a.lab().recorded().is_some()
+    });
+    harness
+        .get_by_label("Build the fast model")
+        .click_accesskit();
+    harness.run_steps(1);
+    step_until(&mut harness, "the build", |a| !a.lab().is_building());
+    step_until(&mut harness, "the preview and both frames", |a| {
+        a.lab().simulated().is_some()
+            && !a.lab().is_previewing()
+            && a.lab().sim_frame().shown().is_some()
+            && a.experiment_view().shown_frame().is_some()
+    });
+    harness.state_mut().lab_mut().cursor_s = 0.009;
+    step_until(&mut harness, "the frames at the cursor", |a| {
+        !a.lab().sim_frame().is_rendering() && !a.experiment_view().is_loading_frame()
+    });
+    shoot(&mut harness, "11_lab_view");
+
+    harness.state_mut().lab_mut().panel = LabPanel::Fit;
+    harness.run_steps(2);
+    harness.get_by_label("Run fit").click_accesskit();
+    harness.run_steps(1);
+    step_until(&mut harness, "the fit", |a| !a.lab().fit.is_running());
+    shoot(&mut harness, "12_lab_fit");
+
+    {
+        let lab = harness.state_mut().lab_mut();
+        lab.panel = LabPanel::Diagnose;
+        lab.diagnose.baseline = vec!["zonules.youngs_modulus=50kPa..2MPa".into()];
+        lab.diagnose.candidates = vec!["stage_overshoot_deg".into()];
+    }
+    harness.run_steps(2);
+    harness.get_by_label("Run diagnosis").click_accesskit();
+    harness.run_steps(1);
+    common::step_until_long(&mut harness, "the diagnosis", 900, |a| {
+        !a.lab().diagnose.is_running()
+    });
+    shoot(&mut harness, "13_lab_diagnose");
+}

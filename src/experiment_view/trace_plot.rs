@@ -4,14 +4,17 @@
 //! widths (t½, t¼) as bars between their crossings, the settling time; the
 //! rejected frames as red crosses below the trace; and a cursor at the frame
 //! the player shows. Clicking in the plot moves the player to that frame.
+//! Drawn with the app's one trace plot (`crate::trace_plot`), the
+//! features as its overlay.
 //! Under it, the per-frame confidence strip ([`super::confidence_strip`]) on
 //! the same time axis.
 
 use super::analysis::AnalysisResult;
 use super::confidence_strip::{self, TIME_AXIS_GROUP};
 use crate::optics_view::colors::{CLUTTER, image_color};
+use crate::trace_plot::{Series, TracePlot};
 use egui::Color32;
-use egui_plot::{HLine, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points, VLine};
+use egui_plot::{HLine, Line, LineStyle, MarkerShape, PlotPoints, Points, VLine};
 use overshoot_core::optics::PurkinjeImage;
 
 /// Width of the value axes, so the trace and the strip line up.
@@ -47,34 +50,27 @@ pub fn show(
     } else {
         "t from frame 0 (ms)"
     };
-    let response = Plot::new("trace_plot")
+    let trace = overshoot_core::signal::Trace {
+        t_s: result.t_s.iter().map(|t| t - t0).collect(),
+        value_mm: result.dx_mm.clone(),
+    };
+    let current = result
+        .detections
+        .iter()
+        .position(|d| d.index == current_frame)
+        .map(|i| result.t_s[i] - t0);
+    let response = TracePlot::new("trace_plot")
         .height((height - STRIP_HEIGHT).max(80.0))
-        .link_axis(egui::Id::unique(TIME_AXIS_GROUP), [true, false])
-        .link_cursor(egui::Id::unique(TIME_AXIS_GROUP), [true, false])
-        .y_axis_min_width(Y_AXIS_WIDTH)
-        .legend(Legend::default().position(egui_plot::Corner::RightBottom))
-        .x_axis_label(x_label)
-        .y_axis_label("Δx P4−P1 (mm)")
-        .show(ui, |plot| {
-            // The trace, broken at rejected frames.
-            let mut run: Vec<[f64; 2]> = Vec::new();
-            let flush = |plot: &mut egui_plot::PlotUi<'_>, run: &mut Vec<[f64; 2]>| {
-                if !run.is_empty() {
-                    plot.line(
-                        Line::new("Δx(t)", PlotPoints::new(std::mem::take(run)))
-                            .color(image_color(PurkinjeImage::P4))
-                            .width(1.5),
-                    );
-                }
-            };
-            for (&t, &v) in result.t_s.iter().zip(&result.dx_mm) {
-                if v.is_finite() {
-                    run.push([ms(t), v]);
-                } else {
-                    flush(plot, &mut run);
-                }
-            }
-            flush(plot, &mut run);
+        .link(TIME_AXIS_GROUP)
+        .y_axis_width(Y_AXIS_WIDTH)
+        .x_label(x_label)
+        .y_label("Δx P4−P1 (mm)", 1.0)
+        .series(
+            Series::trace("Δx(t)", &trace)
+                .color(image_color(PurkinjeImage::P4))
+                .width(1.5),
+        )
+        .overlay(|plot| {
             let rejected: PlotPoints = result
                 .detections
                 .iter()
@@ -91,24 +87,18 @@ pub fn show(
             if let Ok(f) = &result.features {
                 features(plot, f);
             }
-            if let Some(i) = result
-                .detections
-                .iter()
-                .position(|d| d.index == current_frame)
-            {
+            if let Some(t) = current {
                 plot.vline(
-                    VLine::new("current frame", ms(result.t_s[i]))
+                    VLine::new("current frame", t * 1e3)
                         .color(Color32::from_gray(200))
                         .style(LineStyle::dashed_dense()),
                 );
             }
-        });
+        })
+        .show(ui);
     confidence_strip::show(ui, result, t0, Y_AXIS_WIDTH);
-    let clicked = response.response.clicked();
-    let pointer = response.response.hover_pos();
-    if let (true, Some(pos)) = (clicked, pointer) {
-        let x_ms = response.transform.value_from_position(pos).x;
-        let t = x_ms * 1e-3 + t0;
+    if let Some(picked_s) = response.picked_s {
+        let t = picked_s + t0;
         return result
             .t_s
             .iter()

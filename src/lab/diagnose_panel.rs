@@ -188,7 +188,7 @@ impl DiagnosePanel {
                     self.cancel();
                 }
             } else if ui
-                .add_enabled(inputs.fast.is_some(), egui::Button::new("Diagnose"))
+                .add_enabled(inputs.fast.is_some(), egui::Button::new("Run diagnosis"))
                 .on_hover_text(
                     "where, which and how much of the gap between the scene and the recording",
                 )
@@ -259,7 +259,7 @@ impl DiagnosePanel {
                 }
             })
             .show(ui, |p| p.bar_chart(BarChart::new("z per phase", bars)));
-        ui.label("Which: candidates ranked by ΔBIC, gap before → after (µm)");
+        ui.label("Which: candidates ranked by ΔBIC, gap before -> after (µm)");
         let n = d.ranking.len();
         let before: Vec<Bar> = d
             .ranking
@@ -308,7 +308,7 @@ impl DiagnosePanel {
                     ui.label(&c.effect)
                         .on_hover_text(format!("engine: {}", c.engine));
                     ui.label(format!("{:.1}", c.delta_bic));
-                    ui.label(format!("{:.2} → {:.2}", c.gap_before_um, c.gap_after_um));
+                    ui.label(format!("{:.2} -> {:.2}", c.gap_before_um, c.gap_after_um));
                     ui.label(if c.consistent_with_noise { "yes" } else { "no" });
                     if ui
                         .add_enabled(!c.params.is_empty(), egui::Button::new("Add this effect"))

@@ -355,7 +355,7 @@ impl FitPanel {
                     self.cancel();
                 }
             } else if ui
-                .add_enabled(inputs.fast.is_some(), egui::Button::new("Fit"))
+                .add_enabled(inputs.fast.is_some(), egui::Button::new("Run fit"))
                 .on_hover_text("fit the chosen parameters to the recorded Δx on the fast model")
                 .on_disabled_hover_text("needs the fast model: build it first (Parameters tab)")
                 .clicked()

@@ -70,7 +70,7 @@ impl Guide {
             ];
             for (step, ok, title, text) in steps {
                 ui.horizontal(|ui| {
-                    ui.label(if ok { "✔" } else { "○" });
+                    ui.label(if ok { "[x]" } else { "[ ]" });
                     if ui.button(title).on_hover_text(text).clicked() {
                         picked = Some(step);
                     }

@@ -141,7 +141,7 @@ pub struct LabWorld<'a> {
 enum Wanted {
     Nothing(String),
     Fast {
-        scene: Scene,
+        scene: Box<Scene>,
         sampling_key: [u64; 3],
     },
     Full {
@@ -162,7 +162,7 @@ pub struct LabView {
     wanted: Option<Wanted>,
     shown: Option<SimTraces>,
     preview_error: Option<String>,
-    /// Edit → redraw latency of the last preview (ms).
+    /// Edit -> redraw latency of the last preview (ms).
     last_latency_ms: Option<f64>,
     /// When the current scene edit was made.
     edit_at: Instant,
@@ -409,7 +409,7 @@ impl LabView {
             Some(f) => match fast_model::mismatch(f.model.base_scene(), world.scene) {
                 Some(why) => Wanted::Nothing(why),
                 None => Wanted::Fast {
-                    scene: world.scene.clone(),
+                    scene: Box::new(world.scene.clone()),
                     sampling_key,
                 },
             },
@@ -705,7 +705,7 @@ impl LabView {
             });
         }
         if let Some(ms) = self.last_latency_ms {
-            ui.label(egui::RichText::new(format!("last edit → redraw {ms:.0} ms")).weak())
+            ui.label(egui::RichText::new(format!("last edit -> redraw {ms:.0} ms")).weak())
                 .on_hover_text("from the scene edit to the simulated trace on screen (fast model evaluation + exact optics)");
         }
     }

@@ -12,6 +12,7 @@ use overshoot_core::scene::Scene;
 use std::sync::{Arc, Mutex};
 
 /// The lab's simulated frame.
+#[derive(Default)]
 pub struct SimFrame {
     job: Option<LatestJob<PoseRequest, Result<PoseFrame, String>>>,
     scene: Option<Arc<Scene>>,
@@ -20,20 +21,6 @@ pub struct SimFrame {
     shown: Option<PoseFrame>,
     texture: Option<egui::TextureHandle>,
     error: Option<String>,
-}
-
-impl Default for SimFrame {
-    fn default() -> Self {
-        Self {
-            job: None,
-            scene: None,
-            scene_key: 0,
-            requested: None,
-            shown: None,
-            texture: None,
-            error: None,
-        }
-    }
 }
 
 fn pose_bits(p: &EyePose) -> [u64; 3] {

@@ -11,7 +11,6 @@ use super::pose::eq4_proxy_dx_mm;
 use super::run::{RunEnd, RunProgress, SimRun};
 use crate::command::Command;
 use egui::{Color32, RichText};
-use egui_plot::{Line, Plot, PlotPoints, Span, VLine};
 use overshoot_core::fsi::output::LensPose;
 
 /// Playback speeds offered (simulated seconds per wall-clock second).
@@ -282,15 +281,27 @@ fn phase_fill(phase: Phase) -> Option<Color32> {
     }
 }
 
-/// Decentration, tilt and the eq. 4 proxy side by side, sharing the time axis.
+/// Decentration, tilt and the eq. 4 proxy side by side, sharing the time
+/// axis (each a [`crate::trace_plot::TracePlot`]).
 fn pose_plots(ui: &mut egui::Ui, run: &SimRun, cursor_t_s: f64, commands: &mut Vec<Command>) {
+    use crate::trace_plot::{Series, Shade, TracePlot};
     let height = (ui.available_height() - 4.0).max(90.0);
     let gaps = 2.0 * ui.spacing().item_spacing.x;
     let width = ((ui.available_width() - gaps) / 3.0).max(120.0);
-    let end_ms = run.planned_end_s() * 1e3;
-    let series = |f: fn(&LensPose) -> f64| -> Vec<[f64; 2]> {
-        run.lens_pose.iter().map(|p| [p.t_s * 1e3, f(p)]).collect()
-    };
+    let t_s: Vec<f64> = run.lens_pose.iter().map(|p| p.t_s).collect();
+    let series = |f: fn(&LensPose) -> f64| -> Vec<f64> { run.lens_pose.iter().map(f).collect() };
+    let shades: Vec<Shade> = run
+        .phases
+        .iter()
+        .filter_map(|span| {
+            phase_fill(span.phase).map(|color| Shade {
+                label: span.phase.label().to_string(),
+                from_s: span.start_s,
+                to_s: span.end_s,
+                color,
+            })
+        })
+        .collect();
     let plots = [
         (
             "pose_dec",
@@ -315,51 +326,28 @@ fn pose_plots(ui: &mut egui::Ui, run: &SimRun, cursor_t_s: f64, commands: &mut V
         ),
     ];
     ui.horizontal(|ui| {
-        for (id, label, points, color, tip) in plots {
-            let response = Plot::new(id)
-                .width(width)
-                .height(height)
-                .x_axis_label("t (ms)")
-                .y_axis_label(label)
-                .include_x(0.0)
-                .include_x(end_ms)
-                .include_y(0.0)
-                .allow_drag(false)
-                .allow_zoom(false)
-                .allow_scroll(false)
-                .allow_boxed_zoom(false)
-                .allow_double_click_reset(false)
-                .link_axis(egui::Id::unique("pose_time"), [true, false])
-                .show(ui, |plot_ui| {
-                    for span in &run.phases {
-                        if let Some(fill) = phase_fill(span.phase) {
-                            plot_ui.span(
-                                Span::new(
-                                    span.phase.label(),
-                                    span.start_s * 1e3..=span.end_s * 1e3,
-                                )
-                                .fill(fill),
-                            );
-                        }
-                    }
-                    plot_ui.line(
-                        Line::new(label, PlotPoints::from(points))
-                            .color(color)
-                            .width(1.8),
-                    );
-                    plot_ui.vline(
-                        VLine::new("cursor", cursor_t_s * 1e3)
-                            .color(Color32::from_gray(30))
-                            .width(1.2),
-                    );
-                });
-            let r = response.response.on_hover_text(tip);
-            if (r.clicked() || r.dragged())
-                && let Some(pos) = r.interact_pointer_pos()
-            {
-                let t_ms = response.transform.value_from_position(pos).x;
-                commands.push(Command::Simulation(SimCommand::SeekTime(t_ms * 1e-3)));
-            }
+        for (id, label, values, color, tip) in plots {
+            ui.allocate_ui(egui::vec2(width, height), |ui| {
+                ui.set_width(width);
+                let r = TracePlot::new(id)
+                    .height(height)
+                    .y_label(label, 1.0)
+                    .include_x(0.0)
+                    .include_x(run.planned_end_s())
+                    .include_zero(true)
+                    .interactive(false)
+                    .legend(false)
+                    .link("pose_time")
+                    .shades(&shades)
+                    .cursor(Some(cursor_t_s))
+                    .series(Series::new(label, &t_s, &values).color(color).width(1.8))
+                    .show(ui);
+                if let Some(t) = r.picked_s {
+                    commands.push(Command::Simulation(SimCommand::SeekTime(t)));
+                }
+            })
+            .response
+            .on_hover_text(tip);
         }
     });
 }

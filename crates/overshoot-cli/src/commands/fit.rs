@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use overshoot_core::atomic_io::write_all_atomic;
-use overshoot_core::fit::scene_fit::{RecordedTarget, SceneFitRequest, SceneFitResult, fit_scene};
+use overshoot_core::fit::scene_fit::{RecordedTarget, SceneFitRequest, fit_scene};
 use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
 use overshoot_core::fit::{FitOptions, ParamSpec};
 use overshoot_core::fsi::reduced::parametric::ParametricOptions;
