@@ -336,3 +336,30 @@ fn diagnose_shows_a_verdict_and_cancels() {
     harness.run_steps(2);
     harness.get_by_label_contains("Verdict:");
 }
+
+#[test]
+fn the_plots_save_as_png() {
+    let mut harness = lab_app(common::lab::tiny_settings());
+    harness.run_steps(2);
+    step_until(&mut harness, "the recording's analysis", |a| {
+        a.lab().recorded().is_some()
+    });
+    let dir = common::recording::temp_dir("plot-png");
+    let path = dir.join("plots.png");
+    harness.state_mut().lab_mut().png_path = path.display().to_string();
+    harness.run_steps(1);
+    harness.get_by_label("Save plots as PNG").click_accesskit();
+    harness.run_steps(2);
+    step_until(&mut harness, "the PNG", |a| a.lab().png_message().is_some());
+    let message = harness.state().lab().png_message().unwrap();
+    assert!(message.is_ok(), "{message:?}");
+    let png = image::open(&path).expect("a PNG");
+    // the plots span the window's width under the frames
+    assert!(
+        png.width() > 600 && png.height() > 100,
+        "{}×{}",
+        png.width(),
+        png.height()
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

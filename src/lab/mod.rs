@@ -32,12 +32,14 @@
 //! - [`timeline`]: the plots.
 //! - [`fit_panel`] / [`diagnose_panel`]: fit and diagnosis in the app.
 //! - [`guide`]: the first-run panel.
+//! - [`plot_png`]: "Save plots as PNG".
 
 pub mod diagnose_panel;
 pub mod fast_model;
 pub mod fit_panel;
 pub mod guide;
 pub mod params;
+pub mod plot_png;
 pub mod recorded;
 pub mod sim_frame;
 pub mod simulated;
@@ -185,6 +187,9 @@ pub struct LabView {
     pub guide: guide::Guide,
     /// Seek the simulation's cursor to this motion time when it changes.
     last_seek_s: Option<f64>,
+    /// Where "Save plots as PNG" writes, and what happened last time.
+    pub png_path: String,
+    png_message: plot_png::ExportMessage,
 }
 
 impl Default for LabView {
@@ -223,7 +228,17 @@ impl LabView {
             diagnose: DiagnosePanel::default(),
             guide: guide::Guide::default(),
             last_seek_s: None,
+            png_path: std::env::temp_dir()
+                .join("overshoot-lab-plots.png")
+                .display()
+                .to_string(),
+            png_message: Arc::new(Mutex::new(None)),
         }
+    }
+
+    /// The outcome of the last "Save plots as PNG", once written.
+    pub fn png_message(&self) -> Option<Result<String, String>> {
+        self.png_message.lock().ok().and_then(|m| m.clone())
     }
 
     // --- read access, for tests ---------------------------------------------
@@ -822,6 +837,23 @@ impl LabView {
                 ui.label("analysing the recording…");
             }
         });
+        let mut save_png = false;
+        ui.horizontal(|ui| {
+            save_png = ui
+                .button("Save plots as PNG")
+                .on_hover_text("the plots below as a PNG file (the path beside)")
+                .clicked();
+            ui.add(egui::TextEdit::singleline(&mut self.png_path).desired_width(260.0));
+            match self.png_message() {
+                Some(Ok(m)) => {
+                    ui.label(m);
+                }
+                Some(Err(e)) => {
+                    ui.colored_label(ui.visuals().error_fg_color, format!("PNG: {e}"));
+                }
+                None => {}
+            }
+        });
         let shades = match &self.shown {
             Some(s) => timeline::phase_shades(&s.scene, s),
             None => Vec::new(),
@@ -835,7 +867,14 @@ impl LabView {
             cursor_s: self.cursor_s,
         };
         let height = ui.available_height().max(160.0);
-        if let Some(t) = timeline::plots_ui(ui, &data, height) {
+        let top = ui.cursor().min;
+        let picked = timeline::plots_ui(ui, &data, height);
+        let plots_rect = egui::Rect::from_min_max(top, ui.min_rect().max);
+        if save_png {
+            let path = std::path::PathBuf::from(self.png_path.trim());
+            plot_png::request(ui.ctx(), plots_rect, path, self.png_message.clone());
+        }
+        if let Some(t) = picked {
             self.playing = false;
             if let Some((a, b)) = self.recorded.as_ref().and_then(Recorded::span_s) {
                 self.cursor_s = t.clamp(a, b);
