@@ -12,7 +12,8 @@
 
 use egui::Color32;
 use egui_plot::{
-    FilledArea, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points, Span, VLine,
+    FilledArea, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Span,
+    Text, VLine,
 };
 use overshoot_core::signal::Trace;
 
@@ -259,12 +260,23 @@ impl<'a> TracePlot<'a> {
                 .link_cursor(egui::Id::unique(group.as_str()), [true, false]);
         }
         let response = plot.show(ui, |p| {
+            // Unnamed (kept out of the legend); the phase's name is written
+            // at the top of its span instead.
+            let top = p.plot_bounds().max()[1];
             for shade in self.shades {
                 if shade.to_s > shade.from_s {
-                    p.span(
-                        Span::new(shade.label.clone(), shade.from_s * 1e3..=shade.to_s * 1e3)
-                            .fill(shade.color),
-                    );
+                    p.span(Span::new("", shade.from_s * 1e3..=shade.to_s * 1e3).fill(shade.color));
+                    if top.is_finite() {
+                        p.text(
+                            Text::new(
+                                "",
+                                PlotPoint::new(0.5 * (shade.from_s + shade.to_s) * 1e3, top),
+                                egui::RichText::new(&shade.label).small(),
+                            )
+                            .color(Color32::from_gray(150))
+                            .anchor(egui::Align2::CENTER_TOP),
+                        );
+                    }
                 }
             }
             for s in &self.series {
@@ -274,11 +286,7 @@ impl<'a> TracePlot<'a> {
                 f(p);
             }
             if let Some(t) = self.cursor_s.filter(|t| t.is_finite()) {
-                p.vline(
-                    VLine::new("cursor", t * 1e3)
-                        .color(ui_cursor_color())
-                        .width(1.2),
-                );
+                p.vline(VLine::new("", t * 1e3).color(ui_cursor_color()).width(1.2));
             }
         });
         let r = &response.response;

@@ -83,6 +83,10 @@ fn frame_times(
         times.push(t.elapsed().as_secs_f64() * 1e3);
         std::thread::sleep(std::time::Duration::from_millis(15));
     }
+    if times.is_empty() {
+        println!("{what}: already done, no frame measured");
+        return;
+    }
     times.sort_by(f64::total_cmp);
     let at = |q: f64| times[((times.len() - 1) as f64 * q) as usize];
     println!(
@@ -136,7 +140,19 @@ fn worst_frame_time_while_building() {
     harness.run_steps(2);
     harness.get_by_label("Run fit").click_accesskit();
     harness.run_steps(1);
-    frame_times(&mut harness, "fit", 3600, |a| !a.lab().fit.is_running());
+    frame_times(
+        &mut harness,
+        "fit (LM from the scene's value, profiles on)",
+        900,
+        |a| !a.lab().fit.is_running(),
+    );
+    if harness.state().lab().fit.is_running() {
+        println!("the fit was still running after 900 s: cancelled");
+        harness.state_mut().lab_mut().fit.cancel();
+        frame_times(&mut harness, "cancelling the fit", 300, |a| {
+            !a.lab().fit.is_running()
+        });
+    }
     if let Some(r) = harness.state().lab().fit.result() {
         println!(
             "fit: E = {:.4e} Pa, {} evaluations, {:.1} s",

@@ -279,6 +279,8 @@ fn fit_recovers_the_bundled_modulus() {
     harness.run_steps(1);
     common::step_until_long(&mut harness, "the build", 1800, |a| !a.lab().is_building());
     harness.state_mut().lab_mut().panel = LabPanel::Fit;
+    // Wald intervals: with profiles the fit ran > 15 min on this machine
+    harness.state_mut().lab_mut().fit.profiles = false;
     harness.run_steps(2);
     harness.get_by_label("Run fit").click_accesskit();
     harness.run_steps(1);

@@ -4,8 +4,9 @@
 //! Choose the parameters (a checkbox each, bounds typed as the CLI's
 //! `--param` ranges, checked by `ParamSpec::parse` and against the scene
 //! by the core), the target (the whole trace, or a window of the stop
-//! axis), and the search (from the scene's current values by
-//! Levenberg–Marquardt, or the CLI's multi-start). The nuisances
+//! axis), the search (from the scene's current values by
+//! Levenberg–Marquardt, or the CLI's multi-start) and the intervals
+//! (profile likelihood as the CLI, or Wald only: far fewer evaluations). The nuisances
 //! `stop_offset_s` (±3 ms) and `dx_baseline` (±0.5 mm) are added as the
 //! CLI adds them. The result: a table (value ± standard error, 95 %
 //! interval, identifiability), correlations, χ²_red, the fitted trace over
@@ -27,7 +28,7 @@ use overshoot_core::fit::{FitOptions, ParamSpec};
 use overshoot_core::fsi::reduced::parametric::ParametricOptions;
 use overshoot_core::model::{FastModel, ForwardOverrides};
 use overshoot_core::scene::Scene;
-use overshoot_core::scene::keys::{get_si, set_si_all};
+use overshoot_core::scene::keys::get_si;
 use overshoot_core::signal::Trace;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -79,6 +80,8 @@ pub struct FitPanel {
     pub multi_start: bool,
     /// The closing full FE run at the optimum (`fit --no-full-check` off).
     pub full_check: bool,
+    /// Profile-likelihood 95 % intervals (the CLI's; off: Wald intervals).
+    pub profiles: bool,
     job: JobSlot<Result<SceneFitResult, String>>,
     result: Option<SceneFitResult>,
     error: Option<String>,
@@ -93,6 +96,7 @@ impl Default for FitPanel {
             window: FitWindow::FromStop,
             multi_start: false,
             full_check: false,
+            profiles: true,
             job: JobSlot::default(),
             result: None,
             error: None,
@@ -212,6 +216,7 @@ impl FitPanel {
         if !self.multi_start {
             options.global = None;
         }
+        options.profile = self.profiles;
         let request = SceneFitRequest {
             scene: inputs.scene.clone(),
             scene_dir: None,
@@ -255,18 +260,6 @@ impl FitPanel {
             Some(JobOutcome::Done(Err(e))) | Some(JobOutcome::Lost(e)) => self.error = Some(e),
             None => {}
         }
-    }
-
-    /// The scene with the fitted values (the nuisances stay out).
-    pub fn applied_scene(&self, scene: &Scene) -> Result<Scene, String> {
-        let r = self.result.as_ref().ok_or("no fit result")?;
-        let values: Vec<(&str, f64)> = r
-            .report
-            .params
-            .iter()
-            .map(|(k, p)| (k.as_str(), p.value))
-            .collect();
-        set_si_all(scene, &values).map_err(|e| e.to_string())
     }
 
     /// Write fit.json, residuals.csv and fitted_scene.toml into `dir`.
@@ -339,6 +332,8 @@ impl FitPanel {
         .on_hover_text(
             "off: Levenberg–Marquardt from the scene's current values (a few dozen evaluations)",
         );
+        ui.checkbox(&mut self.profiles, "profile-likelihood intervals (the CLI's)")
+            .on_hover_text("off: Wald intervals from the covariance only (far fewer evaluations; the 95 % column then shows the Wald interval)");
         ui.checkbox(&mut self.full_check, "closing full FE run at the optimum")
             .on_hover_text("one full finite-element run at the optimum (≈ 25 s on the coarse preset; it cannot be cancelled mid-run); refines with the full model when the fast one is > 2 % off");
         ui.horizontal(|ui| {
@@ -391,7 +386,12 @@ impl FitPanel {
                 let Some(p) = rep.param(key) else { continue };
                 ui.label(key);
                 ui.label(format!("{:.5e} ± {:.2e} {}", p.value, p.stderr, p.unit));
-                ui.label(format!("[{:.4e}, {:.4e}]", p.ci95[0], p.ci95[1]));
+                let ci = if p.ci95.iter().all(|v| v.is_finite()) {
+                    p.ci95
+                } else {
+                    p.ci95_wald
+                };
+                ui.label(format!("[{:.4e}, {:.4e}]", ci[0], ci[1]));
                 ui.label(format!("{:.2}", p.identifiability));
                 ui.end_row();
             }

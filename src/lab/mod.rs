@@ -84,7 +84,7 @@ struct PreviewRequest {
     scene: Scene,
     sampling: Sampling,
     input: PreviewInput,
-    /// When the edit that asked for it happened (for the latency figure).
+    /// When it was asked for: the frame after the edit (for the latency figure).
     asked: Instant,
 }
 
@@ -166,8 +166,6 @@ pub struct LabView {
     preview_error: Option<String>,
     /// Edit -> redraw latency of the last preview (ms).
     last_latency_ms: Option<f64>,
-    /// When the current scene edit was made.
-    edit_at: Instant,
     /// Full runs already turned into traces.
     full_motion: Option<(u64, Arc<Motion>)>,
     recorded: Option<Recorded>,
@@ -181,7 +179,6 @@ pub struct LabView {
     pub offset_s: f64,
     sim_frame: sim_frame::SimFrame,
     param_errors: BTreeMap<String, String>,
-    last_scene: Option<Scene>,
     pub fit: FitPanel,
     pub diagnose: DiagnosePanel,
     pub guide: guide::Guide,
@@ -212,7 +209,6 @@ impl LabView {
             shown: None,
             preview_error: None,
             last_latency_ms: None,
-            edit_at: Instant::now(),
             full_motion: None,
             recorded: None,
             recorded_generation: None,
@@ -223,7 +219,6 @@ impl LabView {
             offset_s: 0.0,
             sim_frame: sim_frame::SimFrame::default(),
             param_errors: BTreeMap::new(),
-            last_scene: None,
             fit: FitPanel::default(),
             diagnose: DiagnosePanel::default(),
             guide: guide::Guide::default(),
@@ -331,10 +326,6 @@ impl LabView {
         self.fit.poll();
         self.diagnose.poll();
         self.take_recording(ctx, world);
-        if self.last_scene.as_ref() != Some(world.scene) {
-            self.last_scene = Some(world.scene.clone());
-            self.edit_at = Instant::now();
-        }
         self.request_preview(ctx, world);
         self.poll_preview();
         self.advance(ctx);
@@ -508,7 +499,7 @@ impl LabView {
             scene: world.scene.clone(),
             sampling,
             input,
-            asked: self.edit_at,
+            asked: Instant::now(),
         });
     }
 
@@ -720,7 +711,7 @@ impl LabView {
             });
         }
         if let Some(ms) = self.last_latency_ms {
-            ui.label(egui::RichText::new(format!("last edit -> redraw {ms:.0} ms")).weak())
+            ui.label(egui::RichText::new(format!("last preview {ms:.0} ms after its request")).weak())
                 .on_hover_text("from the scene edit to the simulated trace on screen (fast model evaluation + exact optics)");
         }
     }
