@@ -12,8 +12,7 @@
 
 use egui::Color32;
 use egui_plot::{
-    FilledArea, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Span,
-    Text, VLine,
+    FilledArea, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoints, Points, Span, VLine,
 };
 use overshoot_core::signal::Trace;
 
@@ -260,23 +259,12 @@ impl<'a> TracePlot<'a> {
                 .link_cursor(egui::Id::unique(group.as_str()), [true, false]);
         }
         let response = plot.show(ui, |p| {
-            // Unnamed (kept out of the legend); the phase's name is written
-            // at the top of its span instead.
-            let top = p.plot_bounds().max()[1];
+            // Unnamed, so they stay out of the legend (a caller shows
+            // their key, e.g. `shade_key`); a text item would feed the
+            // plot's own bounds back into them.
             for shade in self.shades {
                 if shade.to_s > shade.from_s {
                     p.span(Span::new("", shade.from_s * 1e3..=shade.to_s * 1e3).fill(shade.color));
-                    if top.is_finite() {
-                        p.text(
-                            Text::new(
-                                "",
-                                PlotPoint::new(0.5 * (shade.from_s + shade.to_s) * 1e3, top),
-                                egui::RichText::new(&shade.label).small(),
-                            )
-                            .color(Color32::from_gray(150))
-                            .anchor(egui::Align2::CENTER_TOP),
-                        );
-                    }
                 }
             }
             for s in &self.series {
@@ -300,6 +288,25 @@ impl<'a> TracePlot<'a> {
             hovered: r.hovered(),
         }
     }
+}
+
+/// A row naming each shade in its colour (the shades' key, outside the plot).
+pub fn shade_key(ui: &mut egui::Ui, shades: &[Shade]) {
+    ui.horizontal_wrapped(|ui| {
+        let mut seen: Vec<&str> = Vec::new();
+        for s in shades {
+            if seen.contains(&s.label.as_str()) {
+                continue;
+            }
+            seen.push(&s.label);
+            let [r, g, b, _] = s.color.to_array();
+            ui.label(
+                egui::RichText::new(format!(" {} ", s.label))
+                    .small()
+                    .background_color(Color32::from_rgba_unmultiplied(r, g, b, 90)),
+            );
+        }
+    });
 }
 
 fn ui_cursor_color() -> Color32 {

@@ -76,6 +76,9 @@ pub struct TimelineData<'a> {
 /// Draw the plots in `height`; returns the time picked by the user.
 pub fn plots_ui(ui: &mut egui::Ui, data: &TimelineData<'_>, height: f32) -> Option<f64> {
     let mut picked = None;
+    if !data.shades.is_empty() {
+        crate::trace_plot::shade_key(ui, data.shades);
+    }
     let main_h = (height * 0.42).max(90.0);
     let side_h = (height * 0.22).max(60.0);
     let strip_h = (height - main_h - 2.0 * side_h - 24.0).max(36.0);

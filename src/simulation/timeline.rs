@@ -285,7 +285,6 @@ fn phase_fill(phase: Phase) -> Option<Color32> {
 /// axis (each a [`crate::trace_plot::TracePlot`]).
 fn pose_plots(ui: &mut egui::Ui, run: &SimRun, cursor_t_s: f64, commands: &mut Vec<Command>) {
     use crate::trace_plot::{Series, Shade, TracePlot};
-    let height = (ui.available_height() - 4.0).max(90.0);
     let gaps = 2.0 * ui.spacing().item_spacing.x;
     let width = ((ui.available_width() - gaps) / 3.0).max(120.0);
     let t_s: Vec<f64> = run.lens_pose.iter().map(|p| p.t_s).collect();
@@ -325,6 +324,8 @@ fn pose_plots(ui: &mut egui::Ui, run: &SimRun, cursor_t_s: f64, commands: &mut V
             "the study's eq. 4 proxy −0.000112 + 0.01977·tilt − 1.097·dec (as overshoot-cli simulate writes it)",
         ),
     ];
+    crate::trace_plot::shade_key(ui, &shades);
+    let height = (ui.available_height() - 4.0).max(90.0);
     ui.horizontal(|ui| {
         for (id, label, values, color, tip) in plots {
             ui.allocate_ui(egui::vec2(width, height), |ui| {
