@@ -365,3 +365,39 @@ fn the_plots_save_as_png() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_full_run_replaces_the_preview_and_says_so() {
+    let mut harness = ready_lab();
+    common::wait_for_mesh(&mut harness, 0);
+    // a short full FE run: to just after the stop (81 ms)
+    harness
+        .state_mut()
+        .simulation_mut()
+        .panel
+        .set_end_text("0.085");
+    harness.run_steps(1);
+    harness.get_by_label("Run full FE model").click_accesskit();
+    harness.run_steps(2);
+    assert!(harness.state().simulation().is_running());
+    harness.get_by_label("Cancel run"); // progress and cancel on screen
+    common::step_until_long(&mut harness, "the full run", 600, |a| {
+        !a.simulation().is_running()
+    });
+    step_until(&mut harness, "the full run's traces", |a| {
+        a.lab()
+            .simulated()
+            .is_some_and(|s| matches!(s.source, overshoot::lab::simulated::SimSource::Full { .. }))
+    });
+    harness.run_steps(2);
+    harness.get_by_label_contains("shown: full FE run");
+    // The cursor moves the simulation's frame (the mesh's) with it.
+    harness.state_mut().lab_mut().cursor_s = 0.0;
+    harness.run_steps(3);
+    let t = harness.state().simulation().cursor_frame().unwrap().t_s;
+    let t_stop = harness.state().lab().simulated().unwrap().motion.t_stop_s;
+    assert!(
+        (t - t_stop).abs() < 2e-3,
+        "mesh frame at {t} s, stop {t_stop} s"
+    );
+}

@@ -471,7 +471,7 @@ impl LabView {
                         }
                     },
                 };
-                let note = match &run.end {
+                let end = match &run.end {
                     crate::simulation::run::RunEnd::Complete => String::new(),
                     crate::simulation::run::RunEnd::Cancelled { t_s } => {
                         format!(
@@ -483,7 +483,14 @@ impl LabView {
                         format!(" (stopped: {message})")
                     }
                 };
-                PreviewInput::Motion(motion, SimSource::Full { run_id, note })
+                PreviewInput::Motion(
+                    motion,
+                    SimSource::Full {
+                        run_id,
+                        reduced_dimension: run.reduced_dimension,
+                        note: end,
+                    },
+                )
             }
         };
         let cache = self.cache.clone();

@@ -25,8 +25,14 @@ use std::time::Instant;
 pub enum SimSource {
     /// The fast parametric model (its dimension).
     Fast { dimension: usize },
-    /// A full FE run of the app's Simulation (its run id).
-    Full { run_id: u64, note: String },
+    /// A run of the app's Simulation (its run id): the full FE model, or
+    /// the reduced-order model when the Model workspace's "reduced
+    /// preview" was on.
+    Full {
+        run_id: u64,
+        reduced_dimension: Option<usize>,
+        note: String,
+    },
 }
 
 impl SimSource {
@@ -35,6 +41,11 @@ impl SimSource {
             SimSource::Fast { dimension } => {
                 format!("fast parametric model (preview, dimension {dimension})")
             }
+            SimSource::Full {
+                reduced_dimension: Some(d),
+                note,
+                ..
+            } => format!("reduced-order model run ({d} dimensions){note}"),
             SimSource::Full { note, .. } => format!("full FE run{note}"),
         }
     }
