@@ -266,7 +266,7 @@ fn fit_runs_shows_its_table_and_cancels() {
 }
 
 #[test]
-#[ignore = "minutes: the default fast model's build and a fit (cargo test --release -p overshoot --test lab_view -- --ignored)"]
+#[ignore = "minutes: the default fast model's build and a fit (cargo test -p overshoot --test lab_view -- --ignored fit_recovers)"]
 fn fit_recovers_the_bundled_modulus() {
     let mut harness = lab_app(overshoot::lab::fast_model::FastModelSettings::default());
     harness.run_steps(2);
@@ -279,8 +279,10 @@ fn fit_recovers_the_bundled_modulus() {
     harness.run_steps(1);
     common::step_until_long(&mut harness, "the build", 1800, |a| !a.lab().is_building());
     harness.state_mut().lab_mut().panel = LabPanel::Fit;
-    // Wald intervals: with profiles the fit ran > 15 min on this machine
-    harness.state_mut().lab_mut().fit.profiles = false;
+    // the panel's defaults: multi-start (LM from 950 kPa alone ends at a
+    // local minimum, 1.17 MPa), Wald intervals (profiles ran > 15 min)
+    assert!(harness.state().lab().fit.multi_start);
+    assert!(!harness.state().lab().fit.profiles);
     harness.run_steps(2);
     harness.get_by_label("Run fit").click_accesskit();
     harness.run_steps(1);

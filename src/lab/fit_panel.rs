@@ -94,9 +94,14 @@ impl Default for FitPanel {
         Self {
             choices: Vec::new(),
             window: FitWindow::FromStop,
-            multi_start: false,
+            // the CLI's search: LM from the scene's 950 kPa alone ends in
+            // a local minimum at 1.17 MPa on the bundled recording (truth
+            // 95 kPa; `fit_recovers_the_bundled_modulus`)
+            multi_start: true,
             full_check: false,
-            profiles: true,
+            // off by default: with profiles the fit on the default fast
+            // model did not finish in 15 min (tests/lab_bench.rs)
+            profiles: false,
             job: JobSlot::default(),
             result: None,
             error: None,
