@@ -15,11 +15,11 @@
 //! recording are read.
 
 use super::container::split;
+use overshoot_core::case::Case;
+use overshoot_core::case::format::{CaseFile, MeshSpec, RotationSpec};
 use overshoot_core::fit::scene_fit::RecordedTarget;
 use overshoot_core::fit::{ParamSpec, Target};
 use overshoot_core::fsi::RotationProfile;
-use overshoot_core::fsi::case::Case;
-use overshoot_core::fsi::case::format::{CaseFile, MeshSpec, RotationSpec};
 use overshoot_core::fsi::rotation::CsvQuantity;
 use overshoot_core::imaging::folder::{FolderSource, Sidecar};
 use overshoot_core::imaging::frame::{Frame, Pixels};
