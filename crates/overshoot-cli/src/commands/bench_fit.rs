@@ -43,6 +43,10 @@ pub struct BenchFitArgs {
     /// Relative snapshot energy the fast model's second stage may leave out.
     #[arg(long)]
     pub pod_tolerance: Option<f64>,
+    /// Largest output deviation the second stage may add (0 = keep the
+    /// energy tolerance's dimension).
+    #[arg(long)]
+    pub output_tolerance: Option<f64>,
     /// Krylov states per sequence of the fast model.
     #[arg(long)]
     pub states: Option<usize>,
@@ -98,6 +102,7 @@ pub fn run(args: BenchFitArgs) -> Result<()> {
     let defaults = ParametricOptions::default();
     let fast_options = ParametricOptions {
         pod_tolerance: args.pod_tolerance.unwrap_or(defaults.pod_tolerance),
+        output_tolerance: args.output_tolerance.unwrap_or(defaults.output_tolerance),
         states_per_sequence: args.states.unwrap_or(defaults.states_per_sequence),
         moduli: args.moduli.unwrap_or(defaults.moduli),
         ..defaults
@@ -316,11 +321,25 @@ fn evaluations_only(
     let med = |v: Vec<f64>| 1e3 * super::bench::median(v);
     let b = choice.fast_build.as_ref();
     println!(
-        "fast model: build {build_s:.1} s ({} → {} dimensions); load before {load_before}, after {}",
+        "fast model: build {build_s:.1} s ({} → {} dimensions, {} by energy); load before {load_before}, after {}",
         b.map_or(0, |b| b.first_stage_dimension),
         b.map_or(0, |b| b.dimension),
+        b.map_or(0, |b| b.energy_dimension),
         load_average()
     );
+    if let Some(b) = b {
+        println!(
+            "  build stages: pilot {:.1} s, Krylov {:.1} s, basis {:.1} s, training {:.1} s (truncation {:.1} s; {} training + {} validation points)",
+            b.pilot_s, b.krylov_s, b.basis_s, b.training_s, b.truncation_s, b.training_points, b.validation_points
+        );
+        for t in &b.truncation {
+            println!(
+                "  truncation: dimension {:4}  worst output deviation {:.4} %",
+                t.dimension,
+                100.0 * t.worst_deviation
+            );
+        }
+    }
     let (l, r) = (med(lean.clone()), med(recorded.clone()));
     println!(
         "evaluation (median of {n}): lean {l:.1} ms, recorded {r:.1} ms (ratio {:.2}); optics of {} samples {:.1} ms",

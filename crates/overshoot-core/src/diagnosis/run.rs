@@ -97,13 +97,10 @@ impl DiagnosisRequest {
             window_s: Some((-0.005, f64::INFINITY)),
             overrides: ForwardOverrides::default(),
             candidates: Vec::new(),
-            // looser than the fits' verified 1e-10 for speed (1e-6 was up
-            // to 2.1 % off the full model on the porcine test's box; 1e-8
-            // is not measured yet)
-            fast_options: ParametricOptions {
-                pod_tolerance: 1e-8,
-                ..ParametricOptions::default()
-            },
+            // the fits' options: the output-verified truncation keeps the
+            // dimension the lens pose needs (before it, 1e-8 energy
+            // tolerance here, for speed and unmeasured)
+            fast_options: ParametricOptions::default(),
             training_interior: 8,
             delta_bic_threshold: 10.0,
             use_p1: true,

@@ -173,8 +173,16 @@ impl FastModel {
             points.push(point_of(s, until_s)?.0);
         }
         let bounds = span(&points);
+        // the output-verified truncation checks the camera's Δx plane too
+        let mut opts = opts.clone();
+        if opts.output_channels.combination.is_none() {
+            opts.output_channels.combination = Some((
+                crate::study::porcine::EQ4_DX_PER_DEC_MM_MM,
+                crate::study::porcine::EQ4_DX_PER_TILT_DEG_MM,
+            ));
+        }
         let model =
-            ParametricModel::build(&mesh, &params, &zonules, &bounds, &points, opts, control)?;
+            ParametricModel::build(&mesh, &params, &zonules, &bounds, &points, &opts, control)?;
         Ok(Self {
             model,
             base: request.scene.clone(),

@@ -19,9 +19,14 @@ pub const PAPER_TABLE2_SIMULATION: (f64, f64, f64) = (-0.2477, 0.018, 0.0248);
 /// Table 2 of the study, experiment: `(Y_peak mm, t½ s, t¼ s)`.
 pub const PAPER_TABLE2_EXPERIMENT: (f64, f64, f64) = (-0.2621, 0.0158, 0.0252);
 
+/// The slopes of the study's eq. 4: mm of Δx per degree of tilt and per
+/// mm of decentration.
+pub const EQ4_DX_PER_TILT_DEG_MM: f64 = 0.01977;
+pub const EQ4_DX_PER_DEC_MM_MM: f64 = -1.097;
+
 /// The study's eq. 4 (mm) from tilt (deg) and decentration (mm).
 pub fn eq4_dx_p4_p1_mm(tilt_deg: f64, dec_mm: f64) -> f64 {
-    -0.000112 + 0.01977 * tilt_deg - 1.097 * dec_mm
+    -0.000112 + EQ4_DX_PER_TILT_DEG_MM * tilt_deg + EQ4_DX_PER_DEC_MM_MM * dec_mm
 }
 
 /// A signed extreme of a history.

@@ -14,7 +14,8 @@
 //!   both by the implicit part and the explicit damping remainder),
 //!   `K_r w` and, while the globe turns, `G_r b*` — four `r × r` products
 //!   and one Cholesky solve per step instead of the nine of the recorded
-//!   step.
+//!   step, through [`super::kernels`] (vectorised, AVX2 + FMA when the
+//!   processor has them).
 //!
 //! The two runs agree to round-off (tested in `lean_tests`); the recorded
 //! run stays the reference, with its energy budget.
@@ -25,6 +26,7 @@ use super::super::error::FsiError;
 use super::super::output::{FsiOutput, RunControl};
 use super::super::run_loop::{PollAt, StepPlan, run_steps};
 use super::ReducedSolver;
+use super::kernels::{cholesky_solve, matvec};
 use super::stepper::step_matrix;
 
 /// What a lean run calls after every step: `(step, a, b)`.
@@ -135,14 +137,14 @@ impl ReducedSolver {
         ws.force
             .axpy(means.omega_sq_rad2_s2, &ops.f_centrifugal, 1.0);
         if omega != 0.0 {
-            ws.gb.gemv(1.0, &ops.g, &ws.b_star, 0.0);
+            matvec(&ops.g, &ws.b_star, &mut ws.gb);
             ws.force.axpy(omega, &ws.gb, 1.0);
         }
-        ws.ab.gemv(1.0, &ops.a, &st.b, 0.0);
-        ws.db.gemv(1.0, &ops.d, &st.b, 0.0);
+        matvec(&ops.a, &st.b, &mut ws.ab);
+        matvec(&ops.d, &st.b, &mut ws.db);
         ws.w.copy_from(&st.a);
         ws.w.axpy(th * (1.0 - th) * dt, &st.b, 1.0);
-        ws.kw.gemv(1.0, &ops.k, &ws.w, 0.0);
+        matvec(&ops.k, &ws.w, &mut ws.kw);
         // rhs = b/Δt − (1−θ)(A b + η_l D b) − K w + f − (η − η_l) D b
         ws.rhs.copy_from(&st.b);
         ws.rhs /= dt;
@@ -151,7 +153,7 @@ impl ReducedSolver {
             .axpy(-((1.0 - th) * eta_l + (eta - eta_l)), &ws.db, 1.0);
         ws.rhs.axpy(-1.0, &ws.kw, 1.0);
         ws.rhs.axpy(1.0, &ws.force, 1.0);
-        self.step_factor.solve_mut(&mut ws.rhs);
+        cholesky_solve(self.step_factor.l_dirty(), &mut ws.rhs);
         if ws.rhs.iter().any(|x| !x.is_finite()) {
             return Err(self.diverged(t1, "NaN or infinity in the reduced solution".into()));
         }
@@ -173,7 +175,7 @@ impl ReducedSolver {
     /// The divergence guard of the recorded step, at an output step.
     fn lean_energy_check(&self, ws: &mut Workspace) -> Result<(), FsiError> {
         let st = &self.state;
-        ws.ka.gemv(1.0, &self.ops.k, &st.a, 0.0);
+        matvec(&self.ops.k, &st.a, &mut ws.ka);
         let total = 0.5 * st.b.dot(&st.b) + 0.5 * st.a.dot(&ws.ka);
         let input = self.energy0_j + self.energy_in_j;
         match super::super::solver::energy_growth(total, input, self.params.energy_growth_limit) {

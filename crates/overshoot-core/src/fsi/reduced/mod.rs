@@ -89,6 +89,7 @@ mod basis;
 mod dense;
 mod divergence;
 pub mod error;
+mod kernels;
 mod lean;
 #[cfg(test)]
 mod lean_tests;
@@ -98,6 +99,7 @@ pub(crate) mod parametric_tests;
 mod project;
 mod sequences;
 mod stepper;
+pub mod truncation;
 #[cfg(test)]
 pub(crate) mod tests;
 
@@ -220,6 +222,7 @@ impl ReducedState {
 }
 
 /// A reduced-order run of a linear FSI scene (see the module doc).
+#[derive(Clone)]
 pub struct ReducedSolver {
     params: FsiParams,
     ops: ReducedOperators,

@@ -33,8 +33,12 @@
 //!    model is run at the caller's training points, the snapshots of its
 //!    displacement and velocity coordinates (each set scaled to unit
 //!    Frobenius norm) are decomposed, and the leading directions `W`
-//!    (relative energy left out below `pod_tolerance`) compress every
-//!    operator again (`WᵀAW`, …, `W` orthonormal so `M = I` is kept).
+//!    compress every operator again (`WᵀAW`, …, `W` orthonormal so
+//!    `M = I` is kept). How many: the fewest whose lens-pose histories stay
+//!    within `output_tolerance` of the first stage's at every training
+//!    point and at validation points between them that the decomposition
+//!    never saw ([`super::truncation`]), at most the count the energy
+//!    tolerance `pod_tolerance` keeps.
 //!
 //! **Evaluation** ([`ParametricModel::evaluate`]): the affine stiffness at
 //! the point, the point's C(t) and rotation, and the θ-scheme of
@@ -65,6 +69,9 @@ use super::super::rotation::RotationProfile;
 use super::super::solver::FsiSolver;
 use super::error::ReducedError;
 use super::project::{ReducedOperators, project_stiffness};
+use super::truncation::{
+    OutputChannels, TruncationStep, leading_columns, output_deviation, smallest_dimension,
+};
 use super::{ReducedOptions, ReducedSolver, ReducedState, krylov_vectors, levels_between};
 
 /// The box of parameters one build serves.
@@ -86,8 +93,21 @@ pub struct ParametricOptions {
     /// Moduli of the first stage (log-spaced over the box, ends included);
     /// 0 = one per factor 3 of the box's range, at least 2.
     pub moduli: usize,
-    /// Relative energy of the snapshots the second stage may leave out.
+    /// Relative energy of the snapshots the second stage may leave out:
+    /// the most dimensions it keeps.
     pub pod_tolerance: f64,
+    /// Largest relative deviation of the lens-pose outputs from the
+    /// first-stage model the second stage may add, at every training and
+    /// validation point (`super::truncation`); it keeps the fewest
+    /// dimensions that meet it. 0 = keep the energy tolerance's count.
+    pub output_tolerance: f64,
+    /// Points between the training points (midpoints of consecutive
+    /// pairs) at which the output tolerance is checked too, unseen by the
+    /// decomposition.
+    pub validation_points: usize,
+    /// The channels the output tolerance compares (decentration, tilt and
+    /// a combination, e.g. the camera's Δx plane, set by the caller).
+    pub output_channels: OutputChannels,
     /// Worker threads of the build (0 = the machine's).
     pub threads: usize,
 }
@@ -104,6 +124,11 @@ impl Default for ParametricOptions {
             // test's box (over its 2 % bound), so the verified value stays
             // the default; callers may trade accuracy for speed
             pod_tolerance: 1e-10,
+            // the first stage is ≤ 0.29 % off the full model on the
+            // porcine boxes; 0.5 % more keeps the sum under 1 % there
+            output_tolerance: 5e-3,
+            validation_points: 4,
+            output_channels: OutputChannels { combination: None },
             threads: 0,
         }
     }
@@ -143,8 +168,15 @@ pub struct ParametricBuild {
     pub moduli_pa: Vec<f64>,
     pub shift_steps: Vec<f64>,
     pub first_stage_dimension: usize,
+    /// The dimension the energy tolerance alone keeps (the cap).
+    pub energy_dimension: usize,
     pub dimension: usize,
     pub training_points: usize,
+    pub validation_points: usize,
+    /// Each dimension tried by the output-verified truncation.
+    pub truncation: Vec<TruncationStep>,
+    /// Time of the truncation's search (s; within `training_s`).
+    pub truncation_s: f64,
     pub pilot_s: f64,
     pub krylov_s: f64,
     pub basis_s: f64,
@@ -341,21 +373,29 @@ impl ParametricModel {
             bounds: bounds.clone(),
             build,
         };
-        // 4. second stage: snapshots at the training points, POD, compress
+        // 4. second stage: snapshots at the training points, POD, and the
+        // fewest directions that keep the outputs (training and validation)
         control.stage("fast model: training runs");
         let t_train = Instant::now();
+        model.rom.vertex_rows = DMatrix::zeros(0, model.rom.dimension());
+        model.rom.vertex_pressure = DMatrix::zeros(0, model.rom.dimension());
+        let validation = validation_points(training, opts.validation_points);
+        let checked: Vec<&ParametricPoint> = training.iter().chain(&validation).collect();
         let mut snaps_a: Vec<DVector<f64>> = Vec::new();
         let mut snaps_b: Vec<DVector<f64>> = Vec::new();
-        for (k, point) in training.iter().enumerate() {
+        let mut references = Vec::with_capacity(checked.len());
+        for (k, point) in checked.iter().enumerate() {
+            let trains = k < training.len();
             let mut rom = model.at(point).map_err(ReducedError::from)?;
-            rom.run_lean_observed(&NoControl, &mut |step, a, b| {
-                if step % 2 == 0 {
+            let out = rom.run_lean_observed(&NoControl, &mut |step, a, b| {
+                if trains && step % 2 == 0 {
                     snaps_a.push(a.clone());
                     snaps_b.push(b.clone());
                 }
             })?;
+            references.push(out.lens_pose);
             control.progress(
-                (moduli.len() as f64 + (k + 1) as f64 / training.len() as f64)
+                (moduli.len() as f64 + (k + 1) as f64 / (checked.len() + 1) as f64)
                     / (moduli.len() + 2) as f64,
                 0.0,
             );
@@ -363,10 +403,28 @@ impl ParametricModel {
                 return Err(FsiError::Cancelled { t_s: 0.0, step: 0 });
             }
         }
-        let w = pod_basis(&snaps_a, &snaps_b, opts.pod_tolerance)?;
-        model.compress(&w);
-        model.build.dimension = w.ncols();
+        let (directions, energy_kept) = pod_directions(&snaps_a, &snaps_b, opts.pod_tolerance)?;
+        drop((snaps_a, snaps_b));
+        model.build.energy_dimension = energy_kept;
+        let kept = if opts.output_tolerance > 0.0 && model.rom.lens.is_some() {
+            control.stage("fast model: output-verified truncation");
+            let t_trunc = Instant::now();
+            let start = energy_kept.min(8);
+            let (r, steps) = smallest_dimension(start, energy_kept, opts.output_tolerance, &mut |r| {
+                model
+                    .worst_deviation(&leading_columns(&directions, r), &checked, &references, opts.output_channels)
+                    .unwrap_or(f64::INFINITY)
+            });
+            model.build.truncation = steps;
+            model.build.truncation_s = t_trunc.elapsed().as_secs_f64();
+            r
+        } else {
+            energy_kept
+        };
+        model.compress(&leading_columns(&directions, kept));
+        model.build.dimension = kept;
         model.build.training_points = training.len();
+        model.build.validation_points = validation.len();
         model.build.training_s = t_train.elapsed().as_secs_f64();
         model.build.total_s = clock.elapsed().as_secs_f64();
         control.progress(1.0, 0.0);
@@ -499,6 +557,40 @@ impl ParametricModel {
         self.evaluate(point, &NoControl)
     }
 
+    /// The worst output deviation of the model compressed onto `w` from
+    /// `references` (this model's lens poses at `points`); `None` when a
+    /// candidate run fails or its histories do not line up.
+    fn worst_deviation(
+        &self,
+        w: &DMatrix<f64>,
+        points: &[&ParametricPoint],
+        references: &[Vec<super::super::output::LensPose>],
+        channels: OutputChannels,
+    ) -> Option<f64> {
+        let candidate = self.compressed(w);
+        let mut worst = 0.0f64;
+        for (point, reference) in points.iter().zip(references) {
+            let out = candidate.evaluate_quiet(point).ok()?;
+            worst = worst.max(output_deviation(&out.lens_pose, reference, channels)?);
+        }
+        Some(worst)
+    }
+
+    /// A copy compressed onto the columns of `w`.
+    fn compressed(&self, w: &DMatrix<f64>) -> Self {
+        let mut copy = Self {
+            rom: self.rom.clone(),
+            e_ref_pa: self.e_ref_pa,
+            s_ref_pa: self.s_ref_pa,
+            k_per_modulus: self.k_per_modulus.clone(),
+            k_per_pretension: self.k_per_pretension.clone(),
+            bounds: self.bounds.clone(),
+            build: self.build.clone(),
+        };
+        copy.compress(w);
+        copy
+    }
+
     /// Second stage: every operator onto the columns of `w` (r₁ × r₂).
     fn compress(&mut self, w: &DMatrix<f64>) {
         let wt = w.transpose();
@@ -534,12 +626,13 @@ impl ParametricModel {
 }
 
 /// Orthonormal directions of the snapshot sets (each scaled to unit
-/// Frobenius norm) whose left-out energy is below `tolerance`.
-fn pod_basis(
+/// Frobenius norm), every one in order of decreasing energy, and how many
+/// of them leave out less relative energy than `tolerance`.
+fn pod_directions(
     a: &[DVector<f64>],
     b: &[DVector<f64>],
     tolerance: f64,
-) -> Result<DMatrix<f64>, FsiError> {
+) -> Result<(DMatrix<f64>, usize), FsiError> {
     let Some(first) = a.first() else {
         return Err(ReducedError::NoSnapshots.into());
     };
@@ -572,9 +665,48 @@ fn pod_basis(
         left -= eig.eigenvalues[i].max(0.0);
         kept += 1;
     }
-    let mut w = DMatrix::<f64>::zeros(r, kept);
-    for (c, &i) in order.iter().take(kept).enumerate() {
+    // the directions with energy (a zero-energy direction carries nothing)
+    let useful = order
+        .iter()
+        .take_while(|&&i| eig.eigenvalues[i] > total * 1e-300)
+        .count()
+        .max(kept);
+    let mut w = DMatrix::<f64>::zeros(r, useful);
+    for (c, &i) in order.iter().take(useful).enumerate() {
         w.column_mut(c).copy_from(&eig.eigenvectors.column(i));
     }
-    Ok(w)
+    Ok((w, kept))
+}
+
+/// `n` points between the training points: the midpoints of consecutive
+/// pairs (modulus geometric, pretension and damping values arithmetic,
+/// the first point's damping times and rotation), cycling through the
+/// pairs; none with fewer than two training points.
+fn validation_points(training: &[ParametricPoint], n: usize) -> Vec<ParametricPoint> {
+    if training.len() < 2 {
+        return Vec::new();
+    }
+    (0..n)
+        .map(|k| {
+            let i = k % (training.len() - 1);
+            // pairs (0,1), (1,2), …, then (0,2), (1,3), … on a second pass
+            let gap = 1 + k / (training.len() - 1);
+            let (p, q) = (&training[i], &training[(i + gap).min(training.len() - 1)]);
+            let damping_points = p
+                .damping_points
+                .iter()
+                .enumerate()
+                .map(|(j, &(t, c))| {
+                    let c2 = q.damping_points.get(j).map_or(c, |d| d.1);
+                    (t, 0.5 * (c + c2))
+                })
+                .collect();
+            ParametricPoint {
+                zonule_modulus_pa: (p.zonule_modulus_pa * q.zonule_modulus_pa).sqrt(),
+                zonule_pretension_pa: 0.5 * (p.zonule_pretension_pa + q.zonule_pretension_pa),
+                damping_points,
+                rotation: p.rotation.clone(),
+            }
+        })
+        .collect()
 }

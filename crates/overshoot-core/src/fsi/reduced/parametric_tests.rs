@@ -83,6 +83,18 @@ fn the_fast_model_follows_the_full_solver_across_a_box_on_the_toy_eye() {
     )
     .unwrap();
     println!("build: {:?}", model.build);
+    // the output-verified truncation: fewer dimensions than the energy
+    // tolerance keeps, every candidate reported, the kept one within the
+    // tolerance at the training and validation points
+    let b = &model.build;
+    let tol = ParametricOptions::default().output_tolerance;
+    assert!(b.dimension <= b.energy_dimension, "{b:?}");
+    assert!(b.validation_points > 0 && !b.truncation.is_empty(), "{b:?}");
+    let kept = b.truncation.iter().find(|s| s.dimension == b.dimension);
+    assert!(
+        kept.is_some_and(|s| s.worst_deviation <= tol) || b.dimension == b.energy_dimension,
+        "{b:?}"
+    );
     for k in [20, 27] {
         let point = point_from_unit(&halton(k, 3), &bounds, &base, &params.rotation);
         let fast = model.evaluate_quiet(&point).unwrap();
