@@ -9,12 +9,20 @@
 //! given (`--param stop_offset_s=-3ms..3ms`). `DIR` receives `fit.json`,
 //! `residuals.csv`, `fitted_scene.toml` and `fit.png` (data, fit and
 //! residuals); nothing is written when the inputs are refused.
+//!
+//! A `features.json` target (`overshoot_core::fit::feature_target`, e.g.
+//! `assets/study_table2_features.json`) fits overshoot features instead
+//! (`fit::feature_fit`): no nuisances, no window; `fit.json` gets the
+//! feature table, `residuals.csv` one row per feature, and no plot.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use overshoot_core::atomic_io::write_all_atomic;
+use overshoot_core::fit::feature_fit::{FeatureFitRequest, fit_features};
+use overshoot_core::fit::feature_target::FeatureTarget;
+use overshoot_core::fit::outputs::{feature_fit_json, feature_residuals_csv};
 use overshoot_core::fit::scene_fit::{RecordedTarget, SceneFitRequest, fit_scene};
 use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
 use overshoot_core::fit::{FitOptions, ParamSpec};
@@ -34,7 +42,7 @@ use super::purkinje_trace::HeaderCsv;
 pub struct FitArgs {
     /// The scene whose values are fitted.
     pub scene: PathBuf,
-    /// A recording (folder, TIFF, .cih/.cihx) or analyze-video's trace.csv.
+    /// A recording (folder, TIFF, .cih/.cihx), analyze-video's trace.csv, or a features.json.
     #[arg(long)]
     pub target: PathBuf,
     /// A fitted value: KEY=LO..HI with units, e.g. zonules.youngs_modulus=10kPa..2MPa.
@@ -136,6 +144,13 @@ pub fn run(args: FitArgs) -> Result<()> {
     for text in &args.params {
         params.push(ParamSpec::parse(text).with_context(|| format!("--param {text}"))?);
     }
+    let is_features = args
+        .target
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if is_features {
+        return run_features(&args, scene, preset, params);
+    }
     if !params.iter().any(|p| p.key == STOP_OFFSET_KEY) {
         params.push(ParamSpec::parse(&format!("{STOP_OFFSET_KEY}=-3ms..3ms"))?.nuisance());
     }
@@ -163,12 +178,7 @@ pub fn run(args: FitArgs) -> Result<()> {
         options: FitOptions::default(),
         fast_options: ParametricOptions::default(),
     };
-    let report = |f: f64, stage: &str| {
-        if !stage.is_empty() {
-            eprint!("\r{:5.1} %  {stage:<60}", 100.0 * f);
-        }
-    };
-    let progress = Progress::new(&report, None);
+    let progress = Progress::new(&progress_line, None);
     let result = fit_scene(&request, &progress)?;
     eprintln!();
     std::fs::create_dir_all(&args.out)
@@ -207,5 +217,99 @@ pub fn run(args: FitArgs) -> Result<()> {
         }
         println!("model: {}; wrote {}", result.model, args.out.display());
     }
+    Ok(())
+}
+
+/// The progress line of a fit on standard error.
+fn progress_line(f: f64, stage: &str) {
+    if !stage.is_empty() {
+        eprint!("\r{:5.1} %  {stage:<60}", 100.0 * f);
+    }
+}
+
+/// A fit to a `features.json` target (see the module doc).
+fn run_features(
+    args: &FitArgs,
+    scene: Scene,
+    preset: MeshPreset,
+    params: Vec<ParamSpec>,
+) -> Result<()> {
+    if args.window_s.is_some() {
+        bail!("--window-s: a features target has no time window");
+    }
+    let text = std::fs::read_to_string(&args.target)
+        .with_context(|| format!("reading {}", args.target.display()))?;
+    let target = FeatureTarget::parse(&text)
+        .with_context(|| format!("features target {}", args.target.display()))?;
+    let request = FeatureFitRequest {
+        scene_dir: args.scene.parent().map(Path::to_path_buf),
+        scene,
+        params,
+        target,
+        overrides: ForwardOverrides {
+            preset: Some(preset),
+            ..Default::default()
+        },
+        allow_fast: !args.full_model,
+        refine_above: 0.02,
+        full_check: !args.no_full_check,
+        options: FitOptions::default(),
+        fast_options: ParametricOptions::default(),
+    };
+    let progress = Progress::new(&progress_line, None);
+    let result = fit_features(&request, &progress)?;
+    eprintln!();
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let text = serde_json::to_string_pretty(&feature_fit_json(&result))?;
+    let out = |name: &str| args.out.join(name);
+    write_all_atomic(&[
+        (
+            out("residuals.csv"),
+            feature_residuals_csv(&result).into_bytes(),
+        ),
+        (
+            out("fitted_scene.toml"),
+            result.fitted_scene.to_toml().into_bytes(),
+        ),
+        (out("fit.json"), text.clone().into_bytes()),
+    ])?;
+    if args.json {
+        println!("{text}");
+        return Ok(());
+    }
+    let r = &result.report;
+    for key in &r.order {
+        if let Some(p) = r.param(key) {
+            println!(
+                "{key:<32} {:>12.6e} ± {:.3e} {}  95 % [{:.4e}, {:.4e}]  identifiability {:.2}",
+                p.value, p.stderr, p.unit, p.ci95[0], p.ci95[1], p.identifiability
+            );
+        }
+    }
+    println!(
+        "{:<10} {:>5} {:>11} {:>11} {:>11} {:>9} {:>11}",
+        "feature", "unit", "target", "before", "fitted", "error %", "full model"
+    );
+    for f in &result.features {
+        println!(
+            "{:<10} {:>5} {:>11.5} {:>11.5} {:>11.5} {:>9.2} {:>11}",
+            f.name,
+            f.unit,
+            f.target,
+            f.before,
+            f.fitted,
+            f.error_pct,
+            f.full_model.map_or("—".into(), |v| format!("{v:.5}"))
+        );
+    }
+    println!(
+        "χ²_red {:.3}  largest |tilt| {:.2}°  {} evaluations, {:.1} s",
+        r.chi2_red, result.max_tilt_deg, r.evaluations, result.wall_s
+    );
+    for w in r.warning_messages() {
+        println!("warning: {w}");
+    }
+    println!("model: {}; wrote {}", result.model, args.out.display());
     Ok(())
 }

@@ -52,6 +52,8 @@
 //! assert!((report.params["rate"].value - 3.0).abs() < 1e-6);
 //! ```
 
+pub mod feature_fit;
+pub mod feature_target;
 pub mod global;
 pub mod lm;
 pub mod model;

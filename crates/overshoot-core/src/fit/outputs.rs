@@ -2,11 +2,13 @@
 //! CLI's `fit --out DIR` and the app's Export): `fit.json` (parameters
 //! with intervals and identifiability, nuisances, χ², AIC/BIC, R²,
 //! correlations, the model used and its checks, warnings; values SI) and
-//! `residuals.csv` (per sample: τ, data, σ, fitted, weighted residual).
+//! `residuals.csv` (per sample: τ, data, σ, fitted, weighted residual;
+//! per feature for a features fit).
 
 use serde_json::{Map, Value, json};
 
-use super::report::ParamReport;
+use super::feature_fit::FeatureFitResult;
+use super::report::{FitReport, ParamReport};
 use super::scene_fit::SceneFitResult;
 
 fn entry(p: &ParamReport) -> Value {
@@ -22,9 +24,9 @@ fn entry(p: &ParamReport) -> Value {
     })
 }
 
-/// The `fit.json` of `result`.
-pub fn fit_json(result: &SceneFitResult) -> Value {
-    let r = &result.report;
+/// The keys of `fit.json` every fit has: parameters, nuisances, the
+/// statistics and the engine's figures.
+fn report_json(r: &FitReport) -> Map<String, Value> {
     let params: Map<String, Value> = r
         .params
         .iter()
@@ -35,7 +37,7 @@ pub fn fit_json(result: &SceneFitResult) -> Value {
         .iter()
         .map(|(k, p)| (k.clone(), entry(p)))
         .collect();
-    json!({
+    let v = json!({
         "params": params,
         "nuisance": nuisance,
         "order": r.order,
@@ -48,16 +50,74 @@ pub fn fit_json(result: &SceneFitResult) -> Value {
         "dof": r.dof,
         "correlation": r.correlation,
         "evaluations": r.evaluations,
+        "fit_wall_s": r.wall_s,
+        "warnings": r.warning_messages(),
+        "stop_reason": format!("{:?}", r.stop_reason),
+    });
+    match v {
+        Value::Object(m) => m,
+        _ => unreachable!("a JSON object"),
+    }
+}
+
+/// The `fit.json` of `result`.
+pub fn fit_json(result: &SceneFitResult) -> Value {
+    let mut m = report_json(&result.report);
+    let extra = json!({
         "evaluation_times": result.evaluation_times,
         "wall_s": result.wall_s,
-        "fit_wall_s": r.wall_s,
         "model": result.model,
         "full_model_reason": result.full_model_reason,
         "fast_build": result.fast_build,
         "full_model_check": result.full_model_check,
-        "warnings": r.warning_messages(),
-        "stop_reason": format!("{:?}", r.stop_reason),
-    })
+    });
+    if let Value::Object(e) = extra {
+        m.extend(e);
+    }
+    Value::Object(m)
+}
+
+/// The `fit.json` of a features fit: as [`fit_json`], with the feature
+/// table (target, before, fitted, error %, the full model's value), the
+/// largest lens tilt and the target's source and sign convention.
+pub fn feature_fit_json(result: &FeatureFitResult) -> Value {
+    let mut m = report_json(&result.report);
+    let extra = json!({
+        "target": "features",
+        "features": result.features,
+        "max_tilt_deg": result.max_tilt_deg,
+        "source": result.source,
+        "sign_convention": result.sign_convention,
+        "evaluation_times": result.evaluation_times,
+        "wall_s": result.wall_s,
+        "model": result.model,
+        "full_model_reason": result.full_model_reason,
+        "fast_build": result.fast_build,
+        "full_model_check": result.full_model_check,
+    });
+    if let Value::Object(e) = extra {
+        m.extend(e);
+    }
+    Value::Object(m)
+}
+
+/// The `residuals.csv` of a features fit: one row per feature.
+pub fn feature_residuals_csv(result: &FeatureFitResult) -> String {
+    let mut s = String::from("feature,unit,target,sigma,before,fitted,error_pct,residual_sigma\n");
+    for f in &result.features {
+        s += &format!(
+            "{},{},{},{},{},{},{},{}\n",
+            f.name,
+            f.unit,
+            f.target,
+            f.sigma,
+            f.before,
+            f.fitted,
+            f.error_pct,
+            (f.fitted - f.target) / f.sigma
+        );
+    }
+    s
 }
 
 /// The `residuals.csv` of `result`.

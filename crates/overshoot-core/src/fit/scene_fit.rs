@@ -167,7 +167,28 @@ pub fn choose_engine(
     request: &SceneFitRequest,
     progress: &Progress,
 ) -> Result<EngineChoice, SceneFitError> {
-    let params = check_params(&request.scene, &request.params)?;
+    choose_engine_for(
+        &request.scene,
+        request.scene_dir.clone(),
+        &request.params,
+        &request.overrides,
+        request.allow_fast,
+        &request.fast_options,
+        progress,
+    )
+}
+
+/// [`choose_engine`] for a fit of `params` of `scene` with any target.
+pub fn choose_engine_for(
+    scene: &Scene,
+    scene_dir: Option<std::path::PathBuf>,
+    params: &[ParamSpec],
+    overrides: &ForwardOverrides,
+    allow_fast: bool,
+    fast_options: &ParametricOptions,
+    progress: &Progress,
+) -> Result<EngineChoice, SceneFitError> {
+    let params = check_params(scene, params)?;
     let scene_keys: Vec<&ParamSpec> = params.iter().filter(|p| !p.nuisance).collect();
     let unsupported: Vec<&str> = scene_keys
         .iter()
@@ -175,11 +196,11 @@ pub fn choose_engine(
         .map(|p| p.key.as_str())
         .collect();
     let full = |reason: String| EngineChoice {
-        engine: Engine::Full(request.overrides.clone()),
+        engine: Engine::Full(overrides.clone()),
         full_model_reason: Some(reason),
         fast_build: None,
     };
-    if !request.allow_fast {
+    if !allow_fast {
         return Ok(full("the fast model was switched off".to_string()));
     }
     if !unsupported.is_empty() {
@@ -190,10 +211,10 @@ pub fn choose_engine(
     }
     progress.report(0.0, "building the fast model");
     let base_request = ForwardRequest {
-        scene: request.scene.clone(),
-        scene_dir: request.scene_dir.clone(),
+        scene: scene.clone(),
+        scene_dir,
         mesh: None,
-        overrides: request.overrides.clone(),
+        overrides: overrides.clone(),
         model: crate::model::ModelKind::Full,
     };
     let ranges: Vec<KeyRange> = scene_keys
@@ -205,7 +226,7 @@ pub fn choose_engine(
             log: p.scale == Scale::Log,
         })
         .collect();
-    let training = training_scenes(&request.scene, &ranges, 2 + 2 * ranges.len()).map_err(|e| {
+    let training = training_scenes(scene, &ranges, 2 + 2 * ranges.len()).map_err(|e| {
         SceneFitError::BadParam {
             key: e.to_string(),
             reason: "while making the training scenes".into(),
@@ -214,7 +235,7 @@ pub fn choose_engine(
     let fast = FastModel::build(
         &base_request,
         &training,
-        &request.fast_options,
+        fast_options,
         &crate::fsi::NoControl,
     )?;
     let build = fast.parametric().build.clone();
