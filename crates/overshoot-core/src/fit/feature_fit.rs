@@ -3,7 +3,7 @@
 //!
 //! The model's features are computed the way a recording's are: the
 //! exact-optics Δx_P4−P1 the camera would record (exposure-averaged pose
-//! at each frame of the scene's camera, on the stop axis from 10 ms
+//! at each frame of the scene's camera, on the stop axis from 50 ms
 //! before the stop to the end of the run), then `signal::compute_features`
 //! with its defaults and the stop as reference. `Y_peak` is put into the
 //! target's sign convention (`feature_target`). The widths and `Y_peak`
@@ -47,16 +47,20 @@ pub struct SceneFeatureModel {
     params: FeatureParams,
 }
 
-/// The camera frames of `scene` on the stop axis, from 10 ms before the
-/// stop to the end of the run less one exposure.
+/// The camera frames of `scene` on the stop axis, from 50 ms before the
+/// stop (or the start of the rotation, if later) to the end of the run
+/// less one exposure: the crossings of a width lie on both sides of the
+/// peak, the earlier one in the deceleration.
 fn frame_times(scene: &Scene, overrides: &ForwardOverrides) -> Vec<f64> {
     let fps = scene.camera.frame_rate.si();
+    let exposure = scene.camera.exposure.si();
     let t_stop = trapezoid_profile(&scene.rotation).map_or(0.0, |p| p.end_s());
     let after = overrides
         .end_s
         .map_or(scene.simulation.settle_duration.si(), |e| e - t_stop)
-        - scene.camera.exposure.si();
-    let (first, last) = ((-0.010 * fps).ceil() as i64, (after * fps).floor() as i64);
+        - exposure;
+    let before = (t_stop - exposure).clamp(0.0, 0.050);
+    let (first, last) = ((-before * fps).ceil() as i64, (after * fps).floor() as i64);
     (first..=last).map(|k| k as f64 / fps).collect()
 }
 
@@ -134,8 +138,19 @@ impl FitModel for SceneFeatureModel {
         self.names.len()
     }
 
+    /// A feature the trace does not have (no quarter-depth crossing, no
+    /// ringing, ...) fails the point: the search treats it as a rejected
+    /// step, and the report names the feature if it happens at the start.
     fn evaluate(&self, x_si: &[f64], out: &mut [f64]) -> Result<(), FitModelError> {
         let (values, _) = self.features_at(x_si)?;
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(FitModelError::Failed {
+                reason: format!(
+                    "the model's trace has no {} at this point",
+                    self.names[i].label()
+                ),
+            });
+        }
         out.copy_from_slice(&values);
         Ok(())
     }
