@@ -330,7 +330,13 @@ fn evaluations_only(
     if let Some(b) = b {
         println!(
             "  build stages: pilot {:.1} s, Krylov {:.1} s, basis {:.1} s, training {:.1} s (truncation {:.1} s; {} training + {} validation points)",
-            b.pilot_s, b.krylov_s, b.basis_s, b.training_s, b.truncation_s, b.training_points, b.validation_points
+            b.pilot_s,
+            b.krylov_s,
+            b.basis_s,
+            b.training_s,
+            b.truncation_s,
+            b.training_points,
+            b.validation_points
         );
         for t in &b.truncation {
             println!(

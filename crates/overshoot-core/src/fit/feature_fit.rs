@@ -101,14 +101,24 @@ impl SceneFeatureModel {
             .map_err(|e| FitModelError::Failed {
                 reason: e.to_string(),
             })?;
-        let tilt = motion
-            .tilt_deg
+        let tilt = motion.tilt_deg.iter().fold(0.0f64, |m, t| m.max(t.abs()));
+        // frames far from the stop may show no pattern (the globe still
+        // turned away): the trace starts after the last such frame before
+        // the stop, as a recording's usable part would
+        let stop = self
+            .times_from_stop_s
+            .partition_point(|&t| t < 0.0)
+            .min(dx_mm.len());
+        let first = dx_mm[..stop]
             .iter()
-            .fold(0.0f64, |m, t| m.max(t.abs()));
-        let trace = Trace::new(self.times_from_stop_s.clone(), dx_mm).map_err(|e| {
-            FitModelError::Failed {
-                reason: e.to_string(),
-            }
+            .rposition(|v| !v.is_finite())
+            .map_or(0, |i| i + 1);
+        let trace = Trace::new(
+            self.times_from_stop_s[first..].to_vec(),
+            dx_mm[first..].to_vec(),
+        )
+        .map_err(|e| FitModelError::Failed {
+            reason: e.to_string(),
         })?;
         let values = match compute_features(&trace, Some(0.0), &self.params) {
             Ok(f) => self
@@ -229,7 +239,12 @@ pub fn fit_features(
             reason: "a features fit has no nuisance parameters".into(),
         });
     }
-    let labels: Vec<&str> = request.target.features.iter().map(|f| f.name.label()).collect();
+    let labels: Vec<&str> = request
+        .target
+        .features
+        .iter()
+        .map(|f| f.name.label())
+        .collect();
     let values: Vec<f64> = request.target.features.iter().map(|f| f.value).collect();
     let sigma: Vec<f64> = request.target.features.iter().map(|f| f.sigma).collect();
     let target = Target::features(&labels, &values, &sigma)?;

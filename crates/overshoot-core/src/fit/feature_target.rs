@@ -183,11 +183,12 @@ impl FeatureTarget {
         };
         let mut features: Vec<TargetFeature> = Vec::new();
         for (index, f) in file.features.into_iter().enumerate() {
-            let name = FeatureName::parse(&f.name).ok_or_else(|| FeatureTargetError::UnknownName {
-                index,
-                name: f.name.clone(),
-                known: FeatureName::ALL.map(FeatureName::label).join(", "),
-            })?;
+            let name =
+                FeatureName::parse(&f.name).ok_or_else(|| FeatureTargetError::UnknownName {
+                    index,
+                    name: f.name.clone(),
+                    known: FeatureName::ALL.map(FeatureName::label).join(", "),
+                })?;
             if f.unit != name.unit() {
                 return Err(FeatureTargetError::WrongUnit {
                     index,
@@ -296,12 +297,27 @@ mod tests {
     #[test]
     fn bad_files_are_refused_naming_the_entry() {
         let cases = [
-            (TABLE2.replace("\"t_half\"", "\"t_halve\""), "unknown feature 't_halve'"),
-            (TABLE2.replace("\"unit\": \"s\"", "\"unit\": \"ms\""), "unit 'ms'"),
+            (
+                TABLE2.replace("\"t_half\"", "\"t_halve\""),
+                "unknown feature 't_halve'",
+            ),
+            (
+                TABLE2.replace("\"unit\": \"s\"", "\"unit\": \"ms\""),
+                "unit 'ms'",
+            ),
             (TABLE2.replace("0.0026", "0"), "σ 0"),
-            (TABLE2.replace("\"study\"", "\"camera\""), "sign_convention 'camera'"),
-            (TABLE2.replace("\"t_quarter\"", "\"t_half\""), "listed twice"),
-            (TABLE2.replace("\"sigma\": 0.0026,", ""), "missing field `sigma`"),
+            (
+                TABLE2.replace("\"study\"", "\"camera\""),
+                "sign_convention 'camera'",
+            ),
+            (
+                TABLE2.replace("\"t_quarter\"", "\"t_half\""),
+                "listed twice",
+            ),
+            (
+                TABLE2.replace("\"sigma\": 0.0026,", ""),
+                "missing field `sigma`",
+            ),
             (TABLE2.replace("\"source\"", "\"sauce\""), "unknown field"),
             (
                 r#"{"sign_convention": "study", "features": []}"#.to_string(),

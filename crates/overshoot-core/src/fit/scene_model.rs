@@ -232,6 +232,7 @@ impl SceneTraceModel {
     /// The predictions at `x_si` (the Δx samples, then the P1 samples),
     /// and the motion behind them.
     pub fn predict(&self, x_si: &[f64]) -> Result<(Vec<f64>, Rc<Motion>), ModelError> {
+        self.evaluations.set(self.evaluations.get() + 1);
         let clock = std::time::Instant::now();
         let motion = self.physical_motion(x_si)?;
         let between = clock.elapsed().as_secs_f64();
@@ -347,7 +348,6 @@ impl FitModel for SceneTraceModel {
     }
 
     fn evaluate(&self, x_si: &[f64], out: &mut [f64]) -> Result<(), FitModelError> {
-        self.evaluations.set(self.evaluations.get() + 1);
         let (dx, _) = self.predict(x_si).map_err(|e| FitModelError::Failed {
             reason: e.to_string(),
         })?;

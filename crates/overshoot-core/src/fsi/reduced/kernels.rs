@@ -16,7 +16,10 @@ use nalgebra::{DMatrix, DVector};
 
 /// `y = m x` (`m` column-major, `x` and `y` of the matching lengths).
 pub fn matvec(m: &DMatrix<f64>, x: &DVector<f64>, y: &mut DVector<f64>) {
-    assert!(m.ncols() == x.len() && m.nrows() == y.len(), "matvec: shapes");
+    assert!(
+        m.ncols() == x.len() && m.nrows() == y.len(),
+        "matvec: shapes"
+    );
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: the features the function is compiled for are present
@@ -29,7 +32,10 @@ pub fn matvec(m: &DMatrix<f64>, x: &DVector<f64>, y: &mut DVector<f64>) {
 /// Solves `L Lᵀ z = rhs` in place, `l` holding `L` in its lower triangle
 /// (the upper one is not read: nalgebra's `Cholesky::l_dirty`).
 pub fn cholesky_solve(l: &DMatrix<f64>, rhs: &mut DVector<f64>) {
-    assert!(l.is_square() && l.nrows() == rhs.len(), "cholesky_solve: shapes");
+    assert!(
+        l.is_square() && l.nrows() == rhs.len(),
+        "cholesky_solve: shapes"
+    );
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: as above
@@ -156,7 +162,10 @@ mod tests {
             let mut z = rhs.clone();
             cholesky_solve(&l, &mut z);
             let reference = chol.solve(&rhs);
-            assert!((&z - &reference).amax() <= 1e-12 * reference.amax(), "n {n}");
+            assert!(
+                (&z - &reference).amax() <= 1e-12 * reference.amax(),
+                "n {n}"
+            );
             // and it solves the system
             assert!((&a * &z - &rhs).amax() <= 1e-10 * rhs.amax(), "n {n}");
         }

@@ -99,9 +99,9 @@ pub(crate) mod parametric_tests;
 mod project;
 mod sequences;
 mod stepper;
-pub mod truncation;
 #[cfg(test)]
 pub(crate) mod tests;
+pub mod truncation;
 
 use std::time::Instant;
 

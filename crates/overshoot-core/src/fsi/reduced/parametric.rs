@@ -410,11 +410,17 @@ impl ParametricModel {
             control.stage("fast model: output-verified truncation");
             let t_trunc = Instant::now();
             let start = energy_kept.min(8);
-            let (r, steps) = smallest_dimension(start, energy_kept, opts.output_tolerance, &mut |r| {
-                model
-                    .worst_deviation(&leading_columns(&directions, r), &checked, &references, opts.output_channels)
-                    .unwrap_or(f64::INFINITY)
-            });
+            let (r, steps) =
+                smallest_dimension(start, energy_kept, opts.output_tolerance, &mut |r| {
+                    model
+                        .worst_deviation(
+                            &leading_columns(&directions, r),
+                            &checked,
+                            &references,
+                            opts.output_channels,
+                        )
+                        .unwrap_or(f64::INFINITY)
+                });
             model.build.truncation = steps;
             model.build.truncation_s = t_trunc.elapsed().as_secs_f64();
             r

@@ -56,17 +56,14 @@ pub fn output_deviation(
     if run.len() != reference.len() || run.is_empty() {
         return None;
     }
-    let mut quantities: Vec<Box<dyn Fn(&LensPose) -> f64>> = vec![
-        Box::new(|p: &LensPose| p.dec_mm),
-        Box::new(|p: &LensPose| p.tilt_deg),
-    ];
-    if let Some((w_dec, w_tilt)) = channels.combination {
-        quantities.push(Box::new(move |p: &LensPose| {
-            w_dec * p.dec_mm + w_tilt * p.tilt_deg
-        }));
+    // each channel as weights (per mm of decentration, per degree of tilt)
+    let mut quantities = vec![(1.0, 0.0), (0.0, 1.0)];
+    if let Some(w) = channels.combination {
+        quantities.push(w);
     }
     let mut worst = 0.0f64;
-    for q in &quantities {
+    for &(w_dec, w_tilt) in &quantities {
+        let q = |p: &LensPose| w_dec * p.dec_mm + w_tilt * p.tilt_deg;
         let (mut scale, mut diff) = (0.0f64, 0.0f64);
         for (a, b) in run.iter().zip(reference) {
             if (a.t_s - b.t_s).abs() > 1e-9 * b.t_s.abs().max(1.0) {
@@ -201,7 +198,11 @@ mod tests {
         });
         assert_eq!(r, 100);
         assert_eq!(steps.len(), calls.len());
-        assert!(steps.iter().any(|s| s.dimension == 99 && s.worst_deviation > 0.01));
+        assert!(
+            steps
+                .iter()
+                .any(|s| s.dimension == 99 && s.worst_deviation > 0.01)
+        );
         assert!(steps.iter().all(|s| s.dimension <= 400));
         // far fewer tries than a scan
         assert!(calls.len() < 20, "{calls:?}");
@@ -213,7 +214,8 @@ mod tests {
         assert_eq!(r, 50);
         assert_eq!(steps.last().unwrap().dimension, 50);
         // a failing candidate (infinite) is reported, not hidden
-        let (r, _) = smallest_dimension(4, 6, 0.1, &mut |r| if r < 6 { f64::INFINITY } else { 0.0 });
+        let (r, _) =
+            smallest_dimension(4, 6, 0.1, &mut |r| if r < 6 { f64::INFINITY } else { 0.0 });
         assert_eq!(r, 6);
     }
 }
