@@ -26,6 +26,7 @@ pub fn tiny_settings() -> FastModelSettings {
             moduli: 2,
             pod_tolerance: 1e-6,
             threads: 0,
+            ..ParametricOptions::default()
         },
         ranges: vec![KeyRange {
             key: "zonules.youngs_modulus".into(),
