@@ -146,6 +146,24 @@ mod tests {
         }
     }
 
+    /// The baseline bodies (what a processor without AVX2 + FMA runs) give
+    /// the dispatched results to round-off.
+    #[test]
+    fn the_baseline_bodies_match_the_dispatched_kernels() {
+        let n = 37;
+        let m = spd(n);
+        let x = DVector::<f64>::from_fn(n, |i, _| (i as f64 * 0.3).sin());
+        let (mut y, mut y0) = (DVector::zeros(n), DVector::zeros(n));
+        matvec(&m, &x, &mut y);
+        matvec_body(m.as_slice(), n, x.as_slice(), y0.as_mut_slice());
+        assert!((&y - &y0).amax() <= 1e-12 * y.amax());
+        let l = m.clone().cholesky().unwrap().l();
+        let (mut z, mut z0) = (x.clone(), x.clone());
+        cholesky_solve(&l, &mut z);
+        cholesky_solve_body(l.as_slice(), n, z0.as_mut_slice());
+        assert!((&z - &z0).amax() <= 1e-12 * z.amax());
+    }
+
     #[test]
     fn cholesky_solve_matches_nalgebra_and_ignores_the_upper_triangle() {
         for n in [1, 2, 5, 8, 31, 85] {

@@ -93,6 +93,7 @@ mod kernels;
 mod lean;
 #[cfg(test)]
 mod lean_tests;
+mod parallel;
 pub mod parametric;
 #[cfg(test)]
 pub(crate) mod parametric_tests;

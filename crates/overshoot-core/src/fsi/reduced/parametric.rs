@@ -68,6 +68,7 @@ use super::super::params::{FsiParams, Material, RegionPrestress};
 use super::super::rotation::RotationProfile;
 use super::super::solver::FsiSolver;
 use super::error::ReducedError;
+use super::parallel::map_indexed;
 use super::project::{ReducedOperators, project_stiffness};
 use super::truncation::{
     OutputChannels, TruncationStep, leading_columns, output_deviation, smallest_dimension,
@@ -381,27 +382,42 @@ impl ParametricModel {
         model.rom.vertex_pressure = DMatrix::zeros(0, model.rom.dimension());
         let validation = validation_points(training, opts.validation_points);
         let checked: Vec<&ParametricPoint> = training.iter().chain(&validation).collect();
+        // the runs on the build's threads, results in point order (the
+        // same build for any thread count)
+        let threads = super::sequences::thread_count(opts.threads);
+        let n_train = training.len();
+        let shared = &model;
+        let runs = map_indexed(
+            checked.len(),
+            threads,
+            &|k| {
+                let trains = k < n_train;
+                let mut rom = shared.at(checked[k]).map_err(ReducedError::from)?;
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                let out = rom.run_lean_observed(&NoControl, &mut |step, x, y| {
+                    if trains && step % 2 == 0 {
+                        a.push(x.clone());
+                        b.push(y.clone());
+                    }
+                })?;
+                Ok((a, b, out.lens_pose))
+            },
+            &mut |k| {
+                control.progress(
+                    (moduli.len() as f64 + (k + 1) as f64 / (checked.len() + 1) as f64)
+                        / (moduli.len() + 2) as f64,
+                    0.0,
+                );
+                control.cancelled()
+            },
+        )?;
         let mut snaps_a: Vec<DVector<f64>> = Vec::new();
         let mut snaps_b: Vec<DVector<f64>> = Vec::new();
         let mut references = Vec::with_capacity(checked.len());
-        for (k, point) in checked.iter().enumerate() {
-            let trains = k < training.len();
-            let mut rom = model.at(point).map_err(ReducedError::from)?;
-            let out = rom.run_lean_observed(&NoControl, &mut |step, a, b| {
-                if trains && step % 2 == 0 {
-                    snaps_a.push(a.clone());
-                    snaps_b.push(b.clone());
-                }
-            })?;
-            references.push(out.lens_pose);
-            control.progress(
-                (moduli.len() as f64 + (k + 1) as f64 / (checked.len() + 1) as f64)
-                    / (moduli.len() + 2) as f64,
-                0.0,
-            );
-            if control.cancelled() {
-                return Err(FsiError::Cancelled { t_s: 0.0, step: 0 });
-            }
+        for (a, b, poses) in runs {
+            snaps_a.extend(a);
+            snaps_b.extend(b);
+            references.push(poses);
         }
         let (directions, energy_kept) = pod_directions(&snaps_a, &snaps_b, opts.pod_tolerance)?;
         drop((snaps_a, snaps_b));
@@ -415,6 +431,7 @@ impl ParametricModel {
                     model
                         .worst_deviation(
                             &leading_columns(&directions, r),
+                            threads,
                             &checked,
                             &references,
                             opts.output_channels,
@@ -569,17 +586,27 @@ impl ParametricModel {
     fn worst_deviation(
         &self,
         w: &DMatrix<f64>,
+        threads: usize,
         points: &[&ParametricPoint],
         references: &[Vec<super::super::output::LensPose>],
         channels: OutputChannels,
     ) -> Option<f64> {
         let candidate = self.compressed(w);
-        let mut worst = 0.0f64;
-        for (point, reference) in points.iter().zip(references) {
-            let out = candidate.evaluate_quiet(point).ok()?;
-            worst = worst.max(output_deviation(&out.lens_pose, reference, channels)?);
-        }
-        Some(worst)
+        let deviations = map_indexed(
+            points.len(),
+            threads,
+            &|k| {
+                Ok(candidate
+                    .evaluate_quiet(points[k])
+                    .ok()
+                    .and_then(|out| output_deviation(&out.lens_pose, &references[k], channels)))
+            },
+            &mut |_| false,
+        )
+        .ok()?;
+        deviations
+            .into_iter()
+            .try_fold(0.0f64, |worst, d| Some(worst.max(d?)))
     }
 
     /// A copy compressed onto the columns of `w`.

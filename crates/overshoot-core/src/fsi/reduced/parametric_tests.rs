@@ -119,3 +119,49 @@ fn the_fast_model_follows_the_full_solver_across_a_box_on_the_toy_eye() {
     let e = model.evaluate_quiet(&outside).unwrap_err().to_string();
     assert!(e.contains("zonules.youngs_modulus"), "{e}");
 }
+
+/// The build is the same on one thread and on two (its Krylov levels and
+/// its training, validation and truncation runs are spread over threads
+/// with results in order): the same dimension and bit-identical poses.
+#[test]
+fn the_build_is_bit_identical_on_one_and_two_threads() {
+    let (mesh, params) = damped_toy_eye();
+    let bounds = ParameterBox {
+        zonule_modulus_pa: (200e3, 4e6),
+        zonule_pretension_pa: (0.0, 20e3),
+        damping_pa_s: (2.0, 800.0),
+    };
+    let base = params.damping.as_ref().unwrap().control_points.clone();
+    let training: Vec<ParametricPoint> = (0..4)
+        .map(|k| point_from_unit(&halton(k, 3), &bounds, &base, &params.rotation))
+        .collect();
+    let point = point_from_unit(&halton(20, 3), &bounds, &base, &params.rotation);
+    let run = |threads: usize| {
+        let opts = ParametricOptions {
+            threads,
+            ..ParametricOptions::default()
+        };
+        let model = ParametricModel::build(
+            &mesh,
+            &params,
+            &["zonules".to_string()],
+            &bounds,
+            &training,
+            &opts,
+            &NoControl,
+        )
+        .unwrap();
+        (
+            model.dimension(),
+            model.evaluate_quiet(&point).unwrap().lens_pose,
+        )
+    };
+    let (r1, p1) = run(1);
+    let (r2, p2) = run(2);
+    assert_eq!(r1, r2);
+    assert_eq!(p1.len(), p2.len());
+    for (a, b) in p1.iter().zip(&p2) {
+        assert_eq!(a.dec_mm.to_bits(), b.dec_mm.to_bits(), "{a:?} {b:?}");
+        assert_eq!(a.tilt_deg.to_bits(), b.tilt_deg.to_bits(), "{a:?} {b:?}");
+    }
+}
