@@ -17,6 +17,7 @@
 use super::container::split;
 use overshoot_core::case::Case;
 use overshoot_core::case::format::{CaseFile, MeshSpec, RotationSpec};
+use overshoot_core::fit::feature_target::FeatureTarget;
 use overshoot_core::fit::scene_fit::RecordedTarget;
 use overshoot_core::fit::{ParamSpec, Target};
 use overshoot_core::fsi::RotationProfile;
@@ -305,6 +306,26 @@ pub fn trace_csv(data: &[u8]) -> Outcome {
         .map_err(|e| e.to_string())
 }
 
+/// A `features.json` fit target (`fit --target features.json`): an
+/// accepted file lists finite values with σ > 0, and makes a fit target.
+pub fn features_json(data: &[u8]) -> Outcome {
+    let t = FeatureTarget::parse(text(data)?).map_err(|e| e.to_string())?;
+    assert!(
+        !t.features.is_empty()
+            && t.features
+                .iter()
+                .all(|f| f.value.is_finite() && f.sigma.is_finite() && f.sigma > 0.0),
+        "accepted features with a non-finite value or σ ≤ 0: {:?}",
+        t.features
+    );
+    let labels: Vec<&str> = t.features.iter().map(|f| f.name.label()).collect();
+    let values: Vec<f64> = t.features.iter().map(|f| f.value).collect();
+    let sigma: Vec<f64> = t.features.iter().map(|f| f.sigma).collect();
+    Target::features(&labels, &values, &sigma)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+}
+
 /// Stage-log CSV (`analyze-video --stage-log`): an accepted log gives a
 /// finite stop time.
 pub fn stage_log(data: &[u8]) -> Outcome {
@@ -342,7 +363,7 @@ pub fn param_spec(data: &[u8]) -> Outcome {
 pub type TargetFn = fn(&[u8]) -> Outcome;
 
 /// Every target by name, for the regression test and the tools.
-pub const TARGETS: [(&str, TargetFn); 13] = [
+pub const TARGETS: [(&str, TargetFn); 14] = [
     ("scene_toml", scene_toml),
     ("case_toml", case_toml),
     ("gmsh_msh", gmsh_msh),
@@ -354,6 +375,7 @@ pub const TARGETS: [(&str, TargetFn); 13] = [
     ("folder_frame", folder_frame),
     ("rotation_csv", rotation_csv),
     ("trace_csv", trace_csv),
+    ("features_json", features_json),
     ("stage_log", stage_log),
     ("param_spec", param_spec),
 ];

@@ -281,6 +281,11 @@ fn csv_seeds() {
     let motion = read("assets/synthetic_porcine/truth/clean_trace.csv");
     let head: Vec<&[u8]> = motion.split(|&b| b == b'\n').take(20).collect();
     seed("trace_csv", "clean_trace_head.csv", &head.join(&b'\n'));
+    seed(
+        "features_json",
+        "study_table2.json",
+        &read("assets/study_table2_features.json"),
+    );
 
     for (i, spec) in [
         "zonules.youngs_modulus=10kPa..2MPa",
