@@ -200,14 +200,7 @@ pub fn run(args: FitArgs) -> Result<()> {
         println!("{text}");
     } else {
         let r = &result.report;
-        for key in &r.order {
-            if let Some(p) = r.param(key) {
-                println!(
-                    "{key:<32} {:>12.6e} ± {:.3e} {}  95 % [{:.4e}, {:.4e}]  identifiability {:.2}",
-                    p.value, p.stderr, p.unit, p.ci95[0], p.ci95[1], p.identifiability
-                );
-            }
-        }
+        print_params(r);
         println!(
             "χ²_red {:.3}  R² {:.4}  AIC {:.1}  BIC {:.1}  {} evaluations, {:.1} s",
             r.chi2_red, r.r2, r.aic, r.bic, r.evaluations, result.wall_s
@@ -218,6 +211,19 @@ pub fn run(args: FitArgs) -> Result<()> {
         println!("model: {}; wrote {}", result.model, args.out.display());
     }
     Ok(())
+}
+
+/// The fitted parameters, one line each: value ± standard error, the 95 %
+/// interval and the identifiability.
+fn print_params(r: &overshoot_core::fit::FitReport) {
+    for key in &r.order {
+        if let Some(p) = r.param(key) {
+            println!(
+                "{key:<32} {:>12.6e} ± {:.3e} {}  95 % [{:.4e}, {:.4e}]  identifiability {:.2}",
+                p.value, p.stderr, p.unit, p.ci95[0], p.ci95[1], p.identifiability
+            );
+        }
+    }
 }
 
 /// The progress line of a fit on standard error.
@@ -279,14 +285,7 @@ fn run_features(
         return Ok(());
     }
     let r = &result.report;
-    for key in &r.order {
-        if let Some(p) = r.param(key) {
-            println!(
-                "{key:<32} {:>12.6e} ± {:.3e} {}  95 % [{:.4e}, {:.4e}]  identifiability {:.2}",
-                p.value, p.stderr, p.unit, p.ci95[0], p.ci95[1], p.identifiability
-            );
-        }
-    }
+    print_params(r);
     println!(
         "{:<10} {:>5} {:>11} {:>11} {:>11} {:>9} {:>11}",
         "feature", "unit", "target", "before", "fitted", "error %", "full model"

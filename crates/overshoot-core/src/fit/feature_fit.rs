@@ -26,15 +26,16 @@ use crate::model::ForwardOverrides;
 use crate::progress::Progress;
 use crate::scene::Scene;
 use crate::signal::{FeatureParams, Trace, compute_features};
-use crate::study::history_deviation::{CameraSampling, pose_deviation};
 
 use super::feature_target::{FeatureName, FeatureTarget};
 use super::model::{FitModel, FitModelError};
 use super::param::ParamSpec;
 use super::report::FitReport;
 use super::run::{FitOptions, fit};
-use super::scene_fit::{EngineChoice, FullModelCheck, SceneFitError, choose_engine_for};
-use super::scene_model::{Engine, EvaluationTimes, SceneTraceModel, full_motion};
+use super::scene_fit::{
+    EngineChoice, FullModelCheck, SceneFitError, choose_engine_for, fast_full_deviation, refit_from,
+};
+use super::scene_model::{Engine, EvaluationTimes, SceneTraceModel};
 use super::target::Target;
 
 /// The scene → features map a features fit drives (see the module doc).
@@ -282,17 +283,12 @@ pub fn fit_features(
     if is_fast && request.full_check {
         progress.report(0.9, "closing full FE run at the optimum");
         let c = Instant::now();
-        let scene = model.trace_model().scene_at(&report.x_si)?;
-        let fast_motion = model.trace_model().motion_of(&scene)?;
-        let full = full_motion(&scene, request.scene_dir.clone(), &request.overrides)?;
-        let deviation = pose_deviation(
-            &fast_motion.lens_poses(),
-            &full.lens_poses(),
-            CameraSampling::default(),
-        );
-        let worst = deviation.map_or(f64::NAN, |d| {
-            d.dec_camera.max(d.tilt_camera).max(d.eq4_camera)
-        });
+        let (worst, deviation) = fast_full_deviation(
+            model.trace_model(),
+            &report.x_si,
+            request.scene_dir.clone(),
+            &request.overrides,
+        )?;
         let full_model = SceneFeatureModel::new(
             &request.scene,
             request.scene_dir.clone(),
@@ -304,22 +300,14 @@ pub fn fit_features(
         let refine = worst.is_nan() || worst > request.refine_above;
         if refine {
             progress.report(0.92, "refining with the full model");
-            let starts = request
-                .params
-                .iter()
-                .zip(&report.x_si)
-                .map(|(p, &x)| p.clone().with_start(x))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(|e| SceneFitError::BadParam {
-                    key: "start".into(),
-                    reason: e.to_string(),
-                })?;
-            let options = FitOptions {
-                global: None,
-                profile: false,
-                ..request.options.clone()
-            };
-            report = fit(&full_model, &target, &starts, &options, progress)?;
+            report = refit_from(
+                &full_model,
+                &target,
+                &request.params,
+                &report.x_si,
+                &request.options,
+                progress,
+            )?;
             label = "full (refined from the fast optimum)".into();
         }
         full_values = Some(

@@ -21,6 +21,7 @@ use crate::scene::Scene;
 use crate::scene::keys::{get_si, set_si};
 use crate::study::history_deviation::{CameraSampling, HistoryDeviation, pose_deviation};
 
+use super::model::FitModel;
 use super::param::{ParamSpec, Scale};
 use super::report::FitReport;
 use super::run::{FitError, FitOptions, fit};
@@ -293,17 +294,12 @@ pub fn fit_scene_with(
     if is_fast && request.full_check {
         progress.report(0.9, "closing full FE run at the optimum");
         let c = Instant::now();
-        let scene = model.scene_at(&report.x_si)?;
-        let fast_motion = model.motion_of(&scene)?;
-        let full = full_motion(&scene, request.scene_dir.clone(), &request.overrides)?;
-        let deviation = pose_deviation(
-            &fast_motion.lens_poses(),
-            &full.lens_poses(),
-            CameraSampling::default(),
-        );
-        let worst = deviation.map_or(f64::NAN, |d| {
-            d.dec_camera.max(d.tilt_camera).max(d.eq4_camera)
-        });
+        let (worst, deviation) = fast_full_deviation(
+            &model,
+            &report.x_si,
+            request.scene_dir.clone(),
+            &request.overrides,
+        )?;
         // NaN (no comparison possible) refines too
         let refine = worst.is_nan() || worst > request.refine_above;
         if refine {
@@ -316,21 +312,14 @@ pub fn fit_scene_with(
                 times.clone(),
                 t.exposure_s,
             )?;
-            let starts: Result<Vec<ParamSpec>, _> = params
-                .iter()
-                .zip(&report.x_si)
-                .map(|(p, &x)| p.clone().with_start(x))
-                .collect();
-            let starts = starts.map_err(|e| SceneFitError::BadParam {
-                key: "start".into(),
-                reason: e.to_string(),
-            })?;
-            let options = FitOptions {
-                global: None,
-                profile: false,
-                ..request.options.clone()
-            };
-            report = fit(&full_model, &target, &starts, &options, progress)?;
+            report = refit_from(
+                &full_model,
+                &target,
+                &params,
+                &report.x_si,
+                &request.options,
+                progress,
+            )?;
             model_label = "full (refined from the fast optimum)".into();
             refined_model = Some(full_model);
         }
@@ -359,4 +348,54 @@ pub fn fit_scene_with(
         evaluation_times,
         wall_s: clock.elapsed().as_secs_f64(),
     })
+}
+
+/// The closing check's comparison: the largest camera-sampled deviation
+/// (decentration, tilt, the eq. 4 proxy) of `model`'s motion at `x_si`
+/// from the full FE model's, NaN when they cannot be compared.
+pub(super) fn fast_full_deviation(
+    model: &SceneTraceModel,
+    x_si: &[f64],
+    scene_dir: Option<std::path::PathBuf>,
+    overrides: &ForwardOverrides,
+) -> Result<(f64, Option<HistoryDeviation>), SceneFitError> {
+    let scene = model.scene_at(x_si)?;
+    let fast_motion = model.motion_of(&scene)?;
+    let full = full_motion(&scene, scene_dir, overrides)?;
+    let deviation = pose_deviation(
+        &fast_motion.lens_poses(),
+        &full.lens_poses(),
+        CameraSampling::default(),
+    );
+    let worst = deviation.map_or(f64::NAN, |d| {
+        d.dec_camera.max(d.tilt_camera).max(d.eq4_camera)
+    });
+    Ok((worst, deviation))
+}
+
+/// The refinement after a failed closing check: LM only (no global stage,
+/// no profiles) on `model` from `x_si`.
+pub(super) fn refit_from(
+    model: &dyn FitModel,
+    target: &Target,
+    params: &[ParamSpec],
+    x_si: &[f64],
+    options: &FitOptions,
+    progress: &Progress,
+) -> Result<FitReport, SceneFitError> {
+    let starts = params
+        .iter()
+        .zip(x_si)
+        .map(|(p, &x)| p.clone().with_start(x))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| SceneFitError::BadParam {
+            key: "start".into(),
+            reason: e.to_string(),
+        })?;
+    let options = FitOptions {
+        global: None,
+        profile: false,
+        ..options.clone()
+    };
+    Ok(fit(model, target, &starts, &options, progress)?)
 }
