@@ -32,6 +32,8 @@ use overshoot_core::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+mod recovery;
+
 /// How the app starts.
 #[derive(Clone, Debug, Default)]
 pub struct AppOptions {
@@ -46,6 +48,11 @@ pub struct AppOptions {
     /// How the lab builds its fast model (`None`: the defaults, coarse
     /// preset; tests give a tiny model).
     pub lab: Option<crate::lab::fast_model::FastModelSettings>,
+    /// Autosave into this folder and offer to restore what a crash left
+    /// there (`None`: no autosave; `main` gives `recovery::file::default_dir`).
+    pub recovery_dir: Option<PathBuf>,
+    /// Test-only hooks (`recovery::test_hooks`); off by default.
+    pub test_hooks: crate::recovery::TestHooks,
 }
 
 impl AppOptions {
@@ -124,6 +131,8 @@ pub struct OvershootApp {
     lab: LabView,
     /// Earlier scenes, newest last, with what changed (Edit > Undo).
     undo: Vec<(Scene, bool, String)>,
+    /// Autosave and the restore offer (`app/recovery.rs`).
+    recovery: recovery::Recovery,
 }
 
 impl OvershootApp {
@@ -174,7 +183,17 @@ impl OvershootApp {
             workspace: Workspace::Model,
             lab: LabView::new(options.lab.clone().unwrap_or_default()),
             undo: Vec::new(),
+            recovery: recovery::Recovery::default(),
         };
+        let (recovery, problem) = recovery::Recovery::start(
+            options.recovery_dir.clone(),
+            options.test_hooks.clone(),
+            app.experiment_view.recording_path().map(Path::to_path_buf),
+        );
+        app.recovery = recovery;
+        if problem.is_some() {
+            app.status.message = problem;
+        }
         app.workspace =
             options
                 .workspace
@@ -415,6 +434,7 @@ impl OvershootApp {
         }
 
         self.discard_dialog(&ctx);
+        self.recovery_ui(&ctx);
 
         let commands = std::mem::take(&mut self.commands);
         for command in commands {
@@ -425,6 +445,7 @@ impl OvershootApp {
             self.start_remesh(&ctx);
         }
         self.update_title(&ctx);
+        self.autosave_tick(&ctx);
     }
 
     /// The lab workspace: controls left, frames and mesh above, the time axis below.
@@ -634,6 +655,9 @@ impl OvershootApp {
                 (DialogPurpose::SaveSceneAs, Some(path)) => {
                     self.commands.push(Command::SaveSceneTo(path));
                 }
+                (DialogPurpose::OpenFeatures, Some(path)) => {
+                    self.commands.push(Command::OpenFeatures(path));
+                }
                 (_, None) => {} // dismissed: nothing to do
             }
         }
@@ -685,6 +709,7 @@ impl OvershootApp {
                     self.undo.remove(0);
                 }
                 self.dirty = true;
+                self.recovery.scene_edits += 1;
                 self.status.message = Some(Message::info(format!("{change}; remeshing")));
                 self.remesh_requested = true;
             }
@@ -693,6 +718,7 @@ impl OvershootApp {
                 self.scene = Scene::porcine_default();
                 self.scene_path = None;
                 self.dirty = false;
+                self.recovery.scene_edits += 1;
                 self.editor.reset();
                 self.mesh_view.fit();
                 self.remesh_requested = true;
@@ -711,6 +737,7 @@ impl OvershootApp {
                     self.undo.clear();
                     self.scene = scene;
                     self.dirty = false;
+                    self.recovery.scene_edits += 1;
                     self.recent.push(&path);
                     self.status.message = Some(Message::info(format!("opened {}", path.display())));
                     self.scene_path = Some(path);
@@ -775,6 +802,7 @@ impl OvershootApp {
                 Some((scene, dirty, change)) => {
                     self.scene = scene;
                     self.dirty = dirty;
+                    self.recovery.scene_edits += 1;
                     self.editor.reset();
                     self.remesh_requested = true;
                     self.status.message = Some(Message::info(format!("undone: {change}")));
@@ -796,6 +824,18 @@ impl OvershootApp {
                 self.lab_tab = LabTab::Experiment;
                 self.experiment_view.open(&path);
             }
+            Command::AnswerRecovery(answer) => self.answer_recovery_offer(answer, ctx),
+            Command::DismissRecoveryNotice => self.dismiss_recovery_notice(),
+            Command::OpenFeaturesDialog => {
+                let directory = crate::lab::features_target::bundled_table2()
+                    .parent()
+                    .filter(|d| d.is_dir())
+                    .map(Path::to_path_buf)
+                    .or_else(|| self.dialog_directory());
+                self.dialogs
+                    .open(DialogPurpose::OpenFeatures, directory, None, repaint);
+            }
+            Command::OpenFeatures(path) => self.lab.fit.features.load(&path),
         }
     }
 
@@ -823,5 +863,9 @@ impl eframe::App for OvershootApp {
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         self.recent.store(storage);
         eframe::set_value(storage, VIEW_SETTINGS_KEY, &self.mesh_view.settings);
+    }
+
+    fn on_exit(&mut self) {
+        self.recovery_on_exit();
     }
 }

@@ -69,4 +69,13 @@ pub enum Command {
     OpenRecordingDialog(RecordingKind),
     /// Open this recording in the Experiment tab.
     OpenRecording(PathBuf),
+    /// Answer the offer to restore the recovery file found at start.
+    AnswerRecovery(crate::recovery::offer::Answer),
+    /// Close the notice that the recovery file could not be used.
+    DismissRecoveryNotice,
+    /// Ask for a features file (`features.json`) with a dialog, then load
+    /// it as the Fit panel's target.
+    OpenFeaturesDialog,
+    /// Load this features file as the Fit panel's target.
+    OpenFeatures(PathBuf),
 }

@@ -13,6 +13,18 @@ use std::sync::mpsc::{self, Receiver, TryRecvError};
 pub enum DialogPurpose {
     OpenScene,
     SaveSceneAs,
+    /// A fit's features target (`features.json`, the Fit panel).
+    OpenFeatures,
+}
+
+impl DialogPurpose {
+    /// The file-type filter of the dialog: its name and extensions.
+    fn filter(self) -> (&'static str, &'static [&'static str]) {
+        match self {
+            DialogPurpose::OpenScene | DialogPurpose::SaveSceneAs => ("Overshoot scene", &["toml"]),
+            DialogPurpose::OpenFeatures => ("Features target", &["json"]),
+        }
+    }
 }
 
 /// A dialog's answer: the chosen path, or `None` when cancelled.
@@ -50,7 +62,8 @@ impl FileDialogs {
         let spawned = std::thread::Builder::new()
             .name("file-dialog".into())
             .spawn(move || {
-                let mut dialog = rfd::FileDialog::new().add_filter("Overshoot scene", &["toml"]);
+                let (filter, extensions) = purpose.filter();
+                let mut dialog = rfd::FileDialog::new().add_filter(filter, extensions);
                 if let Some(dir) = directory {
                     dialog = dialog.set_directory(dir);
                 }
@@ -60,6 +73,9 @@ impl FileDialogs {
                 let path = match purpose {
                     DialogPurpose::OpenScene => dialog.set_title("Open scene").pick_file(),
                     DialogPurpose::SaveSceneAs => dialog.set_title("Save scene as").save_file(),
+                    DialogPurpose::OpenFeatures => {
+                        dialog.set_title("Open a features target").pick_file()
+                    }
                 };
                 let _ = tx.send(path);
                 repaint();

@@ -24,11 +24,14 @@
 //!   and one time axis; live parameters on the fast model; fit and
 //!   diagnosis in the app.
 //! - [`trace_plot`]: the one reusable plot of any number of traces.
+//! - [`numbers`]: numbers that may be missing (NaN) written as "—".
 //! - [`simulation`]: the FSI run off the UI thread (progress, cancel), its
 //!   stored frames under a memory budget, and the timeline panel with the
 //!   lens-pose plots.
 //! - [`file_dialog`]: non-blocking open/save dialogs (rfd).
 //! - [`recent`]: recent scene files, persisted through eframe storage.
+//! - [`recovery`]: the autosave to a recovery file and the offer to
+//!   restore it after a crash.
 //! - [`optics_view`]: the right panel's Optics tab (ray diagram, rendered
 //!   Purkinje image for a pose, off-thread, latest request wins).
 //! - [`experiment_view`]: the right panel's Experiment tab (recording
@@ -41,9 +44,11 @@ pub mod file_dialog;
 pub mod lab;
 pub mod mesh_source;
 pub mod mesh_view;
+pub mod numbers;
 pub mod optics_view;
 pub mod panels;
 pub mod recent;
+pub mod recovery;
 pub mod remesh;
 pub mod scene_fields;
 pub mod simulation;

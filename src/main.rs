@@ -5,6 +5,21 @@ use overshoot::{AppOptions, OvershootApp};
 
 fn main() -> eframe::Result {
     let scene_path = std::env::args_os().nth(1).map(std::path::PathBuf::from);
+    // Test-only hooks (`recovery::test_hooks`): unset in normal use.
+    let test_hooks = match overshoot::recovery::TestHooks::from_env() {
+        Ok(hooks) => hooks,
+        Err(e) => {
+            eprintln!("overshoot: {e}");
+            std::process::exit(2);
+        }
+    };
+    let recovery_dir = overshoot::recovery::file::default_dir();
+    if recovery_dir.is_none() {
+        eprintln!(
+            "overshoot: no folder for the recovery file (set HOME or {}): autosave is off",
+            overshoot::recovery::file::DIR_ENV
+        );
+    }
     let native_options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
@@ -22,6 +37,8 @@ fn main() -> eframe::Result {
                 cc,
                 AppOptions {
                     scene_path,
+                    recovery_dir,
+                    test_hooks,
                     ..AppOptions::default()
                 },
             )))

@@ -19,6 +19,7 @@ use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
 use overshoot::app::Workspace;
 use overshoot::lab::LabPanel;
+use overshoot::lab::fit_panel::FitTarget;
 use overshoot::{AppOptions, OvershootApp};
 
 type Harness = egui_kittest::Harness<'static, OvershootApp>;
@@ -402,4 +403,124 @@ fn a_full_run_replaces_the_preview_and_says_so() {
         (t - t_stop).abs() < 2e-3,
         "mesh frame at {t} s, stop {t_stop} s"
     );
+}
+
+#[test]
+fn the_features_target_shows_table2_and_a_refused_file_the_core_message() {
+    // no fast model needed: a features fit builds its own for the box
+    let mut harness = lab_app(common::lab::tiny_settings());
+    harness.run_steps(2);
+    harness.state_mut().lab_mut().panel = LabPanel::Fit;
+    // the target choice "features file…" opens the file dialog, which a
+    // headless test cannot answer: choose the kind, then the bundled file
+    harness.state_mut().lab_mut().fit.target = FitTarget::Features;
+    harness.run_steps(2);
+    harness.get_by_label("no features file loaded");
+    harness.get_by_label("Study Table 2").click_accesskit();
+    harness.run_steps(2);
+    harness.get_by_label("study_table2_features.json");
+    for (name, target) in [
+        ("Y_peak", "-0.2621 mm"),
+        ("t_half", "15.80 ms"),
+        ("t_quarter", "25.20 ms"),
+    ] {
+        harness.get_by_label(name);
+        harness.get_by_label(target);
+    }
+    harness.get_by_label("0.0026 mm"); // Y_peak's σ, unsigned
+    let fit = &harness.state().lab().fit;
+    assert_eq!(fit.features.target().map(|t| t.features.len()), Some(3));
+    // a refused file (the dialog's answer goes through the same command)
+    let dir = common::recording::temp_dir("features-refused");
+    let bad = dir.join("features.json");
+    std::fs::write(
+        &bad,
+        r#"{ "sign_convention": "study", "features": [
+            { "name": "t_half", "value": 15.8, "sigma": 0.45, "unit": "ms" } ] }"#,
+    )
+    .unwrap();
+    harness
+        .state_mut()
+        .submit(overshoot::command::Command::OpenFeatures(bad.clone()));
+    harness.run_steps(2);
+    let e = harness
+        .state()
+        .lab()
+        .fit
+        .features
+        .error()
+        .expect("refused")
+        .to_string();
+    assert!(e.contains("unit 'ms'"), "{e}");
+    harness.get_by_label(&e);
+    assert!(harness.state().lab().fit.features.target().is_none());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+#[ignore = "kept out of the normal suite: builds its own fast model for the box and fits it (6–13 s on the tiny settings at load 7–8, with a cancel first; cargo test -p overshoot --test lab_view -- --ignored a_features_fit)"]
+fn a_features_fit_cancels_runs_shows_its_table_and_exports() {
+    let mut harness = lab_app(common::lab::tiny_settings());
+    harness.run_steps(2);
+    {
+        let fit = &mut harness.state_mut().lab_mut().fit;
+        fit.target = FitTarget::Features;
+        fit.multi_start = false;
+    }
+    harness.state_mut().lab_mut().panel = LabPanel::Fit;
+    harness.run_steps(2);
+    harness.get_by_label("Study Table 2").click_accesskit();
+    harness.run_steps(2);
+    // Cancel: it takes effect once the fit's own fast-model build is done
+    harness.get_by_label("Run fit").click_accesskit();
+    harness.run_steps(2);
+    assert!(harness.state().lab().fit.is_running());
+    harness.get_by_label("Cancel fit").click_accesskit();
+    harness.run_steps(1);
+    common::step_until_long(&mut harness, "the cancelled features fit", 600, |a| {
+        !a.lab().fit.is_running()
+    });
+    let e = harness
+        .state()
+        .lab()
+        .fit
+        .error()
+        .unwrap_or_default()
+        .to_string();
+    assert!(e.contains("cancel"), "{e}");
+    assert!(harness.state().lab().fit.feature_result().is_none());
+    harness.run_steps(1);
+    harness.get_by_label("Run fit").click_accesskit();
+    harness.run_steps(2);
+    assert!(harness.state().lab().fit.is_running());
+    harness.get_by_label("Cancel fit"); // progress and cancel on screen
+    common::step_until_long(&mut harness, "the features fit", 1800, |a| {
+        !a.lab().fit.is_running()
+    });
+    let lab = harness.state().lab();
+    let r = lab
+        .fit
+        .feature_result()
+        .unwrap_or_else(|| panic!("{:?}", lab.fit.error()));
+    assert_eq!(r.features.len(), 3);
+    println!(
+        "features fit on the tiny settings: {} evaluations, {:.1} s; {:?}",
+        r.report.evaluations,
+        r.wall_s,
+        r.features
+            .iter()
+            .map(|f| (f.name, f.target, f.fitted, f.error_pct))
+            .collect::<Vec<_>>()
+    );
+    harness.run_steps(2);
+    harness.get_by_label("fitted");
+    harness.get_by_label("error");
+    assert!(harness.query_all_by_label("zonules.youngs_modulus").count() >= 1);
+    let dir = common::recording::temp_dir("features-export");
+    harness.state().lab().fit.export(&dir).expect("export");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fit.json")).unwrap()).unwrap();
+    assert_eq!(json["target"], "features");
+    assert_eq!(json["features"].as_array().map(Vec::len), Some(3));
+    std::fs::remove_dir_all(&dir).ok();
 }

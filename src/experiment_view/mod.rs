@@ -21,6 +21,7 @@ pub mod metadata_editor;
 pub mod open_dialog;
 pub mod trace_plot;
 
+use crate::numbers;
 use crate::optics_view::latest_wins::LatestWins;
 use analysis::{AnalysisJob, AnalysisResult};
 use frame_loader::LoadedFrame;
@@ -98,6 +99,27 @@ impl ExperimentView {
 
     pub fn metadata(&self) -> Option<&VideoMetadata> {
         self.recording.as_ref().map(|r| &r.metadata)
+    }
+
+    /// The metadata editor's values applied to the open recording.
+    pub fn overrides(&self) -> Option<&MetadataOverrides> {
+        self.recording.as_ref().map(|r| &r.overrides)
+    }
+
+    /// Apply `overrides` to the open recording as the metadata editor's
+    /// Apply does (checked by `Calibration::validate`); the editor shows them.
+    pub fn restore_overrides(&mut self, overrides: &MetadataOverrides) -> Result<(), String> {
+        let r = self.recording.as_mut().ok_or("no recording open")?;
+        let mut metadata = r.metadata.clone();
+        metadata.apply(overrides);
+        let (calibration, _) = Calibration::from_metadata(&metadata);
+        calibration.validate().map_err(|e| e.to_string())?;
+        r.overrides = overrides.clone();
+        r.calibration = calibration;
+        r.editor = MetadataEditor::new(&metadata);
+        self.analysis = None;
+        self.analysis_generation += 1;
+        Ok(())
     }
 
     pub fn calibration(&self) -> Option<Calibration> {
@@ -498,7 +520,14 @@ impl ExperimentView {
                 let cal = self
                     .calibration()
                     .unwrap_or_else(Calibration::study_default);
-                ui.label(detection_summary(detection, cal.mm_per_px()));
+                numbers::label(
+                    ui,
+                    detection_summary(detection, cal.mm_per_px()),
+                    &[(
+                        detection.confidence,
+                        "the detector gave this frame no confidence (no pattern to score)",
+                    )],
+                );
                 if let Some(texture) = &self.texture {
                     frame_overlay::show(ui, texture, self.texture_size, detection, height);
                 }
@@ -564,15 +593,23 @@ impl ExperimentView {
 
 fn detection_summary(d: &FrameDetection, mm_per_px: f64) -> String {
     let mut s = format!(
-        "frame {} · {} spots · confidence {:.2}",
-        d.index, d.n_spots, d.confidence
+        "frame {} · {} spots · confidence {}",
+        d.index,
+        d.n_spots,
+        numbers::fixed(d.confidence, 2)
     );
     match (&d.rejection, d.dx_px) {
         (Some(r), _) => s.push_str(&format!(" · rejected: {}", rejection_text(r))),
         (None, Some(dx)) => {
-            s.push_str(&format!(" · Δx P4−P1 = {:+.4} mm", dx * mm_per_px));
+            s.push_str(&format!(
+                " · Δx P4−P1 = {}",
+                numbers::with_unit(numbers::signed(dx * mm_per_px, 4), "mm")
+            ));
             if let Some(sigma) = d.sigma_dx_px {
-                s.push_str(&format!(" ± {:.4}", sigma * mm_per_px));
+                s.push_str(&format!(
+                    " ± {}",
+                    numbers::with_unit(numbers::fixed(sigma * mm_per_px, 4), "mm")
+                ));
             }
         }
         (None, None) => {}
@@ -587,7 +624,10 @@ fn rejection_text(r: &overshoot_core::imaging::Rejection) -> String {
         Rejection::NoRing => "no ring of spots found".into(),
         Rejection::NoP4 => "P1 found, no ring qualifies as P4".into(),
         Rejection::PoorFit { sigma_dx_px } => {
-            format!("fit too uncertain (σΔx = {sigma_dx_px:.3} px)")
+            format!(
+                "fit too uncertain (σΔx = {})",
+                numbers::with_unit(numbers::fixed(*sigma_dx_px, 3), "px")
+            )
         }
     }
 }
@@ -609,12 +649,13 @@ fn analysis_summary(r: &AnalysisResult) -> String {
     match &r.features {
         Ok(f) => {
             s.push_str(&format!(
-                "\nY_peak {:+.4} mm at {:.1} ms",
-                f.y_peak_mm,
-                f.t_peak_s * 1e3
+                "\nY_peak {} at {}",
+                numbers::with_unit(numbers::signed(f.y_peak_mm, 4), "mm"),
+                numbers::with_unit(numbers::fixed(f.t_peak_s * 1e3, 1), "ms")
             ));
-            let opt =
-                |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{:.2} ms", v * 1e3));
+            let opt = |v: Option<f64>| {
+                numbers::optional(v, |v| numbers::with_unit(numbers::fixed(v * 1e3, 2), "ms"))
+            };
             s.push_str(&format!(
                 " · t½ {} · t¼ {} · settling {}",
                 opt(f.t_half_s),

@@ -11,6 +11,7 @@
 
 use super::analysis::AnalysisResult;
 use super::confidence_strip::{self, TIME_AXIS_GROUP};
+use crate::numbers;
 use crate::optics_view::colors::{CLUTTER, image_color};
 use crate::trace_plot::{Series, TracePlot};
 use egui::Color32;
@@ -121,7 +122,11 @@ fn features(plot: &mut egui_plot::PlotUi<'_>, f: &overshoot_core::signal::Featur
     let peak_ms = f.t_peak_s * 1e3;
     plot.points(
         Points::new(
-            format!("Y_peak = {:+.4} mm at {:.1} ms", f.y_peak_mm, peak_ms),
+            format!(
+                "Y_peak = {} at {}",
+                numbers::with_unit(numbers::signed(f.y_peak_mm, 4), "mm"),
+                numbers::with_unit(numbers::fixed(peak_ms, 1), "ms")
+            ),
             vec![[peak_ms, b + f.y_peak_mm]],
         )
         .shape(MarkerShape::Diamond)
@@ -149,7 +154,10 @@ fn features(plot: &mut egui_plot::PlotUi<'_>, f: &overshoot_core::signal::Featur
             let y = b + frac * f.y_peak_mm;
             plot.line(
                 Line::new(
-                    format!("{name} = {:.2} ms", w * 1e3),
+                    format!(
+                        "{name} = {}",
+                        numbers::with_unit(numbers::fixed(w * 1e3, 2), "ms")
+                    ),
                     vec![[a * 1e3, y], [c * 1e3, y]],
                 )
                 .color(color)
@@ -159,9 +167,15 @@ fn features(plot: &mut egui_plot::PlotUi<'_>, f: &overshoot_core::signal::Featur
     }
     if let Some(s) = f.settling_time_s {
         plot.vline(
-            VLine::new(format!("settled at {:.1} ms", s * 1e3), s * 1e3)
-                .color(Color32::from_rgb(120, 220, 120))
-                .style(LineStyle::dashed_loose()),
+            VLine::new(
+                format!(
+                    "settled at {}",
+                    numbers::with_unit(numbers::fixed(s * 1e3, 1), "ms")
+                ),
+                s * 1e3,
+            )
+            .color(Color32::from_rgb(120, 220, 120))
+            .style(LineStyle::dashed_loose()),
         );
     }
 }

@@ -15,6 +15,7 @@
 //! `diagnose --no-full-screening`.
 
 use crate::command::Command;
+use crate::numbers::{self, fixed, interval, sci, with_unit};
 use crate::worker::{JobOutcome, JobProgress, JobSlot};
 use egui::Color32;
 use egui_plot::{Bar, BarChart, Legend, Plot};
@@ -27,6 +28,9 @@ use overshoot_core::scene::Scene;
 use overshoot_core::scene::keys::set_si_all;
 use std::path::Path;
 use std::sync::Arc;
+
+const NO_CONFIDENCE: &str = "no BIC weight: no hypothesis was fitted";
+const NO_INTERVAL: &str = "the interval could not be computed";
 
 /// What a diagnosis needs from the lab.
 pub struct DiagnoseInputs<'a> {
@@ -47,6 +51,8 @@ pub struct DiagnosePanel {
     pub baseline: Vec<String>,
     job: JobSlot<Result<Diagnosis, String>>,
     result: Option<Diagnosis>,
+    /// Counts replacements of `result` (the autosave's change key).
+    result_generation: u64,
     error: Option<String>,
     pub export_dir: String,
     export_message: Option<Result<String, String>>,
@@ -60,6 +66,7 @@ impl Default for DiagnosePanel {
             baseline: Vec::new(),
             job: JobSlot::default(),
             result: None,
+            result_generation: 0,
             error: None,
             export_dir: std::env::temp_dir()
                 .join("overshoot-diagnosis")
@@ -91,6 +98,28 @@ impl DiagnosePanel {
 
     pub fn result(&self) -> Option<&Diagnosis> {
         self.result.as_ref()
+    }
+
+    /// A counter that changes whenever the result is replaced.
+    pub fn result_generation(&self) -> u64 {
+        self.result_generation
+    }
+
+    /// The result as `diagnosis.json` (what Export writes).
+    pub fn result_json(&self) -> Result<String, String> {
+        let d = self.result.as_ref().ok_or("no diagnosis")?;
+        serde_json::to_string_pretty(d).map_err(|e| e.to_string())
+    }
+
+    /// One line: the verdict and its confidence.
+    pub fn summary(&self) -> Option<String> {
+        let v = &self.result.as_ref()?.verdict;
+        Some(format!(
+            "{} (confidence {}): {}",
+            v.effect,
+            with_unit(fixed(v.confidence * 100.0, 0), "%"),
+            v.reason
+        ))
     }
 
     pub fn error(&self) -> Option<&str> {
@@ -145,6 +174,7 @@ impl DiagnosePanel {
         match self.job.poll() {
             Some(JobOutcome::Done(Ok(d))) => {
                 self.result = Some(d);
+                self.result_generation += 1;
                 self.error = None;
             }
             Some(JobOutcome::Done(Err(e))) | Some(JobOutcome::Lost(e)) => self.error = Some(e),
@@ -154,9 +184,9 @@ impl DiagnosePanel {
 
     /// Write `diagnosis.json` into `dir`.
     pub fn export(&self, dir: &Path) -> Result<std::path::PathBuf, String> {
-        let d = self.result.as_ref().ok_or("no diagnosis to export")?;
+        self.result.as_ref().ok_or("no diagnosis to export")?;
         std::fs::create_dir_all(dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
-        let text = serde_json::to_string_pretty(d).map_err(|e| e.to_string())?;
+        let text = self.result_json()?;
         let path = dir.join("diagnosis.json");
         write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
         Ok(path)
@@ -208,30 +238,51 @@ impl DiagnosePanel {
     fn result_ui(&mut self, ui: &mut egui::Ui, scene: &Scene, commands: &mut Vec<Command>) {
         let Some(d) = &self.result else { return };
         ui.separator();
-        ui.label(
+        numbers::label(
+            ui,
             egui::RichText::new(format!(
-                "Verdict: {} (confidence {:.2})",
-                d.verdict.effect, d.verdict.confidence
+                "Verdict: {} (confidence {})",
+                d.verdict.effect,
+                fixed(d.verdict.confidence, 2)
             ))
             .strong()
             .size(15.0),
+            &[(d.verdict.confidence, NO_CONFIDENCE)],
         );
         ui.label(&d.verdict.reason);
         for (k, p) in &d.verdict.params {
-            ui.label(format!(
-                "{k} = {:.5e} {} (95 % [{:.4e}, {:.4e}])",
-                p.value, p.unit, p.ci95[0], p.ci95[1]
-            ));
+            numbers::label(
+                ui,
+                format!(
+                    "{k} = {} (95 % {})",
+                    with_unit(sci(p.value, 5), p.unit),
+                    with_unit(interval(p.ci95[0], p.ci95[1], |v| sci(v, 4)), p.unit)
+                ),
+                &[(p.ci95[0], NO_INTERVAL), (p.ci95[1], NO_INTERVAL)],
+            );
         }
-        ui.label(format!(
-            "{} samples · measured noise {:.2} × the detector's σ · baseline gap {:.2} µm · {} evaluations, {:.1} s",
-            d.n_data, d.noise_scale, d.baseline.gap_after_um, d.evaluations, d.wall_s
-        ));
+        numbers::label(
+            ui,
+            format!(
+                "{} samples · measured noise {} × the detector's σ · baseline gap {} · {} evaluations, {} s",
+                d.n_data,
+                fixed(d.noise_scale, 2),
+                with_unit(fixed(d.baseline.gap_after_um, 2), "µm"),
+                d.evaluations,
+                fixed(d.wall_s, 1)
+            ),
+            &[
+                (d.noise_scale, "too few samples for the noise scale"),
+                (d.baseline.gap_after_um, "the baseline fit has no gap"),
+            ],
+        );
         ui.label("Where: the baseline residual's excess z per phase (red = significant)");
         let bars: Vec<Bar> = d
             .where_
             .iter()
             .enumerate()
+            // a bar's hover shows its value: a missing one is left out
+            .filter(|(_, w)| w.z.is_finite())
             .map(|(i, w)| {
                 Bar::new(i as f64, w.z)
                     .name(format!("{} {}", w.channel, w.phase.name()))
@@ -265,12 +316,14 @@ impl DiagnosePanel {
             .ranking
             .iter()
             .enumerate()
+            .filter(|(_, c)| c.gap_before_um.is_finite())
             .map(|(i, c)| Bar::new(i as f64 - 0.2, c.gap_before_um).width(0.35))
             .collect();
         let after: Vec<Bar> = d
             .ranking
             .iter()
             .enumerate()
+            .filter(|(_, c)| c.gap_after_um.is_finite())
             .map(|(i, c)| Bar::new(i as f64 + 0.2, c.gap_after_um).width(0.35))
             .collect();
         let names: Vec<String> = d.ranking.iter().map(|c| c.effect.clone()).collect();
@@ -307,8 +360,23 @@ impl DiagnosePanel {
                 for (i, c) in d.ranking.iter().enumerate() {
                     ui.label(&c.effect)
                         .on_hover_text(format!("engine: {}", c.engine));
-                    ui.label(format!("{:.1}", c.delta_bic));
-                    ui.label(format!("{:.2} -> {:.2}", c.gap_before_um, c.gap_after_um));
+                    numbers::label(
+                        ui,
+                        fixed(c.delta_bic, 1),
+                        &[(c.delta_bic, "this hypothesis has no BIC (its fit failed)")],
+                    );
+                    numbers::label(
+                        ui,
+                        format!(
+                            "{} -> {}",
+                            fixed(c.gap_before_um, 2),
+                            fixed(c.gap_after_um, 2)
+                        ),
+                        &[
+                            (c.gap_before_um, "no gap before"),
+                            (c.gap_after_um, "no gap after (its fit failed)"),
+                        ],
+                    );
                     ui.label(if c.consistent_with_noise { "yes" } else { "no" });
                     if ui
                         .add_enabled(!c.params.is_empty(), egui::Button::new("Add this effect"))

@@ -3,8 +3,8 @@
 //!
 //! Choose the parameters (a checkbox each, bounds typed as the CLI's
 //! `--param` ranges, checked by `ParamSpec::parse` and against the scene
-//! by the core), the target (the whole trace, or a window of the stop
-//! axis), the search (from the scene's current values by
+//! by the core), the target (the recorded trace — whole, or a window of
+//! the stop axis — or a features file, [`super::features_target`]), the search (from the scene's current values by
 //! Levenberg–Marquardt, or the CLI's multi-start) and the intervals
 //! (profile likelihood as the CLI, or Wald only: far fewer evaluations). The nuisances
 //! `stop_offset_s` (±3 ms) and `dx_baseline` (±0.5 mm) are added as the
@@ -14,12 +14,27 @@
 //! `SetScene`, undone by Edit > Undo / Ctrl+Z), Export writes `fit.json`,
 //! `residuals.csv` and `fitted_scene.toml` as the CLI does
 //! (`fit::outputs`, one atomic set). Not yet: `fit.png` (the CLI draws it
-//! with its own plotting code) and the features target (Table 2).
+//! with its own plotting code).
+//!
+//! A features fit (`fit::feature_fit::fit_features`, as `overshoot-cli fit
+//! --target features.json`) runs on the same job with the same progress
+//! and cancel; it needs no recording and no nuisances, and it builds its
+//! own fast model for the box of the chosen parameters (the core has no
+//! entry point that takes the lab's; the build cannot be cancelled mid-way,
+//! the cancel takes effect when the fit starts). Its result: per feature
+//! target, fitted, error % ([`super::features_fit`]), and the parameters;
+//! Export writes the CLI's `fit.json` (`outputs::feature_fit_json`),
+//! `residuals.csv` (one row per feature) and `fitted_scene.toml`.
 
+use super::features_target::FeaturesTarget;
 use super::params::LiveParam;
+use super::{features_fit, fit_report};
 use crate::command::Command;
+use crate::numbers::{fixed, sci, with_unit};
 use crate::worker::{JobOutcome, JobProgress, JobSlot};
 use overshoot_core::atomic_io::write_all_atomic;
+use overshoot_core::fit::feature_fit::{FeatureFitRequest, FeatureFitResult, fit_features};
+use overshoot_core::fit::outputs;
 use overshoot_core::fit::scene_fit::{
     EngineChoice, RecordedTarget, SceneFitRequest, SceneFitResult, fit_scene_with,
 };
@@ -64,17 +79,37 @@ impl FitWindow {
     }
 }
 
+/// What the fit is fitted to.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FitTarget {
+    /// The analysed recording's Δx on the stop axis.
+    #[default]
+    Recorded,
+    /// The features of a `features.json` (e.g. the study's Table 2).
+    Features,
+}
+
+/// A finished fit of either target.
+pub enum FitOutcome {
+    Trace(Box<SceneFitResult>),
+    Features(Box<FeatureFitResult>),
+}
+
 /// What a fit needs from the lab.
 pub struct FitInputs<'a> {
     pub scene: &'a Scene,
     pub target: Option<RecordedTarget>,
     pub fast: Option<Arc<FastModel>>,
     pub overrides: &'a ForwardOverrides,
+    /// How a features fit builds its fast model (the lab's settings).
+    pub fast_options: &'a ParametricOptions,
 }
 
 /// The fit panel.
 pub struct FitPanel {
     pub choices: Vec<FitChoice>,
+    pub target: FitTarget,
+    pub features: FeaturesTarget,
     pub window: FitWindow,
     /// Multi-start over the box (the CLI's) instead of LM from the scene's values.
     pub multi_start: bool,
@@ -82,8 +117,10 @@ pub struct FitPanel {
     pub full_check: bool,
     /// Profile-likelihood 95 % intervals (the CLI's; off: Wald intervals).
     pub profiles: bool,
-    job: JobSlot<Result<SceneFitResult, String>>,
-    result: Option<SceneFitResult>,
+    job: JobSlot<Result<FitOutcome, String>>,
+    result: Option<FitOutcome>,
+    /// Counts replacements of `result` (the autosave's change key).
+    result_generation: u64,
     error: Option<String>,
     pub export_dir: String,
     export_message: Option<Result<String, String>>,
@@ -93,6 +130,8 @@ impl Default for FitPanel {
     fn default() -> Self {
         Self {
             choices: Vec::new(),
+            target: FitTarget::default(),
+            features: FeaturesTarget::default(),
             window: FitWindow::FromStop,
             // the CLI's search: LM from the scene's 950 kPa alone ends in
             // a local minimum at 1.17 MPa on the bundled recording (truth
@@ -104,6 +143,7 @@ impl Default for FitPanel {
             profiles: false,
             job: JobSlot::default(),
             result: None,
+            result_generation: 0,
             error: None,
             export_dir: std::env::temp_dir()
                 .join("overshoot-fit")
@@ -156,8 +196,79 @@ impl FitPanel {
         self.job.progress()
     }
 
+    /// The result of a fit to the recorded trace.
     pub fn result(&self) -> Option<&SceneFitResult> {
-        self.result.as_ref()
+        match self.result.as_ref()? {
+            FitOutcome::Trace(r) => Some(r),
+            FitOutcome::Features(_) => None,
+        }
+    }
+
+    /// The result of a features fit.
+    pub fn feature_result(&self) -> Option<&FeatureFitResult> {
+        match self.result.as_ref()? {
+            FitOutcome::Features(r) => Some(r),
+            FitOutcome::Trace(_) => None,
+        }
+    }
+
+    pub fn has_result(&self) -> bool {
+        self.result.is_some()
+    }
+
+    /// The scene at the optimum of either fit.
+    pub fn fitted_scene(&self) -> Option<&Scene> {
+        Some(match self.result.as_ref()? {
+            FitOutcome::Trace(r) => &r.fitted_scene,
+            FitOutcome::Features(r) => &r.fitted_scene,
+        })
+    }
+
+    fn report(&self) -> Option<(&overshoot_core::fit::FitReport, &str)> {
+        Some(match self.result.as_ref()? {
+            FitOutcome::Trace(r) => (&r.report, r.model.as_str()),
+            FitOutcome::Features(r) => (&r.report, r.model.as_str()),
+        })
+    }
+
+    /// A counter that changes whenever the result is replaced.
+    pub fn result_generation(&self) -> u64 {
+        self.result_generation
+    }
+
+    /// The result as `fit.json` (what Export writes).
+    pub fn result_json(&self) -> Result<String, String> {
+        let json = match self.result.as_ref().ok_or("no fit result")? {
+            FitOutcome::Trace(r) => outputs::fit_json(r),
+            FitOutcome::Features(r) => outputs::feature_fit_json(r),
+        };
+        serde_json::to_string_pretty(&json).map_err(|e| e.to_string())
+    }
+
+    /// One line: the fitted values (SI), χ²_red and the model.
+    pub fn summary(&self) -> Option<String> {
+        let (report, model) = self.report()?;
+        let values: Vec<String> = report
+            .params
+            .iter()
+            .map(|(k, p)| format!("{k} = {}", with_unit(sci(p.value, 4), p.unit)))
+            .collect();
+        let target = match self.target_of_result() {
+            Some(FitTarget::Features) => ", features",
+            _ => "",
+        };
+        Some(format!(
+            "{} (χ²_red {}, {model} model{target})",
+            values.join(", "),
+            fixed(report.chi2_red, 3),
+        ))
+    }
+
+    fn target_of_result(&self) -> Option<FitTarget> {
+        Some(match self.result.as_ref()? {
+            FitOutcome::Trace(_) => FitTarget::Recorded,
+            FitOutcome::Features(_) => FitTarget::Features,
+        })
     }
 
     pub fn error(&self) -> Option<&str> {
@@ -166,7 +277,7 @@ impl FitPanel {
 
     /// The fitted trace over the recording (stop axis, mm).
     pub fn fitted_trace(&self) -> Option<Trace> {
-        let r = self.result.as_ref()?;
+        let r = self.result()?;
         Some(Trace {
             t_s: r.times_from_stop_s.clone(),
             value_mm: r.fitted_mm.clone(),
@@ -176,6 +287,16 @@ impl FitPanel {
     /// The parameter specs of the chosen rows, started at `scene`'s values,
     /// with the CLI's nuisances.
     pub fn specs(&self, scene: &Scene) -> Result<Vec<ParamSpec>, String> {
+        let mut specs = self.scene_specs(scene)?;
+        let nuisance = |t: String| ParamSpec::parse(&t).map(ParamSpec::nuisance);
+        specs.push(nuisance(format!("{STOP_OFFSET_KEY}=-3ms..3ms")).map_err(|e| e.to_string())?);
+        specs.push(nuisance(format!("{BASELINE_KEY}=-0.5mm..0.5mm")).map_err(|e| e.to_string())?);
+        Ok(specs)
+    }
+
+    /// The parameter specs of the chosen rows, started at `scene`'s values
+    /// (a features fit's: no nuisances).
+    pub fn scene_specs(&self, scene: &Scene) -> Result<Vec<ParamSpec>, String> {
         let mut specs = Vec::new();
         for c in self.choices.iter().filter(|c| c.on) {
             let mut spec = ParamSpec::parse(&format!("{}={}", c.key, c.bounds))
@@ -191,15 +312,73 @@ impl FitPanel {
         if specs.is_empty() {
             return Err("choose at least one parameter to fit".into());
         }
-        let nuisance = |t: String| ParamSpec::parse(&t).map(ParamSpec::nuisance);
-        specs.push(nuisance(format!("{STOP_OFFSET_KEY}=-3ms..3ms")).map_err(|e| e.to_string())?);
-        specs.push(nuisance(format!("{BASELINE_KEY}=-0.5mm..0.5mm")).map_err(|e| e.to_string())?);
         Ok(specs)
     }
 
-    /// Start the fit (refused with a message when something is missing).
+    /// The search and interval options the panel's switches choose (the
+    /// CLI's for a recording: the robust loss applies to trace targets).
+    fn options(&self) -> FitOptions {
+        let mut options = FitOptions::for_recording();
+        if !self.multi_start {
+            options.global = None;
+        }
+        options.profile = self.profiles;
+        options
+    }
+
+    /// Start the fit of the chosen target (refused with a message when
+    /// something is missing).
     pub fn start(&mut self, inputs: FitInputs<'_>, ctx: &egui::Context) {
         self.error = None;
+        match self.target {
+            FitTarget::Recorded => self.start_trace(inputs, ctx),
+            FitTarget::Features => self.start_features(inputs, ctx),
+        }
+    }
+
+    /// Start `work` on the panel's job (one fit at a time).
+    fn spawn(
+        &mut self,
+        ctx: &egui::Context,
+        work: impl FnOnce(&crate::worker::JobContext) -> Result<FitOutcome, String> + Send + 'static,
+    ) {
+        let ctx = ctx.clone();
+        self.job.start("fit", move || ctx.request_repaint(), work);
+    }
+
+    fn start_features(&mut self, inputs: FitInputs<'_>, ctx: &egui::Context) {
+        let Some(target) = self.features.target().cloned() else {
+            self.error = Some("no features file loaded: choose one, or Study Table 2".into());
+            return;
+        };
+        let params = match self.scene_specs(inputs.scene) {
+            Ok(p) => p,
+            Err(e) => {
+                self.error = Some(e);
+                return;
+            }
+        };
+        let request = FeatureFitRequest {
+            scene: inputs.scene.clone(),
+            scene_dir: None,
+            params,
+            target,
+            overrides: inputs.overrides.clone(),
+            allow_fast: true,
+            refine_above: 0.02,
+            full_check: self.full_check,
+            options: self.options(),
+            fast_options: inputs.fast_options.clone(),
+        };
+        self.spawn(ctx, move |job| {
+            job.report(0.0, "features fit: building the fast model for the box");
+            job.with_progress(0.0, 1.0, |p| fit_features(&request, p))
+                .map(|r| FitOutcome::Features(Box::new(r)))
+                .map_err(|e| e.to_string())
+        });
+    }
+
+    fn start_trace(&mut self, inputs: FitInputs<'_>, ctx: &egui::Context) {
         let Some(target) = inputs.target else {
             self.error = Some("no analysed recording: open one and let it be analysed".into());
             return;
@@ -217,11 +396,6 @@ impl FitPanel {
                 return;
             }
         };
-        let mut options = FitOptions::default();
-        if !self.multi_start {
-            options.global = None;
-        }
-        options.profile = self.profiles;
         let request = SceneFitRequest {
             scene: inputs.scene.clone(),
             scene_dir: None,
@@ -232,14 +406,10 @@ impl FitPanel {
             allow_fast: true,
             refine_above: 0.02,
             full_check: self.full_check,
-            options,
+            options: self.options(),
             fast_options: ParametricOptions::default(),
         };
-        let repaint = {
-            let ctx = ctx.clone();
-            move || ctx.request_repaint()
-        };
-        self.job.start("fit", repaint, move |job| {
+        self.spawn(ctx, move |job| {
             let choice = EngineChoice {
                 fast_build: Some(fast.parametric().build.clone()),
                 engine: Engine::Fast(fast),
@@ -247,6 +417,7 @@ impl FitPanel {
             };
             job.report(0.0, "fitting on the fast model");
             job.with_progress(0.0, 1.0, |p| fit_scene_with(&request, choice, p))
+                .map(|r| FitOutcome::Trace(Box::new(r)))
                 .map_err(|e| e.to_string())
         });
     }
@@ -260,6 +431,7 @@ impl FitPanel {
         match self.job.poll() {
             Some(JobOutcome::Done(Ok(r))) => {
                 self.result = Some(r);
+                self.result_generation += 1;
                 self.error = None;
             }
             Some(JobOutcome::Done(Err(e))) | Some(JobOutcome::Lost(e)) => self.error = Some(e),
@@ -269,19 +441,15 @@ impl FitPanel {
 
     /// Write fit.json, residuals.csv and fitted_scene.toml into `dir`.
     pub fn export(&self, dir: &Path) -> Result<Vec<PathBuf>, String> {
-        let r = self.result.as_ref().ok_or("no fit result to export")?;
+        let (residuals, scene) = match self.result.as_ref().ok_or("no fit result to export")? {
+            FitOutcome::Trace(r) => (outputs::residuals_csv(r), &r.fitted_scene),
+            FitOutcome::Features(r) => (outputs::feature_residuals_csv(r), &r.fitted_scene),
+        };
         std::fs::create_dir_all(dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
-        let json = serde_json::to_string_pretty(&overshoot_core::fit::outputs::fit_json(r))
-            .map_err(|e| e.to_string())?;
+        let json = self.result_json()?;
         let files = vec![
-            (
-                dir.join("residuals.csv"),
-                overshoot_core::fit::outputs::residuals_csv(r).into_bytes(),
-            ),
-            (
-                dir.join("fitted_scene.toml"),
-                r.fitted_scene.to_toml().into_bytes(),
-            ),
+            (dir.join("residuals.csv"), residuals.into_bytes()),
+            (dir.join("fitted_scene.toml"), scene.to_toml().into_bytes()),
             (dir.join("fit.json"), json.into_bytes()),
         ];
         write_all_atomic(&files).map_err(|e| e.to_string())?;
@@ -297,19 +465,90 @@ impl FitPanel {
         commands: &mut Vec<Command>,
     ) {
         ui.label("Parameters (bounds as `LO..HI UNIT`, like `overshoot-cli fit --param`):");
+        let bounds_help = match self.target {
+            FitTarget::Recorded => {
+                "bounds of the search, with units; must lie inside the fast model's box"
+            }
+            FitTarget::Features => {
+                "bounds of the search, with units; the features fit builds its fast model for this box"
+            }
+        };
         egui::Grid::new("fit_params").num_columns(2).show(ui, |ui| {
             for c in &mut self.choices {
                 ui.checkbox(&mut c.on, &c.label)
                     .on_hover_text(format!("fit {} (scene key)", c.key));
                 ui.add(egui::TextEdit::singleline(&mut c.bounds).desired_width(150.0))
-                    .on_hover_text(
-                        "bounds of the search, with units; must lie inside the fast model's box",
-                    );
+                    .on_hover_text(bounds_help);
                 ui.end_row();
             }
         });
         ui.horizontal(|ui| {
             ui.label("Target:");
+            ui.selectable_value(&mut self.target, FitTarget::Recorded, "recorded trace")
+                .on_hover_text("the analysed recording's Δx P4−P1 on the stop axis, each frame weighted by the detector's σ");
+            if ui
+                .selectable_label(self.target == FitTarget::Features, "features file…")
+                .on_hover_text("overshoot features with σ from a features.json (e.g. the study's Table 2), as `overshoot-cli fit --target features.json`")
+                .clicked()
+            {
+                self.target = FitTarget::Features;
+                if self.features.target().is_none() {
+                    commands.push(Command::OpenFeaturesDialog);
+                }
+            }
+        });
+        match self.target {
+            FitTarget::Recorded => self.window_ui(ui),
+            FitTarget::Features => self.features.ui(ui, commands),
+        }
+        self.options_ui(ui);
+        let can_run = match self.target {
+            FitTarget::Recorded => inputs.fast.is_some(),
+            FitTarget::Features => self.features.target().is_some(),
+        };
+        let (hover, disabled_hover) = match self.target {
+            FitTarget::Recorded => (
+                "fit the chosen parameters to the recorded Δx on the fast model",
+                "needs the fast model: build it first (Parameters tab)",
+            ),
+            FitTarget::Features => (
+                "fit the chosen parameters to the features; it first builds a fast model for the box of the chosen parameters with the lab's settings (as long as the lab's own build: tens of seconds or more, BENCHMARKS.md), as the CLI does",
+                "needs a features file: choose one, or Study Table 2",
+            ),
+        };
+        ui.horizontal(|ui| {
+            if let Some(p) = self.job.progress() {
+                ui.add(
+                    egui::ProgressBar::new(p.fraction as f32)
+                        .desired_width(160.0)
+                        .text(format!("{} ({:.0} s)", p.stage, p.elapsed_secs)),
+                );
+                if ui
+                    .add_enabled(!self.job.is_cancelling(), egui::Button::new("Cancel fit"))
+                    .clicked()
+                {
+                    self.cancel();
+                }
+            } else if ui
+                .add_enabled(can_run, egui::Button::new("Run fit"))
+                .on_hover_text(hover)
+                .on_disabled_hover_text(disabled_hover)
+                .clicked()
+            {
+                let ctx = ui.ctx().clone();
+                self.start(inputs, &ctx);
+            }
+        });
+        if let Some(e) = &self.error {
+            ui.colored_label(ui.visuals().error_fg_color, format!("fit: {e}"));
+        }
+        self.result_ui(ui, offset_s, commands);
+    }
+
+    /// Which samples of the recorded trace the fit uses.
+    fn window_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            ui.label("Samples:");
             ui.selectable_value(&mut self.window, FitWindow::Whole, "whole trace")
                 .on_hover_text("every analysed frame");
             ui.selectable_value(&mut self.window, FitWindow::FromStop, "from the stop")
@@ -330,6 +569,10 @@ impl FitPanel {
                 ui.label("(t − t_stop)");
             });
         }
+    }
+
+    /// The search, interval and closing-check switches.
+    fn options_ui(&mut self, ui: &mut egui::Ui) {
         ui.checkbox(
             &mut self.multi_start,
             "multi-start search (the CLI's; many evaluations)",
@@ -341,85 +584,22 @@ impl FitPanel {
             .on_hover_text("off: Wald intervals from the covariance only (far fewer evaluations; the 95 % column then shows the Wald interval)");
         ui.checkbox(&mut self.full_check, "closing full FE run at the optimum")
             .on_hover_text("one full finite-element run at the optimum (≈ 25 s on the coarse preset; it cannot be cancelled mid-run); refines with the full model when the fast one is > 2 % off");
-        ui.horizontal(|ui| {
-            if let Some(p) = self.job.progress() {
-                ui.add(
-                    egui::ProgressBar::new(p.fraction as f32)
-                        .desired_width(160.0)
-                        .text(format!("{} ({:.0} s)", p.stage, p.elapsed_secs)),
-                );
-                if ui
-                    .add_enabled(!self.job.is_cancelling(), egui::Button::new("Cancel fit"))
-                    .clicked()
-                {
-                    self.cancel();
-                }
-            } else if ui
-                .add_enabled(inputs.fast.is_some(), egui::Button::new("Run fit"))
-                .on_hover_text("fit the chosen parameters to the recorded Δx on the fast model")
-                .on_disabled_hover_text("needs the fast model: build it first (Parameters tab)")
-                .clicked()
-            {
-                let ctx = ui.ctx().clone();
-                self.start(inputs, &ctx);
-            }
-        });
-        if let Some(e) = &self.error {
-            ui.colored_label(ui.visuals().error_fg_color, format!("fit: {e}"));
-        }
-        self.result_ui(ui, offset_s, commands);
     }
 
     fn result_ui(&mut self, ui: &mut egui::Ui, offset_s: &mut f64, commands: &mut Vec<Command>) {
-        let Some(r) = &self.result else { return };
-        let rep = &r.report;
+        let Some(outcome) = &self.result else { return };
         ui.separator();
-        ui.label(
-            egui::RichText::new(format!(
-                "χ²_red {:.3} · R² {:.4} · {} evaluations · {:.1} s · model: {}",
-                rep.chi2_red, rep.r2, rep.evaluations, r.wall_s, r.model
-            ))
-            .strong(),
-        );
-        egui::Grid::new("fit_result").striped(true).show(ui, |ui| {
-            ui.strong("parameter");
-            ui.strong("value ± σ");
-            ui.strong("95 %");
-            ui.strong("identifiability");
-            ui.end_row();
-            for key in &rep.order {
-                let Some(p) = rep.param(key) else { continue };
-                ui.label(key);
-                ui.label(format!("{:.5e} ± {:.2e} {}", p.value, p.stderr, p.unit));
-                let ci = if p.ci95.iter().all(|v| v.is_finite()) {
-                    p.ci95
-                } else {
-                    p.ci95_wald
-                };
-                ui.label(format!("[{:.4e}, {:.4e}]", ci[0], ci[1]));
-                ui.label(format!("{:.2}", p.identifiability));
-                ui.end_row();
+        let (scene, stop_offset) = match outcome {
+            FitOutcome::Trace(r) => {
+                fit_report::headline(ui, &r.report, r.wall_s, &r.model);
+                fit_report::table(ui, "fit_result", &r.report);
+                (&r.fitted_scene, r.report.nuisance.get(STOP_OFFSET_KEY))
             }
-        });
-        if rep.order.len() > 1 {
-            ui.collapsing("correlations", |ui| {
-                egui::Grid::new("fit_corr").show(ui, |ui| {
-                    for (i, row) in rep.correlation.iter().enumerate() {
-                        ui.label(rep.order.get(i).map_or("", String::as_str));
-                        for v in row {
-                            ui.label(format!("{v:+.2}"));
-                        }
-                        ui.end_row();
-                    }
-                });
-            });
-        }
-        for w in rep.warning_messages() {
-            ui.colored_label(
-                egui::Color32::from_rgb(190, 110, 0),
-                format!("warning: {w}"),
-            );
-        }
+            FitOutcome::Features(r) => {
+                features_fit::result_ui(ui, r);
+                (&r.fitted_scene, None)
+            }
+        };
         let mut apply = false;
         let mut export = false;
         ui.horizontal(|ui| {
@@ -432,8 +612,8 @@ impl FitPanel {
             export = ui.button("Export").clicked();
         });
         if apply {
-            let scene = r.fitted_scene.clone();
-            if let Some(p) = rep.nuisance.get(STOP_OFFSET_KEY) {
+            let scene = scene.clone();
+            if let Some(p) = stop_offset {
                 *offset_s = p.value;
             }
             commands.push(Command::SetScene {

@@ -30,13 +30,18 @@
 //! - [`simulated`] / [`recorded`]: both sides on the stop axis.
 //! - [`sim_frame`]: the simulated camera frame at the cursor.
 //! - [`timeline`]: the plots.
-//! - [`fit_panel`] / [`diagnose_panel`]: fit and diagnosis in the app.
+//! - [`fit_panel`] / [`diagnose_panel`]: fit and diagnosis in the app;
+//!   [`fit_report`]: a fit's report table; [`features_target`] /
+//!   [`features_fit`]: the Fit panel's features target and its result.
 //! - [`guide`]: the first-run panel.
 //! - [`plot_png`]: "Save plots as PNG".
 
 pub mod diagnose_panel;
 pub mod fast_model;
+pub mod features_fit;
+pub mod features_target;
 pub mod fit_panel;
+pub mod fit_report;
 pub mod guide;
 pub mod params;
 pub mod plot_png;
@@ -581,7 +586,7 @@ impl LabView {
         let guide_steps = guide::Progress {
             recording: self.recorded.is_some(),
             simulated: self.shown.is_some(),
-            fitted: self.fit.result().is_some(),
+            fitted: self.fit.has_result(),
             diagnosed: self.diagnose.result().is_some(),
         };
         if let Some(step) = self.guide.ui(ui, guide_steps) {
@@ -610,6 +615,7 @@ impl LabView {
                         .map(|r| r.target(world.scene.camera.exposure.si())),
                     fast: self.fast.as_ref().map(|f| f.model.clone()),
                     overrides: &self.settings.overrides,
+                    fast_options: &self.settings.options,
                 };
                 self.fit.ui(ui, inputs, &mut self.offset_s, commands);
             }

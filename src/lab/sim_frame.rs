@@ -108,7 +108,9 @@ impl SimFrame {
                 let dx = frame
                     .truth
                     .dx_mm
-                    .map_or("—".to_string(), |v| format!("{v:+.4} mm"));
+                    .map_or(crate::numbers::MISSING.to_string(), |v| {
+                        crate::numbers::with_unit(crate::numbers::signed(v, 4), "mm")
+                    });
                 ui.label(format!("simulated Δx P4−P1 = {dx}"));
                 purkinje_image::show(ui, frame, texture, height);
             }

@@ -120,7 +120,7 @@ pub fn run(args: BenchFitArgs) -> Result<()> {
         allow_fast: true,
         refine_above: f64::INFINITY,
         full_check: !args.no_full_check,
-        options: FitOptions::default(),
+        options: FitOptions::for_recording(),
         fast_options,
     };
     let quiet = |_: f64, _: &str| {};

@@ -27,13 +27,9 @@ use overshoot_core::fit::scene_fit::{RecordedTarget, SceneFitRequest, fit_scene}
 use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
 use overshoot_core::fit::{FitOptions, ParamSpec};
 use overshoot_core::fsi::reduced::parametric::ParametricOptions;
-use overshoot_core::imaging::{
-    AnalyzeOptions, Calibration, MetadataOverrides, RecordedTraces, analyze_recording, open_video,
-};
 use overshoot_core::model::ForwardOverrides;
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::{MeshPreset, Scene};
-use overshoot_core::signal::align::{P1StopParams, stop_from_p1};
 
 use super::fit_plot::fit_png;
 use super::purkinje_trace::HeaderCsv;
@@ -97,39 +93,11 @@ pub(crate) fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget
             exposure_s,
         )?);
     }
-    let mut source = open_video(path, &MetadataOverrides::default())
-        .with_context(|| format!("opening the recording {}", path.display()))?;
-    let (calibration, _) = Calibration::from_metadata(source.metadata());
-    let analysis = analyze_recording(
-        source.as_mut(),
-        &AnalyzeOptions::default(),
-        &mut |_, _| {},
-        None,
-    );
-    if let Some(note) = analysis.truncation_note() {
+    let read = RecordedTarget::from_recording(path, exposure_s)?;
+    if let Some(note) = read.truncation_note {
         eprintln!("warning: {note}");
     }
-    let detections = analysis.into_rows();
-    let traces = RecordedTraces::from_detections(&detections, &calibration)?;
-    let stop = stop_from_p1(&traces.p1_x, &P1StopParams::default())
-        .context("no stop time from the recording's P1 track; analyse it with a stage log first (analyze-video --stage-log) and fit its trace.csv")?;
-    Ok(RecordedTarget {
-        times_from_stop_s: traces.dx.t_s.iter().map(|t| t - stop.t_stop_s).collect(),
-        p1_mm: traces.p1_x.value_mm.clone(),
-        dx_mm: traces.dx.value_mm.clone(),
-        sigma_mm: traces
-            .sigma_dx_mm
-            .iter()
-            .map(|s| if s.is_finite() { *s } else { 1.0 })
-            .collect(),
-        exposure_s,
-        source: format!(
-            "{} (stop {} by {})",
-            path.display(),
-            stop.t_stop_s,
-            stop.method
-        ),
-    })
+    Ok(read.target)
 }
 
 pub(crate) use overshoot_core::fit::outputs::{fit_json, residuals_csv};
@@ -175,7 +143,7 @@ pub fn run(args: FitArgs) -> Result<()> {
         allow_fast: !args.full_model,
         refine_above: 0.02,
         full_check: !args.no_full_check,
-        options: FitOptions::default(),
+        options: FitOptions::for_recording(),
         fast_options: ParametricOptions::default(),
     };
     let progress = Progress::new(&progress_line, None);

@@ -6,7 +6,10 @@
 //! (SplitMix64), so runs are reproducible and different seeds give different
 //! designs. χ² is evaluated at every point; Levenberg–Marquardt is then run
 //! from the user's start and from the `n_refine` best seeds that are at least
-//! `0.05` (box fraction, ∞-norm) from each other; the lowest χ² wins.
+//! `0.05` (box fraction, ∞-norm) from each other, each to a screening
+//! tolerance (within 0.1 standard errors of its local optimum: a
+//! Gauss–Newton decrement below 1 % of χ²/ν); the lowest χ² wins and only
+//! it is converged to the caller's tolerances.
 //!
 //! The design spans the **physical** parameters only: a nuisance keeps
 //! its start value (for the diagnosis: the baseline fit's optimum), and a
@@ -149,24 +152,40 @@ pub(crate) fn multi_start(
         }
     }
     let free: Vec<usize> = (0..n).collect();
+    // Each start is descended to within 0.1 standard errors of its local
+    // optimum (its basin is then known far better than the basins differ);
+    // only the best is then converged to the caller's tolerances.
+    let screening = LmOptions {
+        chi2_red_tol: lm.chi2_red_tol.max(SCREENING_CHI2_RED_TOL),
+        ..lm.clone()
+    };
     let mut results: Vec<LmResult> = Vec::new();
     for (i, z0) in starts.iter().enumerate() {
         obj.progress
             .report(i as f64 / starts.len() as f64, "fit: local refinements");
-        match levenberg_marquardt(obj, z0, &free, lm) {
+        match levenberg_marquardt(obj, z0, &free, &screening) {
             Ok(r) => results.push(r),
             Err(LmError::Cancelled) => return Err(LmError::Cancelled),
             Err(e) if i == 0 => return Err(e),
             Err(_) => {} // a seed whose LM failed is dropped
         }
     }
-    let best = results
-        .iter()
-        .min_by(|a, b| a.chi2.total_cmp(&b.chi2))
-        .cloned()
+    let best_index = (0..results.len())
+        .min_by(|&a, &b| results[a].chi2.total_cmp(&results[b].chi2))
         .expect("the user's start either fails the fit or yields a result");
+    obj.progress.report(1.0, "fit: converging the best start");
+    match levenberg_marquardt(obj, &results[best_index].z, &free, lm) {
+        Ok(r) if r.chi2 <= results[best_index].chi2 => results[best_index] = r,
+        Ok(_) => {}
+        Err(LmError::Cancelled) => return Err(LmError::Cancelled),
+        Err(_) => {} // keep the screened result (it evaluated there already)
+    }
+    let best = results[best_index].clone();
     Ok((best, results))
 }
+
+/// The Gauss–Newton decrement tolerance (× χ²/ν) of the screening descents.
+const SCREENING_CHI2_RED_TOL: f64 = 1e-2;
 
 /// The parameters the design spans: the non-nuisances, or all when every
 /// parameter is a nuisance.

@@ -16,8 +16,13 @@
 //! Stops ([`StopReason`]): gradient — `max_j |J_jᵀ r| / (‖J_j‖ ‖r‖) ≤ gtol`
 //! over the inactive parameters (MINPACK's cosine test); step —
 //! `‖s‖∞ ≤ xtol`; χ² change — an accepted step with actual and predicted
-//! relative decrease both `≤ ftol`; zero residual; the evaluation budget;
-//! no progress (λ > 1e16).
+//! relative decrease both `≤ ftol`; Gauss–Newton decrement — the decrease
+//! an undamped Gauss–Newton step would still bring, `gᵀ(JᵀJ)⁻¹g` over the
+//! inactive parameters, is `≤ chi2_red_tol·χ²/ν` (ν = data − parameters):
+//! the optimum is then nearer than `√chi2_red_tol` standard errors (the
+//! covariance's metric, s² = χ²/ν) in every direction, so further
+//! iterations cannot change a reported value or interval; zero residual;
+//! the evaluation budget; no progress (λ > 1e16).
 
 use super::objective::{Difference, EvalError, Objective};
 use nalgebra::{DMatrix, DVector};
@@ -32,6 +37,10 @@ pub struct LmOptions {
     pub xtol: f64,
     /// Relative χ² change tolerance (default 1e-12).
     pub ftol: f64,
+    /// Gauss–Newton decrement tolerance in units of the current χ²/ν
+    /// (default 1e-8: within 10⁻⁴ standard errors; 0 = off): see the
+    /// module doc.
+    pub chi2_red_tol: f64,
     /// Initial damping λ relative to diag(JᵀJ) (default 1e-3).
     pub lambda0: f64,
     /// Jacobian scheme (default central).
@@ -48,6 +57,7 @@ impl Default for LmOptions {
             gtol: 1e-10,
             xtol: 1e-10,
             ftol: 1e-12,
+            chi2_red_tol: 1e-8,
             lambda0: 1e-3,
             difference: Difference::Central,
             step_z: 1e-5,
@@ -63,6 +73,8 @@ pub enum StopReason {
     Gradient,
     Step,
     ChiSquareChange,
+    /// The Gauss–Newton decrement fell below `chi2_red_tol·χ²/ν`.
+    Decrement,
     ZeroResidual,
     MaxEvaluations,
     MaxIterations,
@@ -79,6 +91,7 @@ impl StopReason {
             StopReason::Gradient
                 | StopReason::Step
                 | StopReason::ChiSquareChange
+                | StopReason::Decrement
                 | StopReason::ZeroResidual
                 | StopReason::NothingFree
         )
@@ -132,6 +145,7 @@ pub(crate) fn levenberg_marquardt(
         return done(z, chi2, r, 0, StopReason::NothingFree);
     }
     let nf = free.len();
+    let dof = r.len().saturating_sub(z.len()).max(1) as f64;
     let mut lambda = opts.lambda0;
     let mut nu = 2.0;
     let mut iterations = 0;
@@ -177,6 +191,11 @@ pub(crate) fn levenberg_marquardt(
             return done(z, chi2, r, iterations, StopReason::Gradient);
         }
         let m = inactive.len();
+        if gauss_newton_decrement(&a, &g, &inactive)
+            .is_some_and(|d| d <= opts.chi2_red_tol * chi2 / dof)
+        {
+            return done(z, chi2, r, iterations, StopReason::Decrement);
+        }
         let diag_max = inactive.iter().map(|&k| a[(k, k)]).fold(0.0, f64::max);
         let floor = (1e-12 * diag_max).max(f64::MIN_POSITIVE);
         // Inner loop: raise λ until a step is accepted.
@@ -244,4 +263,16 @@ pub(crate) fn levenberg_marquardt(
             }
         }
     }
+}
+
+/// `gᵀ A⁻¹ g` over the `inactive` rows and columns of `A = JᵀJ`: the χ²
+/// decrease of the full Gauss–Newton step. `None` when that block is not
+/// positive definite (the decrement test is then skipped).
+fn gauss_newton_decrement(a: &DMatrix<f64>, g: &DVector<f64>, inactive: &[usize]) -> Option<f64> {
+    let m = inactive.len();
+    let block = DMatrix::from_fn(m, m, |p, q| a[(inactive[p], inactive[q])]);
+    let rhs = DVector::from_fn(m, |p, _| g[inactive[p]]);
+    let solved = block.cholesky()?.solve(&rhs);
+    let d = rhs.dot(&solved);
+    d.is_finite().then_some(d)
 }

@@ -55,6 +55,7 @@
 pub mod feature_fit;
 pub mod feature_target;
 pub mod global;
+pub(crate) mod hac;
 pub mod lm;
 pub mod model;
 pub(crate) mod objective;
@@ -62,7 +63,9 @@ pub mod outputs;
 pub mod param;
 pub(crate) mod profile;
 pub mod quantile;
+pub mod recorded_video;
 pub mod report;
+pub mod robust;
 pub mod run;
 pub mod scene_fit;
 pub mod scene_model;

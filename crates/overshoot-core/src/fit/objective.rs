@@ -45,6 +45,9 @@ pub(crate) struct Objective<'a> {
     pub progress: &'a Progress<'a>,
     pub max_evaluations: Cell<usize>,
     pub evaluations: Cell<usize>,
+    /// Huber threshold on the weighted residuals, when the loss is robust
+    /// (`fit::robust`); `None` = least squares.
+    pub huber_threshold: Cell<Option<f64>>,
     prediction: RefCell<Vec<f64>>,
 }
 
@@ -63,6 +66,7 @@ impl<'a> Objective<'a> {
             progress,
             max_evaluations: Cell::new(max_evaluations),
             evaluations: Cell::new(0),
+            huber_threshold: Cell::new(None),
             prediction: RefCell::new(vec![0.0; target.len()]),
         }
     }
@@ -86,7 +90,8 @@ impl<'a> Objective<'a> {
             .collect()
     }
 
-    /// Weighted residuals at `z` into `r`.
+    /// Weighted residuals at `z` into `r` (Huber-transformed when the
+    /// loss is robust).
     pub fn residuals(&self, z: &[f64], r: &mut [f64]) -> Result<(), EvalError> {
         if self.progress.check().is_err() {
             return Err(EvalError::Cancelled);
@@ -106,6 +111,9 @@ impl<'a> Objective<'a> {
             return Err(EvalError::NonFinite { output, value });
         }
         self.target.residuals(&m, r);
+        if let Some(k) = self.huber_threshold.get() {
+            super::robust::huberise(r, k);
+        }
         Ok(())
     }
 

@@ -20,6 +20,7 @@ fn entry(p: &ParamReport) -> Value {
         "ci95_wald": p.ci95_wald,
         "unit": p.unit,
         "identifiability": p.identifiability,
+        "interval_inflation": p.interval_inflation,
         "bounds": p.bounds,
     })
 }
@@ -50,6 +51,9 @@ fn report_json(r: &FitReport) -> Map<String, Value> {
         "dof": r.dof,
         "correlation": r.correlation,
         "evaluations": r.evaluations,
+        "evaluations_fit": r.evaluations_fit,
+        "huber_threshold": r.huber_threshold,
+        "global_minima": r.global_minima,
         "fit_wall_s": r.wall_s,
         "warnings": r.warning_messages(),
         "stop_reason": format!("{:?}", r.stop_reason),

@@ -31,6 +31,10 @@ pub struct ParamReport {
     pub unit: &'static str,
     /// PEST identifiability ι ∈ [0, 1].
     pub identifiability: f64,
+    /// Variance factor for correlated residuals (`fit::hac`, ≥ 1; 1 when
+    /// off or not applicable): `stderr`, `ci95_wald` and the profile
+    /// threshold include it.
+    pub interval_inflation: f64,
     pub bounds: [f64; 2],
     pub start: f64,
     pub scale: Scale,
@@ -85,6 +89,11 @@ pub enum FitWarning {
         hi: f64,
     },
     NoDegreesOfFreedom,
+    /// The residuals are correlated in time; the intervals were widened.
+    CorrelatedResiduals {
+        lag1: f64,
+        largest_inflation: f64,
+    },
 }
 
 impl fmt::Display for FitWarning {
@@ -93,6 +102,14 @@ impl fmt::Display for FitWarning {
             FitWarning::Correlated { a, b, rho } => {
                 write!(f, "parameters {a} and {b} correlated ρ={rho:.3}")
             }
+            FitWarning::CorrelatedResiduals {
+                lag1,
+                largest_inflation,
+            } => write!(
+                f,
+                "residuals correlated in time (lag-1 ρ = {lag1:.2}): intervals widened by up to {:.2}× for it (HAC)",
+                largest_inflation.sqrt()
+            ),
             FitWarning::NotIdentifiable {
                 key,
                 identifiability,
@@ -184,6 +201,10 @@ pub struct FitReport {
     pub evaluations: usize,
     /// Evaluations until the optimum (before the report's Jacobian and profiles).
     pub evaluations_fit: usize,
+    /// The Huber threshold on the weighted residuals when the loss was
+    /// robust (`fit::robust`; `chi2` is then Σ ρ(r), `residuals` the
+    /// transformed ones); `None` = least squares.
+    pub huber_threshold: Option<f64>,
     pub wall_s: f64,
     pub stop_reason: StopReason,
     pub iterations: usize,

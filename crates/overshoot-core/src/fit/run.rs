@@ -2,6 +2,7 @@
 //! the optimum → covariance, identifiability, profiles → [`FitReport`].
 
 use super::global::{GlobalOptions, LocalMinimum, multi_start};
+use super::hac::hac_inflation;
 use super::lm::{LmError, LmOptions, levenberg_marquardt};
 use super::model::FitModel;
 use super::objective::{EvalError, Objective};
@@ -9,6 +10,7 @@ use super::param::ParamSpec;
 use super::profile::profile_parameter;
 use super::quantile::{chi2_quantile, student_t_quantile};
 use super::report::{FitReport, FitWarning, ParamReport};
+use super::robust::{HUBER_K, robust_scale};
 use super::stats::{correlation, information_criteria, jacobian_stats};
 use super::target::Target;
 use crate::progress::Progress;
@@ -27,6 +29,12 @@ pub struct FitOptions {
     pub profile: bool,
     /// Scale the covariance and the profile threshold by χ²_red (default true, as lmfit).
     pub scale_covariance: bool,
+    /// Huber loss on a trace target (`fit::robust`; default false, i.e.
+    /// least squares as lmfit; [`FitOptions::for_recording`] turns it on).
+    pub robust: bool,
+    /// Widen the intervals of a trace target for residuals correlated in
+    /// time (`fit::hac`: sandwich covariance, Andrews bandwidth; default true).
+    pub correlated_residuals: bool,
     /// Evaluation budget of global stage + LM (default 20 000).
     pub max_evaluations: usize,
     /// Evaluation budget of each parameter's profile (default 4 000).
@@ -46,11 +54,24 @@ impl Default for FitOptions {
             global: Some(GlobalOptions::default()),
             profile: true,
             scale_covariance: true,
+            robust: false,
+            correlated_residuals: true,
             max_evaluations: 20_000,
             profile_max_evaluations: 4_000,
             svd_relative_threshold: 1e-3,
             correlation_warning: 0.95,
             identifiability_warning: 0.9,
+        }
+    }
+}
+
+impl FitOptions {
+    /// The settings for a recorded video trace: the defaults with the
+    /// Huber loss (`fit::robust`), as `overshoot-cli fit` uses them.
+    pub fn for_recording() -> Self {
+        Self {
+            robust: true,
+            ..Self::default()
         }
     }
 }
@@ -158,6 +179,20 @@ pub fn fit(
             (r.clone(), vec![r])
         }
     };
+    // 1b. Robust loss (trace targets): Huber at k × the least-squares
+    // optimum's robust residual scale, LM again from that optimum.
+    let mut best = best;
+    let mut huber_threshold = None;
+    if options.robust
+        && target.times_s().is_some()
+        && let Some(scale) = robust_scale(&best.residuals)
+    {
+        let k = HUBER_K * scale;
+        obj.huber_threshold.set(Some(k));
+        let all: Vec<usize> = (0..n).collect();
+        best = levenberg_marquardt(&obj, &best.z, &all, &options.lm).map_err(err)?;
+        huber_threshold = Some(k);
+    }
     let evaluations_fit = obj.evaluations.get();
     let z_hat = best.z.clone();
     let x_hat = obj.x_of(&z_hat);
@@ -199,13 +234,41 @@ pub fn fit(
             n_params: n,
         });
     }
+    // 2b. Correlated residuals (trace targets): variance factors ≥ 1.
+    let inflation = match target.times_s() {
+        Some(t) if options.correlated_residuals && dof > 0 => hac_inflation(
+            &jac_z,
+            &best.residuals,
+            t,
+            &(&st.covariance_z * (chi2_red / s2)),
+            chi2_red,
+        ),
+        _ => None,
+    };
+    let factor: Vec<f64> = inflation
+        .as_ref()
+        .map_or_else(|| vec![1.0; n], |i| i.factor.clone());
+    if let Some(i) = &inflation {
+        let largest = i.factor.iter().copied().fold(1.0, f64::max);
+        if largest > 1.5 {
+            warnings.push(FitWarning::CorrelatedResiduals {
+                lag1: i.lag1,
+                largest_inflation: largest,
+            });
+        }
+    }
+    // the naive covariance with each variance scaled by its factor
+    // (correlations unchanged)
+    let covariance_z = DMatrix::from_fn(n, n, |i, j| {
+        st.covariance_z[(i, j)] * (factor[i] * factor[j]).sqrt()
+    });
     let dxdz: Vec<f64> = params
         .iter()
         .zip(&x_hat)
         .map(|(p, &x)| p.dx_dz(x))
         .collect();
-    let cov_x = DMatrix::from_fn(n, n, |i, j| dxdz[i] * st.covariance_z[(i, j)] * dxdz[j]);
-    let corr = correlation(&st.covariance_z);
+    let cov_x = DMatrix::from_fn(n, n, |i, j| dxdz[i] * covariance_z[(i, j)] * dxdz[j]);
+    let corr = correlation(&covariance_z);
     // q: two-sided 95 % critical value; profile threshold c = q² s².
     let q = if scaled {
         student_t_quantile(0.975, dof as f64)
@@ -218,14 +281,21 @@ pub fn fit(
     let mut reports = Vec::with_capacity(n);
     for (k, p) in params.iter().enumerate() {
         let se_x = cov_x[(k, k)].sqrt();
-        let se_z = st.covariance_z[(k, k)].sqrt();
+        let se_z = covariance_z[(k, k)].sqrt();
+        let c_k = c * factor[k];
         let mut ci95 = [f64::NAN; 2];
         let mut hits = [false; 2];
         let mut points = Vec::new();
         if options.profile {
             progress.report(k as f64 / n as f64, &format!("fit: profile {}", p.key));
             obj.extend_budget(options.profile_max_evaluations);
-            match profile_parameter(&obj, &z_hat, chi2, k, c, q * se_z, &options.lm) {
+            let slopes: Vec<f64> = (0..n)
+                .map(|j| {
+                    let s = covariance_z[(j, k)] / covariance_z[(k, k)];
+                    if j == k || !s.is_finite() { 0.0 } else { s }
+                })
+                .collect();
+            match profile_parameter(&obj, &z_hat, chi2, k, c_k, q * se_z, &slopes, &options.lm) {
                 Ok(pr) => {
                     ci95 = [p.from_unit(pr.lo.z), p.from_unit(pr.hi.z)];
                     hits = [pr.lo.hits_bound, pr.hi.hits_bound];
@@ -282,6 +352,7 @@ pub fn fit(
             ci95_wald: [x_hat[k] - q * se_x, x_hat[k] + q * se_x],
             unit: p.si_unit(),
             identifiability: st.identifiability[k],
+            interval_inflation: factor[k],
             bounds: [p.lo_si, p.hi_si],
             start: p.start_si,
             scale: p.scale,
@@ -354,6 +425,7 @@ pub fn fit(
         rank: st.rank,
         evaluations: obj.evaluations.get(),
         evaluations_fit,
+        huber_threshold,
         wall_s: clock.elapsed().as_secs_f64(),
         stop_reason: best.stop,
         iterations: best.iterations,

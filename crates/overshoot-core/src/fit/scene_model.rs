@@ -51,6 +51,7 @@ pub fn is_nuisance_key(key: &str) -> bool {
 }
 
 /// What runs the motion of a parameter point.
+#[derive(Clone)]
 pub enum Engine {
     /// The fast parametric model (built for the fit's box).
     Fast(std::sync::Arc<FastModel>),

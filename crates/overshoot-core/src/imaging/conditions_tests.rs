@@ -11,19 +11,13 @@ const FRAMES: usize = 20;
 
 /// Cells that miss the accuracy target over these 20 frames (seed
 /// 17), held here to ≥ 80 % of the frames used and a finite RMS only; the
-/// bench prints misses as MISS. The P1-saturation, P3/P2-clutter and
-/// combined cells are held to their targets since merged and foreign ring
-/// members are left out of the circle fit ([`super::merged`]). Still
-/// marginal, same cause at a weaker level: the nominal P2 (16 DN at 8-bit
-/// scale) merging with P4's end spots adds less than the merged-member
-/// test's floors (+13 % flux, +10 % RMS radius), so over these 20 frames
-/// the ring and the middle-LED-off cells stay at 1.56 / 1.51 µm RMS, bias
-/// −0.8 / −0.7 µm (over 100 frames, seed 1, they meet it: BENCHMARKS.md).
-const KNOWN_MISSES: &[&str] = &[
-    "ring (doughnut) r 2–4 px",
-    "the middle LED off in every 3rd frame",
-    "motion blur (5, 1) px in the exposure",
-];
+/// bench prints misses as MISS. None at present: the ring, middle-LED-off
+/// and 5 px motion-blur cells (1.56 / 1.51 / 1.56 µm RMS here before) are
+/// held to their targets since members weakly merged with P2 are
+/// re-centred by [`super::deblend`] (0.96 / 1.18 / 1.43 µm); the
+/// P1-saturation, clutter and combined cells since strongly merged and
+/// foreign members are left out ([`super::merged`]).
+const KNOWN_MISSES: &[&str] = &[];
 
 fn check_group(group: &str) -> Vec<MatrixRow> {
     let conds: Vec<_> = standard_conditions()

@@ -1,5 +1,6 @@
-//! Per-frame Purkinje detection: spots → rings → P1, P4 centres, Δx and a
-//! confidence, or a reason why the frame is rejected.
+//! Per-frame Purkinje detection: spots → rings → deblended members (the
+//! rings refitted when a member moved, [`super::deblend`]) → P1, P4
+//! centres, Δx and a confidence, or a reason why the frame is rejected.
 //!
 //! Confidence ∈ [0, 1] = c_count · c_fit, with
 //! c_count = min(n₁, n₄)/n_leds (capped at 1) and
@@ -9,8 +10,9 @@
 //!
 //! Units: pixels; convert with [`super::Calibration::mm_per_px`].
 
+use super::deblend::{DeblendParams, deblend_ring};
 use super::frame::Frame;
-use super::rings::{RingFit, RingParams, find_rings};
+use super::rings::{RingFit, RingParams, find_rings, refit};
 use super::spots::{Spot, SpotParams, find_spots};
 use serde::{Deserialize, Serialize};
 
@@ -20,6 +22,8 @@ use serde::{Deserialize, Serialize};
 pub struct DetectParams {
     pub spots: SpotParams,
     pub rings: RingParams,
+    /// Deblending of ring members merged with a foreign spot.
+    pub deblend: DeblendParams,
     /// Scale of σ_Δx at which the fit confidence halves [px]. Default 0.05.
     pub sigma_ref_px: f64,
     /// Largest σ_Δx accepted [px]. Default 0.5.
@@ -31,6 +35,7 @@ impl Default for DetectParams {
         DetectParams {
             spots: SpotParams::default(),
             rings: RingParams::default(),
+            deblend: DeblendParams::default(),
             sigma_ref_px: 0.05,
             max_sigma_dx_px: 0.5,
         }
@@ -89,8 +94,17 @@ impl FrameDetection {
 
 /// Detect P1 and P4 in one frame.
 pub fn detect_frame(frame: &Frame, p: &DetectParams, keep_spots: bool) -> FrameDetection {
-    let (spots, stats) = find_spots(frame, &p.spots);
-    let rings = find_rings(&spots, &p.rings);
+    let (mut spots, stats) = find_spots(frame, &p.spots);
+    let mut rings = find_rings(&spots, &p.rings);
+    if p.deblend.enabled {
+        for ring in [&mut rings.p1, &mut rings.p4].into_iter().flatten() {
+            if deblend_ring(frame, &mut spots, ring, stats.noise_dn, &p.deblend)
+                && let Some(r) = refit(&spots, ring)
+            {
+                *ring = r;
+            }
+        }
+    }
     let mut d = FrameDetection {
         index: frame.index,
         p1: rings.p1,

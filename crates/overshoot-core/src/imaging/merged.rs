@@ -34,6 +34,10 @@
 //! spots from losing members to noise. At most `n − min_spots` members are
 //! left out, the most anomalous first, so a ring is never lost to the test.
 //!
+//! Weaker merges, below the floors, are not left out but re-centred
+//! after the ring search by [`super::deblend`] (a fit of the ring's clean
+//! members' template plus a Gaussian neighbour).
+//!
 //! Units: pixels, DN·px.
 
 use super::rings::RingParams;

@@ -15,7 +15,10 @@
 //! saturated spots in `saturated`) → [`rings`] (MSAC triplet search with a flux gate, LED
 //! angle-grid check, P1/P4 labelling by brightness and arc orientation, joint
 //! leave-one-out reassignment, members merged with a foreign spot left out
-//! by their flux and size in `merged`) → [`circle_fit`] (Taubin, then geometric
+//! by their flux and size in `merged`) → [`deblend`] (members weakly merged
+//! with a foreign spot, or with one close by, re-centred by a fit of a
+//! template of the ring's clean members plus a Gaussian neighbour; the
+//! rings refitted) → [`circle_fit`] (Taubin, then geometric
 //! Levenberg–Marquardt with centre standard errors) → [`detect`] (Δx, σ_Δx,
 //! confidence, or a [`Rejection`]). [`analyze`] streams a whole recording
 //! through [`pipeline`]: one reader and one reused frame buffer per worker
@@ -46,6 +49,7 @@ pub mod conditions;
 #[cfg(test)]
 mod conditions_tests;
 pub mod crb;
+pub mod deblend;
 pub mod depth;
 #[cfg(test)]
 mod depth_tests;

@@ -31,7 +31,9 @@
 //!    one ring lies near the other's circle).
 //! 5. Merged members ([`super::merged`]): members whose flux or RMS radius
 //!    stand out above their ring's median (a foreign spot merged with
-//!    them) are left out and the ring refitted.
+//!    them) are left out and the ring refitted. (Weaker merges are
+//!    re-centred afterwards by [`super::deblend`], run by
+//!    [`super::detect_frame`], which refits the ring with [`refit`].)
 //!
 //! Units: pixels.
 
@@ -337,6 +339,12 @@ fn refine(
         members = kept;
     }
     ring_from_members(spots, members)
+}
+
+/// The ring refitted to its members' current positions (after
+/// [`super::deblend`] moved some of them).
+pub(crate) fn refit(spots: &[Spot], ring: &RingFit) -> Option<RingFit> {
+    ring_from_members(spots, ring.spots.clone())
 }
 
 /// Fit a ring to exactly these spots.

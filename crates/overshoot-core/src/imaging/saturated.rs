@@ -208,11 +208,11 @@ impl Problem<'_> {
     }
 }
 
-/// Solve the symmetric positive definite system A x = b (Cholesky).
+/// Solve the symmetric positive definite system A x = b (Cholesky; also [`super::deblend`]).
 #[allow(clippy::needless_range_loop)] // dense factorisation: indices read as the formulas
-fn solve_spd(a: &[[f64; NP]; NP], b: &[f64; NP]) -> Option<[f64; NP]> {
-    let mut l = [[0.0; NP]; NP];
-    for i in 0..NP {
+pub(super) fn solve_spd<const N: usize>(a: &[[f64; N]; N], b: &[f64; N]) -> Option<[f64; N]> {
+    let mut l = [[0.0; N]; N];
+    for i in 0..N {
         for j in 0..=i {
             let mut s = a[i][j];
             for k in 0..j {
@@ -228,18 +228,18 @@ fn solve_spd(a: &[[f64; NP]; NP], b: &[f64; NP]) -> Option<[f64; NP]> {
             }
         }
     }
-    let mut y = [0.0; NP];
-    for i in 0..NP {
+    let mut y = [0.0; N];
+    for i in 0..N {
         let mut s = b[i];
         for k in 0..i {
             s -= l[i][k] * y[k];
         }
         y[i] = s / l[i][i];
     }
-    let mut x = [0.0; NP];
-    for i in (0..NP).rev() {
+    let mut x = [0.0; N];
+    for i in (0..N).rev() {
         let mut s = y[i];
-        for k in i + 1..NP {
+        for k in i + 1..N {
             s -= l[k][i] * x[k];
         }
         x[i] = s / l[i][i];

@@ -5,18 +5,11 @@ use super::problems::{DampedSine, noisy_target, std_dev, times};
 use crate::fit::{FitOptions, ParamSpec, fit};
 use crate::progress::Progress;
 
-const TRUTH: [f64; 4] = [1.0, 0.08, 2.0 * std::f64::consts::PI * 12.0, 0.4];
+const TRUTH: [f64; 4] = DampedSine::TRUTH;
 const SIGMA: f64 = 0.05;
 
 fn specs() -> Vec<ParamSpec> {
-    [
-        "amp=0.1..10",
-        "zeta=0.01..0.5",
-        "omega=30..150",
-        "phi=-1.5..1.5",
-    ]
-    .map(|s| ParamSpec::parse(s).unwrap())
-    .to_vec()
+    DampedSine::specs()
 }
 
 #[test]
@@ -66,11 +59,7 @@ fn profile_intervals_cover_the_truth_95_percent_of_the_time() {
     for seed in 0..REALISATIONS as u64 {
         let target = noisy_target(&t, |t| DampedSine::value(&TRUTH, t), SIGMA, 1000 + seed);
         // Start 2 % off the truth: this test is about the intervals, not the search.
-        let params: Vec<ParamSpec> = specs()
-            .into_iter()
-            .zip(TRUTH)
-            .map(|(s, x)| s.with_start(x * 1.02).unwrap())
-            .collect();
+        let params = DampedSine::specs_started_at_truth_times(1.02);
         let rep = fit(
             &DampedSine { t: t.clone() },
             &target,

@@ -6,3 +6,4 @@ mod global;
 mod identifiability;
 mod linear;
 mod problems;
+mod profile_ends;

@@ -1,6 +1,6 @@
 //! A catalogue of test problems with known answers, shared by the fit tests.
 
-use crate::fit::{FitModel, FitModelError, Target};
+use crate::fit::{FitModel, FitModelError, ParamSpec, Target};
 use crate::imaging::rng::Rng;
 
 /// `n` samples evenly on `[0, t_end_s]`.
@@ -23,6 +23,33 @@ pub struct DampedSine {
 }
 
 impl DampedSine {
+    /// The truth of the calibration and profile tests: A, ζ, ω (12 Hz), φ.
+    pub const TRUTH: [f64; 4] = [1.0, 0.08, 2.0 * std::f64::consts::PI * 12.0, 0.4];
+    /// The parameters' keys, in `x` order.
+    pub const KEYS: [&str; 4] = ["amp", "zeta", "omega", "phi"];
+    /// Their boxes.
+    pub const BOXES: [&str; 4] = [
+        "amp=0.1..10",
+        "zeta=0.01..0.5",
+        "omega=30..150",
+        "phi=-1.5..1.5",
+    ];
+
+    /// The specs of [`Self::BOXES`].
+    pub fn specs() -> Vec<ParamSpec> {
+        Self::BOXES.map(|s| ParamSpec::parse(s).unwrap()).to_vec()
+    }
+
+    /// [`Self::specs`] started `factor` × the truth (tests about the
+    /// intervals, not the search).
+    pub fn specs_started_at_truth_times(factor: f64) -> Vec<ParamSpec> {
+        Self::specs()
+            .into_iter()
+            .zip(Self::TRUTH)
+            .map(|(s, x)| s.with_start(x * factor).unwrap())
+            .collect()
+    }
+
     pub fn value(x: &[f64], t: f64) -> f64 {
         let (a, zeta, omega, phi) = (x[0], x[1], x[2], x[3]);
         let omega_d = omega * (1.0 - zeta * zeta).sqrt();

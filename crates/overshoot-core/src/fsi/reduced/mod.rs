@@ -340,20 +340,15 @@ impl ReducedSolver {
         if !opts.adapt_shift || params.lens.is_none() {
             return Ok(first);
         }
-        let t_stop = params.rotation.end_s();
         let mut pilot = first;
-        let pose = pilot.run(&super::output::NoControl, None)?.lens_pose;
-        let Some(omega) = ringing_rad_s(&pose, t_stop) else {
+        let Some((omega, adapted_shift)) = pilot.read_adapted_shift(&params, opts)? else {
             return Ok(pilot.reset());
         };
-        let (dt, th) = (params.time.dt_s, params.time.theta);
-        let wanted = 1.0 / (th * SHIFT_PER_RINGING * omega * dt);
-        let k0 = opts.shift_steps[0];
-        if opts.shift_steps.len() == 1 && (wanted / k0 > 2.0 || k0 / wanted > 2.0) {
+        if let Some(shift) = adapted_shift {
             let pilot_s = pilot.output.stats.basis_s + pilot.output.stats.factor_s;
             drop(pilot); // before the second basis (memory)
             let adapted = ReducedOptions {
-                shift_steps: vec![wanted.round().max(1.0)],
+                shift_steps: vec![shift],
                 adapt_shift: false,
                 ..opts.clone()
             };
@@ -365,6 +360,52 @@ impl ReducedSolver {
         let mut kept = pilot.reset();
         kept.build_times.pilot_ringing_hz = omega / std::f64::consts::TAU;
         Ok(kept)
+    }
+
+    /// The shift adaptation's reading of a model built at `opts`' shifts:
+    /// the run's lens ringing ω (rad/s) and, when the shift
+    /// `1/(θ·2.3·ω·Δt)` it wants is more than 2× from the one built at
+    /// (a single shift only), that shift in steps; `None` when no ringing
+    /// can be read. Runs `self` (reset it before reuse).
+    fn read_adapted_shift(
+        &mut self,
+        params: &FsiParams,
+        opts: &ReducedOptions,
+    ) -> Result<Option<(f64, Option<f64>)>, FsiError> {
+        let t_stop = params.rotation.end_s();
+        let pose = self.run(&super::output::NoControl, None)?.lens_pose;
+        let Some(omega) = ringing_rad_s(&pose, t_stop) else {
+            return Ok(None);
+        };
+        let (dt, th) = (params.time.dt_s, params.time.theta);
+        let wanted = 1.0 / (th * SHIFT_PER_RINGING * omega * dt);
+        let k0 = opts.shift_steps[0];
+        let adapt = opts.shift_steps.len() == 1 && (wanted / k0 > 2.0 || k0 / wanted > 2.0);
+        Ok(Some((omega, adapt.then(|| wanted.round().max(1.0)))))
+    }
+
+    /// The shift (in steps) that [`ReducedSolver::new`] would build the
+    /// model of `params` at, read from one pilot build at `opts`' shifts
+    /// without the second build; with the pilot's build time (s) and the
+    /// ringing frequency it read (Hz; 0 if none).
+    pub fn adapted_shift_steps(
+        mesh: &TriMesh,
+        params: &FsiParams,
+        opts: &ReducedOptions,
+    ) -> Result<(f64, f64, f64), FsiError> {
+        check_options(opts)?;
+        let clock = Instant::now();
+        let mut pilot = Self::new_at_shifts(mesh, params.clone(), opts)?;
+        let k0 = opts.shift_steps[0];
+        if !opts.adapt_shift || params.lens.is_none() {
+            return Ok((k0, clock.elapsed().as_secs_f64(), 0.0));
+        }
+        let reading = pilot.read_adapted_shift(params, opts)?;
+        let pilot_s = clock.elapsed().as_secs_f64();
+        Ok(match reading {
+            None => (k0, pilot_s, 0.0),
+            Some((omega, shift)) => (shift.unwrap_or(k0), pilot_s, omega / std::f64::consts::TAU),
+        })
     }
 
     /// The build at the option's shifts, no adaptation.

@@ -19,7 +19,9 @@
 //!
 //! 1. a pilot reduced model at the box's reference modulus (geometric mean
 //!    of its bounds) reads the lens ringing frequency and adapts the Krylov
-//!    shift as `ReducedSolver` does; the lens mode scales as `√E_z`, so
+//!    shift as `ReducedSolver` does (one build at the default shift: only
+//!    the shift it asks for is kept, not a model rebuilt at it); the lens
+//!    mode scales as `√E_z`, so
 //!    the shift at each modulus `E_k` of the build is `K_ref·√(E_ref/E_k)`;
 //! 2. rational Krylov sequences (both loads, every damping level of the
 //!    box, the Coriolis coupling) at `moduli` log-spaced values of `E_z`
@@ -273,9 +275,9 @@ impl ParametricModel {
         // 1. pilot: the adapted shift at the reference modulus
         control.stage("fast model: pilot");
         let reference = with_zonules(params, zonules, e_ref, s_ref);
-        let pilot = ReducedSolver::new(mesh, reference.clone(), &base_opts)?;
-        let k_ref = pilot.build_times().shift_steps[0];
-        drop(pilot);
+        // (the shift `ReducedSolver::new` would rebuild at, without its
+        // second build: only the shift is kept)
+        let (k_ref, _, _) = ReducedSolver::adapted_shift_steps(mesh, &reference, &base_opts)?;
         build.pilot_s = clock.elapsed().as_secs_f64();
         if control.cancelled() {
             return Err(FsiError::Cancelled { t_s: 0.0, step: 0 });
@@ -359,8 +361,24 @@ impl ParametricModel {
             let ops = Operators::assemble(mesh, &p, P2Space::new(mesh))?;
             Ok(project_stiffness(&ops, &v, &vt)?.k)
         };
-        let k_e = (stiffness_at(e_other, s_ref)? - &first.ops.k) / (e_other - e_ref);
-        let k_s = (stiffness_at(e_ref, s_other)? - &first.ops.k) / (s_other - s_ref);
+        // the two assemblies and projections are independent: on two
+        // threads when the build has them (same result either way)
+        let (at_e_other, at_s_other) = if super::sequences::thread_count(opts.threads) > 1 {
+            std::thread::scope(|scope| {
+                let other = scope.spawn(|| stiffness_at(e_ref, s_other));
+                let here = stiffness_at(e_other, s_ref);
+                (
+                    here,
+                    other
+                        .join()
+                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+                )
+            })
+        } else {
+            (stiffness_at(e_other, s_ref), stiffness_at(e_ref, s_other))
+        };
+        let k_e = (at_e_other? - &first.ops.k) / (e_other - e_ref);
+        let k_s = (at_s_other? - &first.ops.k) / (s_other - s_ref);
         drop((v, vt));
         build.first_stage_dimension = first.dimension();
         build.basis_s = clock.elapsed().as_secs_f64() - build.pilot_s - build.krylov_s;

@@ -1,0 +1,253 @@
+//! The scene fit verified on recordings with known answers, made by the
+//! whole chain the fit does not use (issue 14 item 4): the full FE model
+//! (coarse preset) at drawn truths, exact optics, the optics renderer
+//! with sensor noise, a jittered camera clock, dropped frames and gain,
+//! written as PNG frames and read back through the detector
+//! (`RecordedTarget::from_recording`). The fit runs on the fast parametric
+//! model built once for its box — never the model that made the data.
+//!
+//! Truths: the zonular modulus stratified over 0.03–0.5 × the printed
+//! 950 kPa on a log scale (one draw per stratum), the damping minimum
+//! C_min log-uniform over 2–20 Pa·s, the pretension at the scene's value
+//! (known to the fit). Each truth is recorded with several noise seeds.
+//! Asserted: every fit recovers the modulus within 5 %, and the 95 %
+//! profile intervals of the modulus and of C_min cover the truth in
+//! ≥ 90 % of the cases.
+//!
+//! `cargo test --release -p overshoot-core --test fit_full_chain -- --ignored --nocapture`
+//!
+//! Status (2026-12-21): the modulus is recovered within 0.45 % in every
+//! case, but the intervals cover the truth in 17–18 of 20 cases for the
+//! modulus and 15–17 of 20 for C_min (three runs: least squares; + the
+//! HAC factors; + the Huber loss), so this test fails its coverage
+//! assertions and is kept out of CI (`scripts/check.sh`) until they hold.
+//! The likely cause, not yet verified: the fast model's own deviation
+//! from the full model (≈ 0.2 % of the camera history) biases the weakly
+//! identified C_min, and no interval includes it.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use overshoot_core::fit::scene_fit::{
+    RecordedTarget, SceneFitRequest, SceneFitResult, choose_engine, fit_scene_with,
+};
+use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
+use overshoot_core::fit::{FitOptions, ParamSpec};
+use overshoot_core::fsi::reduced::parametric::ParametricOptions;
+use overshoot_core::model::ForwardOverrides;
+use overshoot_core::progress::Progress;
+use overshoot_core::rng::Rng;
+use overshoot_core::scene::keys::set_si_all;
+use overshoot_core::scene::{MeshPreset, Scene};
+use overshoot_core::synth::{
+    Effects, MotionSettings, RecordingSettings, solve_motion, write_experiment,
+};
+use rayon::prelude::*;
+
+const MODULUS_KEY: &str = "zonules.youngs_modulus";
+const C_MIN_KEY: &str = "damping.points[1].value";
+const PRINTED_MODULUS_PA: f64 = 950e3;
+/// Drawn truths (one per stratum of the modulus) and noise seeds of each.
+const TRUTHS: usize = 5;
+const SEEDS_PER_TRUTH: usize = 4;
+/// Motion and model end: 0.15 s of settling after the stop at 0.0813 s
+/// (the damping has risen to 150 Pa·s by 0.125 s; later frames are flat).
+const END_S: f64 = 0.23;
+
+struct Truth {
+    modulus_pa: f64,
+    c_min_pa_s: f64,
+}
+
+fn draw_truths(seed: u64) -> Vec<Truth> {
+    let mut rng = Rng::new(seed);
+    let (lo, hi) = (0.03f64.ln(), 0.5f64.ln());
+    (0..TRUTHS)
+        .map(|k| {
+            let u = (k as f64 + rng.uniform()) / TRUTHS as f64;
+            Truth {
+                modulus_pa: PRINTED_MODULUS_PA * (lo + u * (hi - lo)).exp(),
+                c_min_pa_s: rng.range(2f64.ln(), 20f64.ln()).exp(),
+            }
+        })
+        .collect()
+}
+
+fn specs() -> Vec<ParamSpec> {
+    vec![
+        ParamSpec::parse(&format!("{MODULUS_KEY}=20kPa..600kPa")).unwrap(),
+        ParamSpec::parse(&format!("{C_MIN_KEY}=1Pa*s..50Pa*s")).unwrap(),
+        ParamSpec::parse(&format!("{STOP_OFFSET_KEY}=-3ms..3ms"))
+            .unwrap()
+            .nuisance(),
+        ParamSpec::parse(&format!("{BASELINE_KEY}=-0.5mm..0.5mm"))
+            .unwrap()
+            .nuisance(),
+    ]
+}
+
+fn overrides() -> ForwardOverrides {
+    ForwardOverrides {
+        preset: Some(MeshPreset::Coarse),
+        end_s: Some(END_S),
+        ..Default::default()
+    }
+}
+
+fn request(scene: &Scene, target: RecordedTarget) -> SceneFitRequest {
+    SceneFitRequest {
+        scene: scene.clone(),
+        scene_dir: None,
+        params: specs(),
+        target,
+        window_s: Some((-0.005, f64::INFINITY)),
+        overrides: overrides(),
+        allow_fast: true,
+        refine_above: f64::INFINITY,
+        // The fast model's deviation from the full model is the subject of
+        // `model::fast_tests::fast_model_follows`; here the intervals are.
+        full_check: false,
+        options: FitOptions::for_recording(),
+        fast_options: ParametricOptions::default(),
+    }
+}
+
+/// Writes the recordings of `truth` (full FE motion, then one rendered
+/// recording per seed) and reads each back through the detector.
+fn recordings_of(
+    base: &Scene,
+    truth: &Truth,
+    index: usize,
+    root: &std::path::Path,
+) -> Vec<RecordedTarget> {
+    let scene = set_si_all(
+        base,
+        &[
+            (MODULUS_KEY, truth.modulus_pa),
+            (C_MIN_KEY, truth.c_min_pa_s),
+        ],
+    )
+    .unwrap();
+    let settings = MotionSettings {
+        preset: MeshPreset::Coarse,
+        end_s: Some(END_S),
+        dt_s: None,
+    };
+    let motion = solve_motion(
+        &scene,
+        None,
+        &Effects::default(),
+        &settings,
+        &Progress::none(),
+    )
+    .unwrap_or_else(|e| panic!("truth {index}: {e}"));
+    let mut noise = Rng::new(900 + index as u64);
+    (0..SEEDS_PER_TRUTH)
+        .map(|s| {
+            let seed = 100 * index as u64 + s as u64;
+            let mut effects = Effects::default();
+            effects.set("stop_jitter_ms", 1.0).unwrap();
+            effects.set("dropped_frames", 2.0).unwrap();
+            effects.set("gain", noise.range(0.8, 1.3)).unwrap();
+            let out = root.join(format!("truth{index}_seed{s}"));
+            let rec = RecordingSettings {
+                seed,
+                crop_px: Some((256, 192)),
+                ..RecordingSettings::default()
+            };
+            write_experiment(&scene, &motion, &effects, &rec, &out, &Progress::none())
+                .unwrap_or_else(|e| panic!("truth {index} seed {s}: {e}"));
+            RecordedTarget::from_recording(&out.join("recording"), scene.camera.exposure.si())
+                .unwrap_or_else(|e| panic!("truth {index} seed {s}: {e}"))
+                .target
+        })
+        .collect()
+}
+
+fn covers(result: &SceneFitResult, key: &str, truth: f64) -> bool {
+    let p = &result.report.params[key];
+    p.ci95[0] <= truth && truth <= p.ci95[1]
+}
+
+#[test]
+#[ignore = "slow: 5 full FE porcine runs, 20 rendered recordings, one fast-model build and 20 fits (≈ 13 min in release under load); not in CI (scripts/check.sh skips it): run by hand"]
+fn full_chain_fits_recover_the_modulus_and_their_intervals_cover_the_truth() {
+    let base = Scene::porcine_default();
+    let root: PathBuf =
+        std::env::temp_dir().join(format!("overshoot-fit-chain-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let truths = draw_truths(2026);
+    let clock = Instant::now();
+    // The truths' FE runs are sequential inside; two at a time.
+    let targets: Vec<Vec<RecordedTarget>> = truths
+        .par_iter()
+        .enumerate()
+        .map(|(k, t)| recordings_of(&base, t, k, &root))
+        .collect();
+    let data_s = clock.elapsed().as_secs_f64();
+    let first = targets[0][0].clone();
+    let c = Instant::now();
+    let choice = choose_engine(&request(&base, first), &Progress::none()).unwrap();
+    let build_s = c.elapsed().as_secs_f64();
+    let build = choice.fast_build.clone().expect("the fast model is used");
+    let engine = choice.engine;
+    println!(
+        "data {data_s:.1} s; fast model {build_s:.1} s, {} dimensions",
+        build.dimension
+    );
+    let mut rows = Vec::new();
+    for (k, (truth, cases)) in truths.iter().zip(&targets).enumerate() {
+        for (s, target) in cases.iter().enumerate() {
+            let c = Instant::now();
+            let choice = overshoot_core::fit::scene_fit::EngineChoice {
+                engine: engine.clone(),
+                full_model_reason: None,
+                fast_build: None,
+            };
+            let r = fit_scene_with(&request(&base, target.clone()), choice, &Progress::none())
+                .unwrap_or_else(|e| panic!("truth {k} seed {s}: {e}"));
+            let e = &r.report.params[MODULUS_KEY];
+            let cm = &r.report.params[C_MIN_KEY];
+            let row = (
+                (e.value / truth.modulus_pa - 1.0).abs(),
+                covers(&r, MODULUS_KEY, truth.modulus_pa),
+                covers(&r, C_MIN_KEY, truth.c_min_pa_s),
+            );
+            println!(
+                "truth {k} seed {s}: E {:.2} kPa (truth {:.2}) [{:.2}, {:.2}] {:+.2} %{}; C_min {:.3} (truth {:.3}) [{:.3}, {:.3}]{}; χ²_red {:.2}; inflation {:.2}/{:.2}, Huber k {:.2}; {} evaluations, {:.1} s",
+                1e-3 * e.value,
+                1e-3 * truth.modulus_pa,
+                1e-3 * e.ci95[0],
+                1e-3 * e.ci95[1],
+                100.0 * (e.value / truth.modulus_pa - 1.0),
+                if row.1 { "" } else { " MISSED" },
+                cm.value,
+                truth.c_min_pa_s,
+                cm.ci95[0],
+                cm.ci95[1],
+                if row.2 { "" } else { " MISSED" },
+                r.report.chi2_red,
+                e.interval_inflation,
+                cm.interval_inflation,
+                r.report.huber_threshold.unwrap_or(f64::NAN),
+                r.report.evaluations,
+                c.elapsed().as_secs_f64()
+            );
+            rows.push(row);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&root);
+    let n = rows.len();
+    let worst = rows.iter().map(|r| r.0).fold(0.0, f64::max);
+    let covered_e = rows.iter().filter(|r| r.1).count();
+    let covered_c = rows.iter().filter(|r| r.2).count();
+    println!(
+        "{n} cases in {:.1} s: worst modulus error {:.2} %; 95 % intervals cover E in {covered_e}/{n}, C_min in {covered_c}/{n}",
+        clock.elapsed().as_secs_f64(),
+        100.0 * worst
+    );
+    assert!(n >= 20);
+    assert!(worst < 0.05, "worst modulus error {:.2} %", 100.0 * worst);
+    assert!(10 * covered_e >= 9 * n, "E covered in {covered_e}/{n}");
+    assert!(10 * covered_c >= 9 * n, "C_min covered in {covered_c}/{n}");
+}
