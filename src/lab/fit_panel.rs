@@ -33,7 +33,9 @@ use crate::command::Command;
 use crate::numbers::{fixed, sci, with_unit};
 use crate::worker::{JobOutcome, JobProgress, JobSlot};
 use overshoot_core::atomic_io::write_all_atomic;
-use overshoot_core::fit::feature_fit::{FeatureFitRequest, FeatureFitResult, fit_features};
+use overshoot_core::fit::feature_fit::{
+    FeatureFitRequest, FeatureFitResult, fit_features, fit_features_with,
+};
 use overshoot_core::fit::outputs;
 use overshoot_core::fit::scene_fit::{
     EngineChoice, RecordedTarget, SceneFitRequest, SceneFitResult, fit_scene_with,
@@ -370,9 +372,26 @@ impl FitPanel {
             options: self.options(),
             fast_options: inputs.fast_options.clone(),
         };
+        // the lab's fast model when it is built (the parameters' boxes are
+        // the lab's); otherwise the fit builds one for its own box
+        let fast = inputs.fast;
         self.spawn(ctx, move |job| {
-            job.report(0.0, "features fit: building the fast model for the box");
-            job.with_progress(0.0, 1.0, |p| fit_features(&request, p))
+            let result = match fast {
+                Some(fast) => {
+                    let choice = EngineChoice {
+                        fast_build: Some(fast.parametric().build.clone()),
+                        engine: Engine::Fast(fast),
+                        full_model_reason: None,
+                    };
+                    job.report(0.0, "features fit on the fast model");
+                    job.with_progress(0.0, 1.0, |p| fit_features_with(&request, choice, p))
+                }
+                None => {
+                    job.report(0.0, "features fit: building the fast model for the box");
+                    job.with_progress(0.0, 1.0, |p| fit_features(&request, p))
+                }
+            };
+            result
                 .map(|r| FitOutcome::Features(Box::new(r)))
                 .map_err(|e| e.to_string())
         });
@@ -406,6 +425,7 @@ impl FitPanel {
             allow_fast: true,
             refine_above: 0.02,
             full_check: self.full_check,
+            space_mapping: self.full_check,
             options: self.options(),
             fast_options: ParametricOptions::default(),
         };

@@ -32,7 +32,7 @@ use overshoot_core::fit::scene_fit::{
     RecordedTarget, SceneFitRequest, SceneFitResult, choose_engine, fit_scene_with,
 };
 use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
-use overshoot_core::fit::{FitOptions, ParamSpec};
+use overshoot_core::fit::{FitOptions, FitReport, ParamSpec};
 use overshoot_core::fsi::reduced::parametric::ParametricOptions;
 use overshoot_core::model::ForwardOverrides;
 use overshoot_core::progress::Progress;
@@ -104,9 +104,10 @@ fn request(scene: &Scene, target: RecordedTarget) -> SceneFitRequest {
         overrides: overrides(),
         allow_fast: true,
         refine_above: f64::INFINITY,
-        // The fast model's deviation from the full model is the subject of
-        // `model::fast_tests::fast_model_follows`; here the intervals are.
-        full_check: false,
+        // the closing full run at the optimum and the output space mapping
+        // (fit::space_mapping) that corrects the fast model by it
+        full_check: true,
+        space_mapping: true,
         options: FitOptions::for_recording(),
         fast_options: ParametricOptions::default(),
     }
@@ -164,9 +165,51 @@ fn recordings_of(
         .collect()
 }
 
-fn covers(result: &SceneFitResult, key: &str, truth: f64) -> bool {
-    let p = &result.report.params[key];
+fn covers(report: &FitReport, key: &str, truth: f64) -> bool {
+    let p = &report.params[key];
     p.ci95[0] <= truth && truth <= p.ci95[1]
+}
+
+/// The space mapping's line of a result: full runs, steps' shifts, and
+/// the fast fit's values and coverage before it.
+fn mapping_line(r: &SceneFitResult, truth: &Truth) -> String {
+    let Some(check) = &r.full_model_check else {
+        return "no closing check".into();
+    };
+    let Some(m) = &check.space_mapping else {
+        return format!(
+            "closing deviation {:.3} %, no mapping",
+            100.0 * check.history_deviation
+        );
+    };
+    let fast = r.fast_report.as_ref().expect("the fast fit is kept");
+    let (e, c) = (&fast.params[MODULUS_KEY], &fast.params[C_MIN_KEY]);
+    format!(
+        "deviation {:.3} %; mapping {} full runs{}, shifts {:?} s.e.; fast fit E {:.2} [{:.2}, {:.2}]{} C_min {:.3} [{:.3}, {:.3}]{}",
+        100.0 * check.history_deviation,
+        m.full_runs,
+        if m.converged { "" } else { " (not converged)" },
+        m.steps
+            .iter()
+            .map(|s| (100.0 * s.max_shift_stderr).round() / 100.0)
+            .collect::<Vec<_>>(),
+        1e-3 * e.value,
+        1e-3 * e.ci95[0],
+        1e-3 * e.ci95[1],
+        if covers(fast, MODULUS_KEY, truth.modulus_pa) {
+            ""
+        } else {
+            " MISSED"
+        },
+        c.value,
+        c.ci95[0],
+        c.ci95[1],
+        if covers(fast, C_MIN_KEY, truth.c_min_pa_s) {
+            ""
+        } else {
+            " MISSED"
+        },
+    )
 }
 
 #[test]
@@ -196,6 +239,7 @@ fn full_chain_fits_recover_the_modulus_and_their_intervals_cover_the_truth() {
         build.dimension
     );
     let mut rows = Vec::new();
+    let mut fast_rows = Vec::new();
     for (k, (truth, cases)) in truths.iter().zip(&targets).enumerate() {
         for (s, target) in cases.iter().enumerate() {
             let c = Instant::now();
@@ -210,9 +254,14 @@ fn full_chain_fits_recover_the_modulus_and_their_intervals_cover_the_truth() {
             let cm = &r.report.params[C_MIN_KEY];
             let row = (
                 (e.value / truth.modulus_pa - 1.0).abs(),
-                covers(&r, MODULUS_KEY, truth.modulus_pa),
-                covers(&r, C_MIN_KEY, truth.c_min_pa_s),
+                covers(&r.report, MODULUS_KEY, truth.modulus_pa),
+                covers(&r.report, C_MIN_KEY, truth.c_min_pa_s),
             );
+            let fast = r.fast_report.as_ref().unwrap_or(&r.report);
+            fast_rows.push((
+                covers(fast, MODULUS_KEY, truth.modulus_pa),
+                covers(fast, C_MIN_KEY, truth.c_min_pa_s),
+            ));
             println!(
                 "truth {k} seed {s}: E {:.2} kPa (truth {:.2}) [{:.2}, {:.2}] {:+.2} %{}; C_min {:.3} (truth {:.3}) [{:.3}, {:.3}]{}; χ²_red {:.2}; inflation {:.2}/{:.2}, Huber k {:.2}; {} evaluations, {:.1} s",
                 1e-3 * e.value,
@@ -233,6 +282,7 @@ fn full_chain_fits_recover_the_modulus_and_their_intervals_cover_the_truth() {
                 r.report.evaluations,
                 c.elapsed().as_secs_f64()
             );
+            println!("    {}", mapping_line(&r, truth));
             rows.push(row);
         }
     }
@@ -245,6 +295,11 @@ fn full_chain_fits_recover_the_modulus_and_their_intervals_cover_the_truth() {
         "{n} cases in {:.1} s: worst modulus error {:.2} %; 95 % intervals cover E in {covered_e}/{n}, C_min in {covered_c}/{n}",
         clock.elapsed().as_secs_f64(),
         100.0 * worst
+    );
+    println!(
+        "the fast model's fits before the space mapping: E covered in {}/{n}, C_min in {}/{n}",
+        fast_rows.iter().filter(|r| r.0).count(),
+        fast_rows.iter().filter(|r| r.1).count()
     );
     assert!(n >= 20);
     assert!(worst < 0.05, "worst modulus error {:.2} %", 100.0 * worst);

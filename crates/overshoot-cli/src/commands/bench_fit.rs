@@ -59,6 +59,9 @@ pub struct BenchFitArgs {
     /// Skip the closing full FE run.
     #[arg(long)]
     pub no_full_check: bool,
+    /// Keep the fast optimum after the closing check (no output space mapping).
+    #[arg(long)]
+    pub no_space_mapping: bool,
     /// Only build the fast model and time this many evaluations (lean and
     /// recorded stepper alternated, optics apart) at points across the box;
     /// no fit.
@@ -120,6 +123,7 @@ pub fn run(args: BenchFitArgs) -> Result<()> {
         allow_fast: true,
         refine_above: f64::INFINITY,
         full_check: !args.no_full_check,
+        space_mapping: !args.no_space_mapping,
         options: FitOptions::for_recording(),
         fast_options,
     };
@@ -142,7 +146,9 @@ pub fn run(args: BenchFitArgs) -> Result<()> {
     let result = fit_scene_with(&request, choice, &progress)?;
     let check_s = result.full_model_check.as_ref().map_or(0.0, |c| c.wall_s);
     let fast_total_s = clock.elapsed().as_secs_f64() - check_s;
-    let times = result.evaluation_times;
+    // the fast fit's own figures; the closing check's fits are in check_s
+    let fast_fit = result.fast_report.as_ref().unwrap_or(&result.report);
+    let times = result.first_evaluation_times;
     let per_eval_ms = |s: f64| 1e3 * s / times.evaluations.max(1) as f64;
     let mut full = serde_json::Value::Null;
     if args.full_fit {
@@ -186,7 +192,7 @@ pub fn run(args: BenchFitArgs) -> Result<()> {
         "evaluations": times.evaluations,
         "motion_ms_per_evaluation": per_eval_ms(times.motion_s),
         "optics_ms_per_evaluation": per_eval_ms(times.optics_s),
-        "fit_s": result.report.wall_s,
+        "fit_s": fast_fit.wall_s,
         "end_to_end_s": fast_total_s,
         "closing_full_run_s": check_s,
         "full_model_check": result.full_model_check,
@@ -222,7 +228,7 @@ pub fn run(args: BenchFitArgs) -> Result<()> {
         }
         println!(
             "  fit                   {:8.2} s, {} evaluations: motion {:.2} ms + optics {:.2} ms each",
-            result.report.wall_s,
+            fast_fit.wall_s,
             times.evaluations,
             per_eval_ms(times.motion_s),
             per_eval_ms(times.optics_s)
@@ -234,6 +240,32 @@ pub fn run(args: BenchFitArgs) -> Result<()> {
                 c.wall_s,
                 100.0 * c.history_deviation
             );
+            if let Some(m) = &c.space_mapping {
+                println!(
+                    "  space mapping: {} full runs, {}, steps (largest shift in s.e.): {}",
+                    m.full_runs,
+                    if m.converged {
+                        "converged"
+                    } else {
+                        "NOT converged"
+                    },
+                    m.steps
+                        .iter()
+                        .map(|s| format!("{:.2}", s.max_shift_stderr))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+        }
+        if result.fast_report.is_some() {
+            println!("  the fast model's fit:");
+            for (k, p) in fast_fit.params.iter().chain(&fast_fit.nuisance) {
+                println!(
+                    "    {k} = {:.6e} [{:.6e}, {:.6e}] {}",
+                    p.value, p.ci95[0], p.ci95[1], p.unit
+                );
+            }
+            println!("  after the closing check ({}):", result.model);
         }
         for (k, p) in result.report.params.iter().chain(&result.report.nuisance) {
             println!(

@@ -56,6 +56,11 @@ pub struct FitArgs {
     /// Skip the closing full FE run at the optimum.
     #[arg(long)]
     pub no_full_check: bool,
+    /// After the closing check, keep the fast model's optimum instead of
+    /// correcting the fast model by the full model's motion and refitting
+    /// (output space mapping: one or two more full runs).
+    #[arg(long)]
+    pub no_space_mapping: bool,
     /// Output directory (created).
     #[arg(long)]
     pub out: PathBuf,
@@ -143,6 +148,7 @@ pub fn run(args: FitArgs) -> Result<()> {
         allow_fast: !args.full_model,
         refine_above: 0.02,
         full_check: !args.no_full_check,
+        space_mapping: !args.no_space_mapping,
         options: FitOptions::for_recording(),
         fast_options: ParametricOptions::default(),
     };

@@ -228,18 +228,49 @@ fn failed(x_si: &[f64]) -> impl FnOnce(FitModelError) -> SceneFitError + '_ {
     }
 }
 
-/// Runs the features fit of `request` (see the module doc).
+/// Refuses a nuisance parameter: a features fit has none.
+fn check_no_nuisance(request: &FeatureFitRequest) -> Result<(), SceneFitError> {
+    match request.params.iter().find(|p| p.nuisance) {
+        Some(p) => Err(SceneFitError::BadParam {
+            key: p.key.clone(),
+            reason: "a features fit has no nuisance parameters".into(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Runs the features fit of `request` (see the module doc): chooses and
+/// builds its model, then [`fit_features_with`].
 pub fn fit_features(
     request: &FeatureFitRequest,
     progress: &Progress,
 ) -> Result<FeatureFitResult, SceneFitError> {
     let clock = Instant::now();
-    if let Some(p) = request.params.iter().find(|p| p.nuisance) {
-        return Err(SceneFitError::BadParam {
-            key: p.key.clone(),
-            reason: "a features fit has no nuisance parameters".into(),
-        });
-    }
+    check_no_nuisance(request)?;
+    let choice = choose_engine_for(
+        &request.scene,
+        request.scene_dir.clone(),
+        &request.params,
+        &request.overrides,
+        request.allow_fast,
+        &request.fast_options,
+        progress,
+    )?;
+    let mut result = fit_features_with(request, choice, progress)?;
+    result.wall_s = clock.elapsed().as_secs_f64();
+    Ok(result)
+}
+
+/// The features fit of `request` on a model already chosen (e.g. the
+/// lab's fast model, built for a box that holds the fit's); `wall_s`
+/// counts from here.
+pub fn fit_features_with(
+    request: &FeatureFitRequest,
+    choice: EngineChoice,
+    progress: &Progress,
+) -> Result<FeatureFitResult, SceneFitError> {
+    let clock = Instant::now();
+    check_no_nuisance(request)?;
     let labels: Vec<&str> = request
         .target
         .features
@@ -253,15 +284,7 @@ pub fn fit_features(
         engine,
         full_model_reason,
         fast_build,
-    } = choose_engine_for(
-        &request.scene,
-        request.scene_dir.clone(),
-        &request.params,
-        &request.overrides,
-        request.allow_fast,
-        &request.fast_options,
-        progress,
-    )?;
+    } = choice;
     let is_fast = matches!(engine, Engine::Fast(_));
     let keys: Vec<String> = request.params.iter().map(|p| p.key.clone()).collect();
     let model = SceneFeatureModel::new(
@@ -323,6 +346,8 @@ pub fn fit_features(
             history_deviation: worst,
             deviation,
             refined: refine,
+            // the space mapping is done for trace fits only
+            space_mapping: None,
             wall_s: c.elapsed().as_secs_f64(),
         });
     }

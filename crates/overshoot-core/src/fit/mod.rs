@@ -35,7 +35,10 @@
 //! [`target`] (weighted data, residuals), [`trace_csv`] (the recorded
 //! target from `trace.csv`), `objective` (residuals in z,
 //! Jacobian), [`lm`], [`global`], `profile`, `stats`, [`quantile`] (χ²
-//! and t quantiles), [`report`], [`run`] (the driver [`fit()`]).
+//! and t quantiles), [`report`], [`run`] (the driver [`fit()`]); for
+//! scenes [`scene_model`] (a scene as a model), [`scene_fit`] (the fit of a
+//! recorded trace with its closing full FE check) and [`space_mapping`]
+//! (the fast model corrected by the full model's motion).
 //!
 //! ```
 //! use overshoot_core::fit::{fit, ClosureModel, FitOptions, ParamSpec, Target};
@@ -69,6 +72,7 @@ pub mod robust;
 pub mod run;
 pub mod scene_fit;
 pub mod scene_model;
+pub mod space_mapping;
 pub(crate) mod stats;
 pub mod target;
 pub mod trace_csv;

@@ -74,6 +74,8 @@ pub fn fit_json(result: &SceneFitResult) -> Value {
         "full_model_reason": result.full_model_reason,
         "fast_build": result.fast_build,
         "full_model_check": result.full_model_check,
+        // the fast model's own fit when the closing check replaced it
+        "fast_model_fit": result.fast_report.as_ref().map(|r| Value::Object(report_json(r))),
     });
     if let Value::Object(e) = extra {
         m.extend(e);

@@ -4,8 +4,9 @@
 //! Formulas: see `fit/stats.rs` (χ²_red, R², AIC, BIC, covariance,
 //! identifiability) and `fit/profile.rs` (profile intervals). The
 //! Wald interval is `x̂ ± q·se` with `q = t_{ν,0.975}` when the covariance is
-//! scaled by χ²_red, `q = z_{0.975} = 1.96` when σ is taken as known; it is
-//! not clipped to the box (the profile interval is). All values are SI, in
+//! scaled by χ²_red, `q = z_{0.975} = 1.96` when σ is taken as known; for a
+//! parameter on a log scale it is taken on `ln x̂` (`x̂·e^{±q·se/x̂}`, never
+//! negative); it is not clipped to the box (the profile interval is). All values are SI, in
 //! the unit named by `unit`.
 
 use super::global::LocalMinimum;
@@ -25,7 +26,8 @@ pub struct ParamReport {
     pub ci95: [f64; 2],
     /// True for an end of `ci95` that is the box bound, not a crossing.
     pub ci95_hits_bound: [bool; 2],
-    /// 95 % Wald interval `value ± q·stderr`.
+    /// 95 % Wald interval `value ± q·stderr` (on `ln value` for a log-scale
+    /// parameter: `value·e^{±q·stderr/value}`).
     pub ci95_wald: [f64; 2],
     /// SI unit ("Pa", "s", "Pa*s", "rad", "m", "1").
     pub unit: &'static str,

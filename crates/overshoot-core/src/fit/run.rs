@@ -6,7 +6,7 @@ use super::hac::hac_inflation;
 use super::lm::{LmError, LmOptions, levenberg_marquardt};
 use super::model::FitModel;
 use super::objective::{EvalError, Objective};
-use super::param::ParamSpec;
+use super::param::{ParamSpec, Scale};
 use super::profile::profile_parameter;
 use super::quantile::{chi2_quantile, student_t_quantile};
 use super::report::{FitReport, FitWarning, ParamReport};
@@ -349,7 +349,7 @@ pub fn fit(
             stderr: se_x,
             ci95,
             ci95_hits_bound: hits,
-            ci95_wald: [x_hat[k] - q * se_x, x_hat[k] + q * se_x],
+            ci95_wald: wald_interval(x_hat[k], se_x, q, p.scale),
             unit: p.si_unit(),
             identifiability: st.identifiability[k],
             interval_inflation: factor[k],
@@ -437,4 +437,18 @@ pub fn fit(
         residuals: best.residuals,
         warnings,
     })
+}
+
+/// The 95 % Wald interval of `x` with standard error `se` and quantile
+/// `q`: `x ± q·se` on a linear scale; on a log scale the same on `ln x`
+/// (`se/x` its standard error by the delta method), `x·e^{±q·se/x}`, so
+/// a positive parameter never gets a negative end.
+fn wald_interval(x: f64, se: f64, q: f64, scale: Scale) -> [f64; 2] {
+    match scale {
+        Scale::Log if x > 0.0 => {
+            let w = q * se / x;
+            [x * (-w).exp(), x * w.exp()]
+        }
+        _ => [x - q * se, x + q * se],
+    }
 }

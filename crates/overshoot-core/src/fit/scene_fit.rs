@@ -7,7 +7,12 @@
 //! the full model's as the camera sees it (`study::history_deviation`,
 //! largest of decentration, tilt and the eq. 4 proxy); above
 //! [`SceneFitRequest::refine_above`] the fit is refined with the full
-//! model from the optimum (LM only, no global stage).
+//! model from the optimum (LM only, no global stage); within it, and when
+//! [`SceneFitRequest::space_mapping`] is on, the fast model is corrected
+//! by the full model's motion at the optimum and the fit repeated on it
+//! (`fit::space_mapping`: one or two more full runs), so the fast model's
+//! own small deviation no longer biases the values or hides from the
+//! intervals.
 
 use std::time::Instant;
 
@@ -15,7 +20,9 @@ use serde::Serialize;
 
 use crate::fsi::reduced::parametric::{ParametricBuild, ParametricOptions};
 use crate::model::fast::{KeyRange, training_scenes};
-use crate::model::{FastModel, ForwardOverrides, ForwardRequest, ModelError, fast_supports};
+use crate::model::{
+    FastModel, ForwardOverrides, ForwardRequest, ModelError, Motion, fast_supports,
+};
 use crate::progress::Progress;
 use crate::scene::Scene;
 use crate::scene::keys::{get_si, set_si};
@@ -27,6 +34,9 @@ use super::report::FitReport;
 use super::run::{FitError, FitOptions, fit};
 use super::scene_model::{
     BASELINE_KEY, Engine, EvaluationTimes, STOP_OFFSET_KEY, SceneTraceModel, full_motion,
+};
+use super::space_mapping::{
+    CONVERGED_SHIFT_STDERR, MAX_FULL_RUNS, MotionDefect, SpaceMapping, SpaceMappingStep,
 };
 use super::target::{Target, TargetError};
 
@@ -65,6 +75,9 @@ pub struct SceneFitRequest {
     pub refine_above: f64,
     /// `false`: no closing full run (the report says so).
     pub full_check: bool,
+    /// After a closing check within `refine_above`: correct the fast model
+    /// by the full model's motion and refit (`fit::space_mapping`).
+    pub space_mapping: bool,
     pub options: FitOptions,
     /// How the fast model is built (when it is used).
     pub fast_options: ParametricOptions,
@@ -78,6 +91,9 @@ pub struct FullModelCheck {
     pub deviation: Option<HistoryDeviation>,
     /// Whether the fit was then refined with the full model.
     pub refined: bool,
+    /// The output space mapping that corrected the fast model when it
+    /// was close enough not to need the full refinement.
+    pub space_mapping: Option<SpaceMapping>,
     pub wall_s: f64,
 }
 
@@ -91,6 +107,9 @@ pub struct SceneFitResult {
     pub full_model_reason: Option<String>,
     pub fast_build: Option<ParametricBuild>,
     pub full_model_check: Option<FullModelCheck>,
+    /// The fast model's fit, when the closing check replaced it (by the
+    /// full refinement or the space mapping): `report` is then the later fit.
+    pub fast_report: Option<FitReport>,
     #[serde(skip)]
     pub fitted_scene: Scene,
     /// Samples used (stop axis), data, σ, the fitted trace.
@@ -98,9 +117,12 @@ pub struct SceneFitResult {
     pub data_mm: Vec<f64>,
     pub sigma_mm: Vec<f64>,
     pub fitted_mm: Vec<f64>,
-    /// The evaluations of the fit's model (the refining model's when
-    /// refined), with their time split into motion and optics.
+    /// The evaluations of the fit's model (the refining or corrected
+    /// model's when the closing check replaced the fit), with their time
+    /// split into motion and optics.
     pub evaluation_times: EvaluationTimes,
+    /// The same for the first model's fit alone (before the closing check).
+    pub first_evaluation_times: EvaluationTimes,
     pub wall_s: f64,
 }
 
@@ -291,17 +313,21 @@ pub fn fit_scene_with(
     let mut model_label = if is_fast { "fast" } else { "full" }.to_string();
     let mut check = None;
     let mut refined_model = None;
+    let mut fast_report = None;
+    let first_evaluation_times = model.times();
     if is_fast && request.full_check {
         progress.report(0.9, "closing full FE run at the optimum");
         let c = Instant::now();
-        let (worst, deviation) = fast_full_deviation(
-            &model,
-            &report.x_si,
-            request.scene_dir.clone(),
-            &request.overrides,
-        )?;
+        let scene0 = model.scene_at(&report.x_si)?;
+        let fast0 = model.engine_motion_of(&scene0)?;
+        let full0 = full_motion(&scene0, request.scene_dir.clone(), &request.overrides)?;
+        let (worst, deviation) = camera_deviation(&fast0, &full0);
         // NaN (no comparison possible) refines too
         let refine = worst.is_nan() || worst > request.refine_above;
+        let mut mapping = None;
+        if refine || request.space_mapping {
+            fast_report = Some(report.clone());
+        }
         if refine {
             progress.report(0.92, "refining with the full model");
             let full_model = SceneTraceModel::new(
@@ -322,11 +348,38 @@ pub fn fit_scene_with(
             )?;
             model_label = "full (refined from the fast optimum)".into();
             refined_model = Some(full_model);
+        } else if request.space_mapping {
+            progress.report(0.92, "correcting the fast model by the full model");
+            let corrected_of = |defect: MotionDefect| {
+                SceneTraceModel::new(
+                    request.scene.clone(),
+                    request.scene_dir.clone(),
+                    keys.clone(),
+                    model.engine().clone(),
+                    times.clone(),
+                    t.exposure_s,
+                )
+                .map(|m| m.with_motion_correction(defect))
+            };
+            let mapped = space_map(
+                &corrected_of,
+                request,
+                &target,
+                &params,
+                &report.x_si,
+                (&full0, &fast0),
+                progress,
+            )?;
+            report = mapped.report;
+            mapping = Some(mapped.record);
+            model_label = "fast, corrected by the full model (space mapping)".into();
+            refined_model = Some(mapped.model);
         }
         check = Some(FullModelCheck {
             history_deviation: worst,
             deviation,
             refined: refine,
+            space_mapping: mapping,
             wall_s: c.elapsed().as_secs_f64(),
         });
     }
@@ -340,12 +393,14 @@ pub fn fit_scene_with(
         full_model_reason,
         fast_build,
         full_model_check: check,
+        fast_report,
         fitted_scene,
         times_from_stop_s: times,
         data_mm: target.values().to_vec(),
         sigma_mm: target.sigma().to_vec(),
         fitted_mm,
         evaluation_times,
+        first_evaluation_times,
         wall_s: clock.elapsed().as_secs_f64(),
     })
 }
@@ -362,15 +417,108 @@ pub(super) fn fast_full_deviation(
     let scene = model.scene_at(x_si)?;
     let fast_motion = model.motion_of(&scene)?;
     let full = full_motion(&scene, scene_dir, overrides)?;
+    Ok(camera_deviation(&fast_motion, &full))
+}
+
+/// The largest camera-sampled deviation (decentration, tilt, the eq. 4
+/// proxy) of `motion` from `full`, NaN when they cannot be compared.
+fn camera_deviation(motion: &Motion, full: &Motion) -> (f64, Option<HistoryDeviation>) {
     let deviation = pose_deviation(
-        &fast_motion.lens_poses(),
+        &motion.lens_poses(),
         &full.lens_poses(),
         CameraSampling::default(),
     );
     let worst = deviation.map_or(f64::NAN, |d| {
         d.dec_camera.max(d.tilt_camera).max(d.eq4_camera)
     });
-    Ok((worst, deviation))
+    (worst, deviation)
+}
+
+/// What [`space_map`] gives: the fit on the corrected model, its record
+/// and the model.
+struct Mapped {
+    report: FitReport,
+    record: SpaceMapping,
+    model: SceneTraceModel,
+}
+
+/// Output space mapping from the fast optimum `x0` (`fit::space_mapping`):
+/// LM on the fast model corrected by the full model's motion at the last
+/// full run, a new full run where LM moved by more than
+/// [`CONVERGED_SHIFT_STDERR`], at most [`MAX_FULL_RUNS`] full runs in
+/// all; then the fit with the request's profiles on the last corrected
+/// model.
+fn space_map(
+    corrected_of: &dyn Fn(MotionDefect) -> Result<SceneTraceModel, ModelError>,
+    request: &SceneFitRequest,
+    target: &Target,
+    params: &[ParamSpec],
+    x0: &[f64],
+    (full0, fast0): (&Motion, &Motion),
+    progress: &Progress,
+) -> Result<Mapped, SceneFitError> {
+    let mut defect = MotionDefect::between(full0, fast0);
+    let mut x = x0.to_vec();
+    let mut steps = Vec::new();
+    let mut full_runs = 1;
+    let converged = loop {
+        let corrected = corrected_of(defect.clone())?;
+        let r = refit_from(&corrected, target, params, &x, &request.options, progress)?;
+        let shift = params
+            .iter()
+            .zip(x.iter().zip(&r.x_si))
+            .map(|(p, (a, b))| (b - a).abs() / r.params[&p.key].stderr)
+            .fold(
+                0.0f64,
+                |m, s| if s.is_nan() { f64::INFINITY } else { m.max(s) },
+            );
+        x = r.x_si.clone();
+        if shift < CONVERGED_SHIFT_STDERR || full_runs >= MAX_FULL_RUNS {
+            steps.push(SpaceMappingStep {
+                x_si: x.clone(),
+                max_shift_stderr: shift,
+                corrected_deviation: None,
+            });
+            break shift < CONVERGED_SHIFT_STDERR;
+        }
+        let scene = corrected.scene_at(&x)?;
+        let fast = corrected.engine_motion_of(&scene)?;
+        let full = full_motion(&scene, request.scene_dir.clone(), &request.overrides)?;
+        full_runs += 1;
+        steps.push(SpaceMappingStep {
+            x_si: x.clone(),
+            max_shift_stderr: shift,
+            corrected_deviation: Some(camera_deviation(&defect.apply(&fast), &full).0),
+        });
+        defect = MotionDefect::between(&full, &fast);
+    };
+    let (dec, tilt) = defect.peak();
+    let model = corrected_of(defect)?;
+    let starts = params
+        .iter()
+        .zip(&x)
+        .map(|(p, &v)| p.clone().with_start(v))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| SceneFitError::BadParam {
+            key: "start".into(),
+            reason: e.to_string(),
+        })?;
+    let options = FitOptions {
+        global: None,
+        ..request.options.clone()
+    };
+    let report = fit(&model, target, &starts, &options, progress)?;
+    Ok(Mapped {
+        report,
+        record: SpaceMapping {
+            steps,
+            full_runs,
+            converged,
+            last_defect_dec_mm: dec,
+            last_defect_tilt_deg: tilt,
+        },
+        model,
+    })
 }
 
 /// The refinement after a failed closing check: LM only (no global stage,

@@ -36,6 +36,7 @@ use crate::scene::Scene;
 use crate::scene::keys::set_si_all;
 
 use super::model::{AdditiveOffset, FitModel, FitModelError};
+use super::space_mapping::MotionDefect;
 
 /// The nuisance key of the stop-time offset (s).
 pub const STOP_OFFSET_KEY: &str = "stop_offset_s";
@@ -85,6 +86,8 @@ pub struct SceneTraceModel {
     last_motions: RefCell<Vec<(Vec<u64>, Rc<Motion>)>>,
     /// Evaluations that reused a kept motion.
     motion_reuses: Cell<usize>,
+    /// Added to every motion of the engine (output space mapping).
+    motion_correction: Option<MotionDefect>,
 }
 
 /// Where a model's evaluations spent their time.
@@ -127,7 +130,16 @@ impl SceneTraceModel {
             optics_s: Cell::new(0.0),
             last_motions: RefCell::new(Vec::new()),
             motion_reuses: Cell::new(0),
+            motion_correction: None,
         })
+    }
+
+    /// The same model with `defect` added to every motion of its engine
+    /// (`fit::space_mapping`); kept motions are dropped.
+    pub fn with_motion_correction(mut self, defect: MotionDefect) -> Self {
+        self.motion_correction = Some(defect);
+        self.last_motions.borrow_mut().clear();
+        self
     }
 
     /// Adds the P1 channel: the x of the P1 circle centre (mm, world x at
@@ -190,8 +202,18 @@ impl SceneTraceModel {
             .map_or(0.0, |i| x_si[i])
     }
 
-    /// The motion of `scene` with this model's engine.
+    /// The motion of `scene` with this model's engine (and its motion
+    /// correction, when it has one).
     pub fn motion_of(&self, scene: &Scene) -> Result<Motion, ModelError> {
+        let motion = self.engine_motion_of(scene)?;
+        Ok(match &self.motion_correction {
+            Some(defect) => defect.apply(&motion),
+            None => motion,
+        })
+    }
+
+    /// The motion of `scene` with this model's engine alone.
+    pub fn engine_motion_of(&self, scene: &Scene) -> Result<Motion, ModelError> {
         match &self.engine {
             Engine::Fast(fast) => fast.motion(scene),
             Engine::Full(overrides) => full_motion(scene, self.scene_dir.clone(), overrides),

@@ -133,3 +133,44 @@ fn log_scaled_parameter_gets_the_si_covariance() {
     assert!((p.ci95[1] - p.value - 1.959_964 * p.stderr).abs() < 2e-3 * p.stderr);
     assert!((rep.profile_delta_chi2 - 3.841_459).abs() < 1e-5);
 }
+
+#[test]
+fn a_log_scaled_wald_interval_is_taken_on_the_log_and_stays_positive() {
+    // y = a t with a weakly determined a near the bottom of its log box:
+    // x ± 1.96 se would go negative; on ln a it cannot
+    let t = times(6, 1.0);
+    let sigma = 2.0;
+    let target = super::problems::noisy_target(&t, |t| 0.8 * t, sigma, 5);
+    let spec = ParamSpec::new("a", 1e-3, 100.0, UnitDimension::Dimensionless).unwrap();
+    let model = ClosureModel::new(t.len(), |x, out| {
+        out.iter_mut().zip(&t).for_each(|(o, t)| *o = x[0] * t);
+        Ok(())
+    });
+    let options = FitOptions {
+        global: None,
+        scale_covariance: false,
+        ..FitOptions::default()
+    };
+    let rep = fit(&model, &target, &[spec], &options, &Progress::none()).unwrap();
+    let p = &rep.params["a"];
+    let w = 1.959_964 * p.stderr / p.value;
+    assert!(
+        w > 1.0,
+        "the test needs se > x/1.96: {} ± {}",
+        p.value,
+        p.stderr
+    );
+    assert!(p.ci95_wald[0] > 0.0, "{:?}", p.ci95_wald);
+    let implied = [
+        (p.value / p.ci95_wald[0]).ln(),
+        (p.ci95_wald[1] / p.value).ln(),
+    ];
+    assert!(
+        // symmetric on ln a, half-width q·se/a (q = z_0.975 to 1e-7)
+        (implied[0] - w).abs() < 1e-7 * w && (implied[1] - w).abs() < 1e-7 * w,
+        "{} ± {}: {:?}, w {w}, implied {implied:?}",
+        p.value,
+        p.stderr,
+        p.ci95_wald
+    );
+}
