@@ -16,14 +16,22 @@
 //!
 //! `cargo test --release -p overshoot-core --test fit_full_chain -- --ignored --nocapture`
 //!
-//! Status (2026-12-21): the modulus is recovered within 0.45 % in every
-//! case, but the intervals cover the truth in 17–18 of 20 cases for the
-//! modulus and 15–17 of 20 for C_min (three runs: least squares; + the
-//! HAC factors; + the Huber loss), so this test fails its coverage
-//! assertions and is kept out of CI (`scripts/check.sh`) until they hold.
-//! The likely cause, not yet verified: the fast model's own deviation
-//! from the full model (≈ 0.2 % of the camera history) biases the weakly
-//! identified C_min, and no interval includes it.
+//! Status (2026-12-21, session 16): the modulus is recovered within
+//! 0.27 % in every case, the intervals cover the truth in 18/20 cases for
+//! the modulus and 17/20 for C_min, so this test fails its C_min coverage
+//! assertion and is kept out of CI (`scripts/check.sh`) until it holds.
+//! Session 15's suspect, the fast model's own deviation, is ruled out:
+//! with the closing check's output space mapping (`fit::space_mapping`)
+//! the values move by 0.1–0.35 standard errors and the coverage is the
+//! same (18/20, 17/20 before and after). The second test below fits the
+//! same recording's frames with the Δx an unbiased detector would give
+//! (from the truth): it recovers E and C_min to 0.00 standard errors, so
+//! what is left comes from the recorded Δx (detector errors of 0.76–0.87
+//! µm RMS against its σ of 0.62–0.70 µm), not from the model or the fit.
+//!
+//! The full model of the closing check is the one that made the data (the
+//! same coarse preset and Δt): the test checks the fit and its
+//! intervals, not the discretisation.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -305,4 +313,135 @@ fn full_chain_fits_recover_the_modulus_and_their_intervals_cover_the_truth() {
     assert!(worst < 0.05, "worst modulus error {:.2} %", 100.0 * worst);
     assert!(10 * covered_e >= 9 * n, "E covered in {covered_e}/{n}");
     assert!(10 * covered_c >= 9 * n, "C_min covered in {covered_c}/{n}");
+}
+
+/// One column of the truth's `frames.csv` in frame order, with the camera
+/// times (NaN for a dropped frame: the recording has it black).
+fn truth_frames(truth_dir: &std::path::Path, column: &str) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(truth_dir.join("frames.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let at = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (time, dropped, value) = (at("camera_time_s"), at("dropped"), at(column));
+    lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .map(|f| {
+            let v = if f[dropped] == "false" {
+                f[value].parse().unwrap_or(f64::NAN)
+            } else {
+                f64::NAN // written black
+            };
+            (f[time].parse().unwrap(), v)
+        })
+        .collect()
+}
+
+/// `target` with its Δx replaced by the truth's `column` at the same
+/// frames (matched by frame number from the first frame; rejected frames
+/// stay rejected).
+fn with_truth_dx(
+    target: &RecordedTarget,
+    truth_dir: &std::path::Path,
+    column: &str,
+) -> RecordedTarget {
+    let frames = truth_frames(truth_dir, column);
+    let dt = 1.0 / 640.0;
+    let (tau0, cam0) = (target.times_from_stop_s[0], frames[0].0);
+    let mut out = target.clone();
+    for (k, tau) in target.times_from_stop_s.iter().enumerate() {
+        let n = ((tau - tau0) / dt).round();
+        let j = frames
+            .iter()
+            .position(|(cam, _)| ((cam - cam0) / dt).round() == n)
+            .unwrap_or_else(|| panic!("sample {k} (τ {tau} s) has no truth frame"));
+        if out.dx_mm[k].is_finite() {
+            out.dx_mm[k] = frames[j].1;
+        }
+    }
+    out
+}
+
+#[test]
+#[ignore = "slow: one full FE run, one recording, one fast-model build and three fits with the closing check (≈ 6 min in release): run by hand"]
+fn the_fit_of_the_ideal_detectors_trace_covers_the_truth() {
+    // Where the full chain's common bias comes from: the same recording's
+    // frames fitted three ways — the detector's Δx, the Δx an unbiased
+    // detector converges to (circles through the exposure-mean spot
+    // centres, from the truth), and the Δx of the mid-exposure pose.
+    let base = Scene::porcine_default();
+    let root: PathBuf =
+        std::env::temp_dir().join(format!("overshoot-fit-bias-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    let truths = draw_truths(2026);
+    // truth 1: the chain's fits of its four recordings all put C_min above it
+    let (index, truth) = (1, &truths[1]);
+    let recorded = recordings_of(&base, truth, index, &root).remove(0);
+    let truth_dir = root.join(format!("truth{index}_seed0")).join("truth");
+    let targets = [
+        ("detector", recorded.clone()),
+        ("detector, least squares", recorded.clone()),
+        (
+            "ideal detector (exposure-mean centres)",
+            with_truth_dx(&recorded, &truth_dir, "dx_exposure_mm"),
+        ),
+        (
+            "mid-exposure pose",
+            with_truth_dx(&recorded, &truth_dir, "dx_mid_mm"),
+        ),
+    ];
+    let choice = choose_engine(&request(&base, recorded.clone()), &Progress::none()).unwrap();
+    let engine = choice.engine;
+    let mut ideal_covers = (false, false);
+    for (name, target) in targets {
+        let choice = overshoot_core::fit::scene_fit::EngineChoice {
+            engine: engine.clone(),
+            full_model_reason: None,
+            fast_build: None,
+        };
+        let mut req = request(&base, target);
+        if name == "detector, least squares" {
+            req.options.robust = false;
+        } else if name != "detector" {
+            // noise-free data: σ as known (no χ²_red scaling, no robust
+            // scale from residuals that are not there), so the intervals
+            // are those of a recording with the detector's σ and the
+            // offset of the value is its bias in those standard errors
+            req.options.scale_covariance = false;
+            req.options.robust = false;
+        }
+        let r = fit_scene_with(&req, choice, &Progress::none()).unwrap();
+        let (e, c) = (&r.report.params[MODULUS_KEY], &r.report.params[C_MIN_KEY]);
+        println!(
+            "{name}: E {:.3} kPa ({:+.2} s.e.), C_min {:.4} Pa·s ({:+.2} s.e.) [{:.4}, {:.4}] (Wald [{:.4}, {:.4}]); χ²_red {:.2}",
+            1e-3 * e.value,
+            (e.value - truth.modulus_pa) / e.stderr,
+            c.value,
+            (c.value - truth.c_min_pa_s) / c.stderr,
+            c.ci95[0],
+            c.ci95[1],
+            c.ci95_wald[0],
+            c.ci95_wald[1],
+            r.report.chi2_red
+        );
+        println!("    {}", mapping_line(&r, truth));
+        println!(
+            "    singular values {:?} (rank {}), order {:?}; warnings {:?}",
+            r.report
+                .singular_values
+                .iter()
+                .map(|v| format!("{v:.3e}"))
+                .collect::<Vec<_>>(),
+            r.report.rank,
+            r.report.order,
+            r.report.warning_messages()
+        );
+        if name.starts_with("ideal") {
+            ideal_covers = (
+                covers(&r.report, MODULUS_KEY, truth.modulus_pa),
+                covers(&r.report, C_MIN_KEY, truth.c_min_pa_s),
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&root);
+    assert!(ideal_covers.0 && ideal_covers.1, "{ideal_covers:?}");
 }

@@ -168,7 +168,7 @@ pub fn run(args: BenchFitArgs) -> Result<()> {
         full = json!({
             "measured": false,
             "note": "estimated: the closing full run's time × the fast fit's evaluations",
-            "estimated_wall_s": c.wall_s * times.evaluations as f64,
+            "estimated_wall_s": c.full_run_s * times.evaluations as f64,
         });
     }
     let params: serde_json::Map<String, serde_json::Value> = result
@@ -236,8 +236,9 @@ pub fn run(args: BenchFitArgs) -> Result<()> {
         println!("  end to end (no check) {fast_total_s:8.2} s");
         if let Some(c) = &result.full_model_check {
             println!(
-                "  closing full FE run   {:8.2} s, deviation {:.3} %",
+                "  closing check         {:8.2} s (the full FE run {:.2} s), deviation {:.3} %",
                 c.wall_s,
+                c.full_run_s,
                 100.0 * c.history_deviation
             );
             if let Some(m) = &c.space_mapping {

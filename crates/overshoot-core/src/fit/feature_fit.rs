@@ -348,6 +348,7 @@ pub fn fit_features_with(
             refined: refine,
             // the space mapping is done for trace fits only
             space_mapping: None,
+            full_run_s: f64::NAN, // not timed apart here
             wall_s: c.elapsed().as_secs_f64(),
         });
     }

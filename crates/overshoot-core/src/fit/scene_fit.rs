@@ -94,6 +94,9 @@ pub struct FullModelCheck {
     /// The output space mapping that corrected the fast model when it
     /// was close enough not to need the full refinement.
     pub space_mapping: Option<SpaceMapping>,
+    /// The closing full run alone (s); `wall_s` adds the refinement or
+    /// the space mapping.
+    pub full_run_s: f64,
     pub wall_s: f64,
 }
 
@@ -321,6 +324,7 @@ pub fn fit_scene_with(
         let scene0 = model.scene_at(&report.x_si)?;
         let fast0 = model.engine_motion_of(&scene0)?;
         let full0 = full_motion(&scene0, request.scene_dir.clone(), &request.overrides)?;
+        let full_run_s = c.elapsed().as_secs_f64();
         let (worst, deviation) = camera_deviation(&fast0, &full0);
         // NaN (no comparison possible) refines too
         let refine = worst.is_nan() || worst > request.refine_above;
@@ -380,6 +384,7 @@ pub fn fit_scene_with(
             deviation,
             refined: refine,
             space_mapping: mapping,
+            full_run_s,
             wall_s: c.elapsed().as_secs_f64(),
         });
     }
@@ -467,7 +472,11 @@ fn space_map(
         let shift = params
             .iter()
             .zip(x.iter().zip(&r.x_si))
-            .map(|(p, (a, b))| (b - a).abs() / r.params[&p.key].stderr)
+            .map(|(p, (a, b))| {
+                // a parameter without a standard error never counts as settled
+                let se = r.param(&p.key).map_or(f64::NAN, |q| q.stderr);
+                (b - a).abs() / se
+            })
             .fold(
                 0.0f64,
                 |m, s| if s.is_nan() { f64::INFINITY } else { m.max(s) },
