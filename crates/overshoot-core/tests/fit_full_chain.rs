@@ -28,6 +28,9 @@
 //! (from the truth): it recovers E and C_min to 0.00 standard errors, so
 //! what is left comes from the recorded Δx (detector errors of 0.76–0.87
 //! µm RMS against its σ of 0.62–0.70 µm), not from the model or the fit.
+//! Its printed profiles show why the intervals miss: on the detector's
+//! trace χ² is not smooth in C_min, with flat stretches and steps, so the
+//! interval ends depend on where the steps fall (BENCHMARKS.md).
 //!
 //! The full model of the closing check is the one that made the data (the
 //! same coarse preset and Δt): the test checks the fit and its
@@ -434,6 +437,24 @@ fn the_fit_of_the_ideal_detectors_trace_covers_the_truth() {
             r.report.rank,
             r.report.order,
             r.report.warning_messages()
+        );
+        // the profile of C_min against the Wald quadratic
+        println!(
+            "    C_min profile [value, Δχ², Wald Δχ²]: {:?}",
+            c.profile
+                .iter()
+                .map(|[v, d]| {
+                    // Δχ² of the Wald quadratic on ln C: the threshold at its ends
+                    let threshold = r.report.profile_delta_chi2 * c.interval_inflation;
+                    let w = (c.ci95_wald[1] / c.value).ln();
+                    let wald = threshold * ((v / c.value).ln() / w).powi(2);
+                    [
+                        (v * 1e4).round() / 1e4,
+                        (d * 1e3).round() / 1e3,
+                        (wald * 1e3).round() / 1e3,
+                    ]
+                })
+                .collect::<Vec<_>>()
         );
         if name.starts_with("ideal") {
             ideal_covers = (

@@ -503,20 +503,11 @@ fn space_map(
     };
     let (dec, tilt) = defect.peak();
     let model = corrected_of(defect)?;
-    let starts = params
-        .iter()
-        .zip(&x)
-        .map(|(p, &v)| p.clone().with_start(v))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| SceneFitError::BadParam {
-            key: "start".into(),
-            reason: e.to_string(),
-        })?;
     let options = FitOptions {
         global: None,
         ..request.options.clone()
     };
-    let report = fit(&model, target, &starts, &options, progress)?;
+    let report = fit(&model, target, &started_at(params, &x)?, &options, progress)?;
     Ok(Mapped {
         report,
         record: SpaceMapping {
@@ -540,7 +531,23 @@ pub(super) fn refit_from(
     options: &FitOptions,
     progress: &Progress,
 ) -> Result<FitReport, SceneFitError> {
-    let starts = params
+    let options = FitOptions {
+        global: None,
+        profile: false,
+        ..options.clone()
+    };
+    Ok(fit(
+        model,
+        target,
+        &started_at(params, x_si)?,
+        &options,
+        progress,
+    )?)
+}
+
+/// `params` with their starts at `x_si` (a point of their boxes).
+fn started_at(params: &[ParamSpec], x_si: &[f64]) -> Result<Vec<ParamSpec>, SceneFitError> {
+    params
         .iter()
         .zip(x_si)
         .map(|(p, &x)| p.clone().with_start(x))
@@ -548,11 +555,5 @@ pub(super) fn refit_from(
         .map_err(|e| SceneFitError::BadParam {
             key: "start".into(),
             reason: e.to_string(),
-        })?;
-    let options = FitOptions {
-        global: None,
-        profile: false,
-        ..options.clone()
-    };
-    Ok(fit(model, target, &starts, &options, progress)?)
+        })
 }

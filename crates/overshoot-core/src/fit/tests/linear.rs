@@ -100,16 +100,7 @@ fn log_scaled_parameter_gets_the_si_covariance() {
     let target = super::problems::noisy_target(&t, |t| 2.5 * t, sigma, 3);
     let spec = ParamSpec::new("a", 0.1, 100.0, UnitDimension::Dimensionless).unwrap();
     assert_eq!(spec.scale, crate::fit::Scale::Log);
-    let model = ClosureModel::new(t.len(), |x, out| {
-        out.iter_mut().zip(&t).for_each(|(o, t)| *o = x[0] * t);
-        Ok(())
-    });
-    let options = FitOptions {
-        global: None,
-        scale_covariance: false,
-        ..FitOptions::default()
-    };
-    let rep = fit(&model, &target, &[spec], &options, &Progress::none()).unwrap();
+    let rep = fit_proportional(&t, &target, spec);
     let stt: f64 = t.iter().map(|t| t * t / (sigma * sigma)).sum();
     let sty: f64 = t
         .iter()
@@ -142,16 +133,7 @@ fn a_log_scaled_wald_interval_is_taken_on_the_log_and_stays_positive() {
     let sigma = 2.0;
     let target = super::problems::noisy_target(&t, |t| 0.8 * t, sigma, 5);
     let spec = ParamSpec::new("a", 1e-3, 100.0, UnitDimension::Dimensionless).unwrap();
-    let model = ClosureModel::new(t.len(), |x, out| {
-        out.iter_mut().zip(&t).for_each(|(o, t)| *o = x[0] * t);
-        Ok(())
-    });
-    let options = FitOptions {
-        global: None,
-        scale_covariance: false,
-        ..FitOptions::default()
-    };
-    let rep = fit(&model, &target, &[spec], &options, &Progress::none()).unwrap();
+    let rep = fit_proportional(&t, &target, spec);
     let p = &rep.params["a"];
     let w = 1.959_964 * p.stderr / p.value;
     assert!(
@@ -173,4 +155,18 @@ fn a_log_scaled_wald_interval_is_taken_on_the_log_and_stays_positive() {
         p.stderr,
         p.ci95_wald
     );
+}
+
+/// `y = a t` fitted with σ taken as known (no χ²_red scaling), LM only.
+fn fit_proportional(t: &[f64], target: &Target, spec: ParamSpec) -> crate::fit::FitReport {
+    let model = ClosureModel::new(t.len(), |x, out| {
+        out.iter_mut().zip(t).for_each(|(o, t)| *o = x[0] * t);
+        Ok(())
+    });
+    let options = FitOptions {
+        global: None,
+        scale_covariance: false,
+        ..FitOptions::default()
+    };
+    fit(&model, target, &[spec], &options, &Progress::none()).unwrap()
 }
