@@ -466,3 +466,73 @@ fn the_fit_of_the_ideal_detectors_trace_covers_the_truth() {
     let _ = std::fs::remove_dir_all(&root);
     assert!(ideal_covers.0 && ideal_covers.1, "{ideal_covers:?}");
 }
+
+#[test]
+#[ignore = "a measurement (≈ 15 s in release), run by hand: is the fast model's camera trace smooth in C_min? It fails today (2026-12-21: second differences up to 0.63 of the first between 7.32 and 7.37 Pa·s, 0 elsewhere), which is what the interval misses point to"]
+fn the_fast_models_trace_in_c_min_scanned_finely() {
+    // The fit's model of the chain's box at truth 1's modulus, C_min
+    // stepped by 0.2 % over 7.2–7.5 Pa·s, the nuisances at 0: a smooth
+    // response has first differences that change slowly (second
+    // differences ≪ first); a step shows as one first difference far
+    // above its neighbours.
+    use overshoot_core::fit::FitModel;
+    let base = Scene::porcine_default();
+    let times: Vec<f64> = (0..150).map(|k| -0.005 + k as f64 / 640.0).collect();
+    let target = RecordedTarget {
+        dx_mm: vec![0.0; times.len()],
+        sigma_mm: vec![1e-3; times.len()],
+        p1_mm: Vec::new(),
+        times_from_stop_s: times.clone(),
+        exposure_s: base.camera.exposure.si(),
+        source: "scan".into(),
+    };
+    let choice = choose_engine(&request(&base, target), &Progress::none()).unwrap();
+    let keys: Vec<String> = specs().iter().map(|p| p.key.clone()).collect();
+    let model = overshoot_core::fit::scene_model::SceneTraceModel::new(
+        base.clone(),
+        None,
+        keys,
+        choice.engine,
+        times.clone(),
+        base.camera.exposure.si(),
+    )
+    .unwrap();
+    let modulus = draw_truths(2026)[1].modulus_pa;
+    let c_values: Vec<f64> = (0..=20).map(|k| 7.2 * 1.002f64.powi(k)).collect();
+    let mut traces = Vec::new();
+    for &c in &c_values {
+        let mut out = vec![0.0; times.len()];
+        model.evaluate(&[modulus, c, 0.0, 0.0], &mut out).unwrap();
+        traces.push(out);
+    }
+    // RMS over the frames of each first difference (µm per step)
+    let first: Vec<f64> = traces
+        .windows(2)
+        .map(|w| {
+            let ss: f64 = w[1].iter().zip(&w[0]).map(|(a, b)| (a - b).powi(2)).sum();
+            1e3 * (ss / times.len() as f64).sqrt()
+        })
+        .collect();
+    let second: Vec<f64> = traces
+        .windows(3)
+        .map(|w| {
+            let ss: f64 = (0..times.len())
+                .map(|i| (w[2][i] - 2.0 * w[1][i] + w[0][i]).powi(2))
+                .sum();
+            1e3 * (ss / times.len() as f64).sqrt()
+        })
+        .collect();
+    println!("C_min values {c_values:.4?}");
+    println!("RMS first differences (µm per 0.2 % step): {first:.4?}");
+    println!("RMS second differences (µm): {second:.4?}");
+    let mean_first = first.iter().sum::<f64>() / first.len() as f64;
+    let worst_second = second.iter().copied().fold(0.0, f64::max);
+    println!(
+        "mean first difference {mean_first:.4} µm, worst second difference {worst_second:.4} µm"
+    );
+    // smooth: the second differences are a small fraction of the first
+    assert!(
+        worst_second < 0.2 * mean_first,
+        "the trace is not smooth in C_min: worst second difference {worst_second:.4} µm against a mean first difference of {mean_first:.4} µm"
+    );
+}
