@@ -22,7 +22,7 @@
 //! assertion and is kept out of CI (`scripts/check.sh`) until it holds.
 //! Session 15's suspect, the fast model's own deviation, is ruled out:
 //! with the closing check's output space mapping (`fit::space_mapping`)
-//! the values move by 0.1–0.35 standard errors and the coverage is the
+//! the values move by 0.08–0.34 standard errors and the coverage is the
 //! same (18/20, 17/20 before and after). The second test below fits the
 //! same recording's frames with the Δx an unbiased detector would give
 //! (from the truth): it recovers E and C_min to 0.00 standard errors, so
