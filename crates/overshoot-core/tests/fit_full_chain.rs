@@ -468,7 +468,7 @@ fn the_fit_of_the_ideal_detectors_trace_covers_the_truth() {
 }
 
 #[test]
-#[ignore = "a measurement (≈ 15 s in release), run by hand: is the fast model's camera trace smooth in C_min? It fails today (2026-12-21: second differences up to 0.63 of the first between 7.32 and 7.37 Pa·s, 0 elsewhere), which is what the interval misses point to"]
+#[ignore = "slow (≈ 17 s in release; runs in CI's release step): is the fast model's camera trace smooth in C_min? Failed with the damping band (2026-12-21, session 16: second differences up to 0.63 of the first between 7.32 and 7.37 Pa·s); passes since the fast model's damping is exact in every step (fsi::reduced::modal_damping)"]
 fn the_fast_models_trace_in_c_min_scanned_finely() {
     // The fit's model of the chain's box at truth 1's modulus, C_min
     // stepped by 0.2 % over 7.2–7.5 Pa·s, the nuisances at 0: a smooth

@@ -43,6 +43,7 @@ struct Workspace {
     gb: DVector<f64>,
     rhs: DVector<f64>,
     ka: DVector<f64>,
+    modal: DVector<f64>,
 }
 
 impl Workspace {
@@ -58,6 +59,7 @@ impl Workspace {
             gb: z(),
             rhs: z(),
             ka: z(),
+            modal: z(),
         }
     }
 }
@@ -116,7 +118,7 @@ impl ReducedSolver {
         let omega = self.params.rotation.omega_rad_s(tth);
         let means = self.params.rotation.step_means(t0, t1);
         let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
-        if self.band.follow(eta) {
+        if self.modal.is_none() && self.band.follow(eta) {
             let c = std::time::Instant::now();
             self.step_factor = step_matrix(&self.ops, dt, th, self.band.level_pa_s)?;
             self.output.stats.factor_s += c.elapsed().as_secs_f64();
@@ -124,7 +126,11 @@ impl ReducedSolver {
         }
         let ops = &self.ops;
         let st = &mut self.state;
-        let eta_l = self.band.level_pa_s;
+        let eta_l = if self.modal.is_some() {
+            eta
+        } else {
+            self.band.level_pa_s
+        };
         // b* = b + θ (b − b_prev), b at the first step
         ws.b_star.copy_from(&st.b);
         if st.step > 0 {
@@ -153,7 +159,10 @@ impl ReducedSolver {
             .axpy(-((1.0 - th) * eta_l + (eta - eta_l)), &ws.db, 1.0);
         ws.rhs.axpy(-1.0, &ws.kw, 1.0);
         ws.rhs.axpy(1.0, &ws.force, 1.0);
-        cholesky_solve(self.step_factor.l_dirty(), &mut ws.rhs);
+        match &self.modal {
+            Some(modal) => modal.solve(eta, &mut ws.rhs, &mut ws.modal),
+            None => cholesky_solve(self.step_factor.l_dirty(), &mut ws.rhs),
+        }
         if ws.rhs.iter().any(|x| !x.is_finite()) {
             return Err(self.diverged(t1, "NaN or infinity in the reduced solution".into()));
         }

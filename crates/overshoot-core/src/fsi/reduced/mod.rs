@@ -66,6 +66,9 @@
 //! the same tolerance band with the explicit remainder `(C − η_k) D_r bⁿ`,
 //! Coriolis at the extrapolated `b*`, step means of α and ω²), so the
 //! reduced run differs from the full one only by the projection error.
+//! [`ReducedSolver::with_exact_damping`] (the fast parametric model's
+//! choice) instead keeps the damping implicit at `C(t^{n+θ})` in every
+//! step through one eigen-decomposition ([`modal_damping`]).
 //! The energy budget is the projected one and closes to round-off at
 //! θ = ½; the wall work is zero (the rotating wall is at rest in the eye
 //! frame; nonzero prescribed velocities are refused).
@@ -93,6 +96,7 @@ mod kernels;
 mod lean;
 #[cfg(test)]
 mod lean_tests;
+mod modal_damping;
 mod parallel;
 pub mod parametric;
 #[cfg(test)]
@@ -230,6 +234,10 @@ pub struct ReducedSolver {
     /// Cholesky factor of the reduced step matrix at `band`'s level.
     step_factor: nalgebra::Cholesky<f64, nalgebra::Dyn>,
     band: DampingBand,
+    /// `Some`: the damping is implicit at `C(t^{n+θ})` in every step
+    /// through this decomposition, and `band` and `step_factor` are not
+    /// used ([`Self::with_exact_damping`]).
+    modal: Option<modal_damping::ModalStepSolve>,
     state: ReducedState,
     lens: Option<ReducedLens>,
     /// `(probe index, rows of V interpolated at the probe: 2 × r)`.
@@ -432,6 +440,27 @@ impl ReducedSolver {
         let mut built = Self::build(full, params, opts, Vec::new())?;
         built.build_times.setup_s = setup_s;
         Ok(built)
+    }
+
+    /// The same model with the damping implicit at `C(t^{n+θ})` in every
+    /// step (no tolerance band, no explicit remainder): its trace is a
+    /// smooth function of the damping control points, which a fit needs
+    /// ([`modal_damping`]). A scene with a fixed factorisation level
+    /// (`single_factorisation`) keeps its band: it asked for that split.
+    pub fn with_exact_damping(mut self) -> Result<Self, FsiError> {
+        let fixed = self
+            .params
+            .damping
+            .as_ref()
+            .is_none_or(|d| d.fixed_level_pa_s.is_some());
+        if !fixed {
+            let (dt, th) = (self.params.time.dt_s, self.params.time.theta);
+            let c = Instant::now();
+            self.modal = Some(modal_damping::ModalStepSolve::new(&self.ops, dt, th)?);
+            self.output.stats.factor_s += c.elapsed().as_secs_f64();
+            self.output.stats.factorisations += 1;
+        }
+        Ok(self)
     }
 
     /// Back to t = 0 with empty histories (the build's statistics kept).
@@ -638,6 +667,7 @@ impl ReducedSolver {
             ops,
             step_factor,
             band: band0,
+            modal: None,
             state: ReducedState::at_rest(r),
             lens,
             probes,

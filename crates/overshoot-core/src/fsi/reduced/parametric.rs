@@ -44,10 +44,15 @@
 //!
 //! **Evaluation** ([`ParametricModel::evaluate`]): the affine stiffness at
 //! the point, the point's C(t) and rotation, and the θ-scheme of
-//! [`super::ReducedSolver`] (same damping-level bands, same loads) on the
-//! r₂-dimensional system, run lean (`super::lean`: the same scheme without
-//! the per-step energy record); the result is the lens-pose history of an
-//! `FsiOutput`. No field frames: the fast model is for
+//! [`super::ReducedSolver`] (same loads) on the r₂-dimensional system, run
+//! lean (`super::lean`: the same scheme without the per-step energy
+//! record); the result is the lens-pose history of an `FsiOutput`. The
+//! damping is implicit at `C(t^{n+θ})` in every step
+//! ([`super::modal_damping`], one eigen-decomposition per point) instead of
+//! the full solver's tolerance band, whose refactorisation steps jump when
+//! a control point moves: the trace is then smooth in the damping, as a
+//! fit's derivatives and profiles need; the two schemes differ by the
+//! band's splitting error (0.06 % RMS of the porcine camera trace). No field frames: the fast model is for
 //! fits; the GUI and the closing check of a fit use the full model.
 //!
 //! **Scope.** What the reduced model refuses (convection, geometric
@@ -552,12 +557,13 @@ impl ParametricModel {
         for p in &mut output.probes {
             p.samples.clear();
         }
-        Ok(ReducedSolver {
+        ReducedSolver {
             params,
             step_factor0: step_factor.clone(),
             step_factor,
             band,
             band0: band,
+            modal: None,
             state: ReducedState::at_rest(r),
             lens: base.lens.clone(),
             probes: base.probes.clone(),
@@ -570,7 +576,9 @@ impl ParametricModel {
             factorisations0: base.factorisations0,
             factor_s0: base.factor_s0,
             ops,
-        })
+        }
+        .with_exact_damping()
+        .map_err(|_| PointError::BadDamping)
     }
 
     /// Runs the model at `point`: the lens-pose and probe histories of the

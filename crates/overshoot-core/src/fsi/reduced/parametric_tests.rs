@@ -165,3 +165,73 @@ fn the_build_is_bit_identical_on_one_and_two_threads() {
         assert_eq!(a.tilt_deg.to_bits(), b.tilt_deg.to_bits(), "{a:?} {b:?}");
     }
 }
+
+/// The fast model's lens history is a smooth function of the damping:
+/// every damping value of a 0.2 %-step scan moves it by about the same
+/// amount, with second differences far below the first. The tolerance
+/// band of the full solver refactorises at steps chosen by a comparison
+/// and made the porcine trace jump where a switch moved by one step
+/// (`modal_damping`); a fit's finite differences and profiles need this.
+#[test]
+fn the_fast_models_history_is_smooth_in_the_damping() {
+    let (mesh, params) = damped_toy_eye();
+    let bounds = ParameterBox {
+        zonule_modulus_pa: (200e3, 4e6),
+        zonule_pretension_pa: (0.0, 20e3),
+        damping_pa_s: (2.0, 800.0),
+    };
+    let base = params.damping.as_ref().unwrap().control_points.clone();
+    let training: Vec<ParametricPoint> = (0..4)
+        .map(|k| point_from_unit(&halton(k, 3), &bounds, &base, &params.rotation))
+        .collect();
+    let model = ParametricModel::build(
+        &mesh,
+        &params,
+        &["zonules".to_string()],
+        &bounds,
+        &training,
+        &ParametricOptions::default(),
+        &NoControl,
+    )
+    .unwrap();
+    // C_min (the second of Table 3's points) alone: scaling every point
+    // together would keep the band's switching steps where they are
+    let histories: Vec<Vec<f64>> = (0..=40)
+        .map(|k| {
+            let mut point = training[0].clone();
+            point.damping_points[1].1 = 5.0 * 1.002f64.powi(k);
+            let out = model.evaluate_quiet(&point).unwrap();
+            out.lens_pose.iter().map(|p| p.dec_mm).collect()
+        })
+        .collect();
+    let rms = |f: &dyn Fn(usize) -> f64, n: usize| {
+        ((0..n).map(|i| f(i).powi(2)).sum::<f64>() / n as f64).sqrt()
+    };
+    let n = histories[0].len();
+    let first: Vec<f64> = histories
+        .windows(2)
+        .map(|w| rms(&|i| w[1][i] - w[0][i], n))
+        .collect();
+    let second: Vec<f64> = histories
+        .windows(3)
+        .map(|w| rms(&|i| w[2][i] - 2.0 * w[1][i] + w[0][i], n))
+        .collect();
+    let show = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:.2e}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    println!(
+        "first differences {}\nsecond differences {}",
+        show(&first),
+        show(&second)
+    );
+    let smallest_first = first.iter().copied().fold(f64::INFINITY, f64::min);
+    let worst_second = second.iter().copied().fold(0.0, f64::max);
+    assert!(smallest_first > 0.0, "the damping must move the history");
+    assert!(
+        worst_second < 0.05 * smallest_first,
+        "not smooth: second difference {worst_second:e} against first {smallest_first:e}"
+    );
+}

@@ -51,7 +51,7 @@ impl ReducedSolver {
             &st.b + th * (&st.b - &st.b_prev)
         };
         let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
-        if self.band.follow(eta) {
+        if self.modal.is_none() && self.band.follow(eta) {
             let c = Instant::now();
             self.step_factor = step_matrix(&self.ops, dt, th, self.band.level_pa_s)?;
             self.output.stats.factor_s += c.elapsed().as_secs_f64();
@@ -59,7 +59,11 @@ impl ReducedSolver {
         }
         let ops = &self.ops;
         let st = &self.state;
-        let eta_l = self.band.level_pa_s;
+        let eta_l = if self.modal.is_some() {
+            eta
+        } else {
+            self.band.level_pa_s
+        };
         let mut forces =
             means.alpha_rad_s2 * &ops.f_alpha + means.omega_sq_rad2_s2 * &ops.f_centrifugal;
         if omega != 0.0 {
@@ -75,7 +79,14 @@ impl ReducedSolver {
         forces -= &damp_expl;
         let w = &st.a + (th * (1.0 - th) * dt) * &st.b;
         let rhs = &st.b / dt - (1.0 - th) * (&ops.a * &st.b + eta_l * &db) - &ops.k * &w + &forces;
-        let b1 = self.step_factor.solve(&rhs);
+        let b1 = match &self.modal {
+            Some(modal) => {
+                let (mut b1, mut scratch) = (rhs, DVector::zeros(st.b.len()));
+                modal.solve(eta, &mut b1, &mut scratch);
+                b1
+            }
+            None => self.step_factor.solve(&rhs),
+        };
         if b1.iter().any(|x| !x.is_finite()) {
             return Err(self.diverged(t1, "NaN or infinity in the reduced solution".into()));
         }
