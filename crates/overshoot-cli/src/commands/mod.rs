@@ -2,14 +2,6 @@
 
 pub mod analyze_video;
 pub mod bench;
-pub mod bench_diagnose;
-pub mod bench_fit;
-pub mod bench_fsi;
-pub mod bench_fsi_porcine;
-pub mod bench_mesh;
-pub mod bench_optics;
-pub mod bench_video;
-pub mod bench_video_memory;
 pub mod diagnose;
 pub mod fit;
 pub mod fit_plot;

@@ -1,8 +1,8 @@
 //! `overshoot-cli bench optics [scene]`: medians of the optics hot paths —
 //! one pose (P1..P4 of every LED), the plane sweep, one rendered frame.
 
-use super::bench::median;
-use super::optics::{emit, load_prescription};
+use super::median;
+use crate::commands::optics::{emit, load_prescription};
 use anyhow::Result;
 use clap::Args;
 use overshoot_core::optics::render::raster::Frame;

@@ -10,8 +10,8 @@ use std::time::Instant;
 
 use std::path::PathBuf;
 
-use super::bench::median;
-use super::bench_fsi_porcine::{PorcinePreset, PorcineSweep};
+use super::fsi_porcine::{PorcinePreset, PorcineSweep};
+use super::median;
 use anyhow::Result;
 use clap::Args;
 use overshoot_core::fem::{LinearSolverKind, SparseLdlt, SparseLu};
@@ -109,7 +109,7 @@ impl From<LinearSolverArg> for LinearSolverKind {
 
 pub fn run(args: BenchFsiArgs) -> Result<()> {
     if let Some(preset) = args.porcine {
-        return super::bench_fsi_porcine::run(PorcineSweep {
+        return super::fsi_porcine::run(PorcineSweep {
             preset,
             scene: args.scene,
             repeats: args.repeats,

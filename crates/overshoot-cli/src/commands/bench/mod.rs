@@ -1,6 +1,15 @@
 //! `overshoot-cli bench <what>`: one entry point for every benchmark. Each
 //! prints medians over repeated runs of the real code path (release build).
 
+pub mod diagnose;
+pub mod fit;
+pub mod fsi;
+pub mod fsi_porcine;
+pub mod mesh;
+pub mod optics;
+pub mod video;
+pub mod video_memory;
+
 use anyhow::Result;
 use clap::{Args, Subcommand};
 
@@ -13,33 +22,33 @@ pub struct BenchArgs {
 #[derive(Subcommand)]
 pub enum BenchWhat {
     /// Ray tracer per pose, plane sweep and one rendered frame.
-    Optics(super::bench_optics::BenchOpticsArgs),
+    Optics(optics::BenchOpticsArgs),
     /// Detection throughput (frames/s) on 1280×1024 8-bit frames.
-    Video(super::bench_video::BenchVideoArgs),
+    Video(video::BenchVideoArgs),
     /// Peak memory of a streamed 10,000-frame 1280×1024 12-bit MRAW analysis, truncated copies refused.
-    VideoMemory(super::bench_video_memory::BenchVideoMemoryArgs),
+    VideoMemory(video_memory::BenchVideoMemoryArgs),
     /// Δx accuracy versus noise, spot loss, blur, shape and clutter.
-    VideoAccuracy(super::bench_video::BenchAccuracyArgs),
+    VideoAccuracy(video::BenchAccuracyArgs),
     /// Eye mesh generation, both presets: median time, elements, quality.
-    Mesh(super::bench_mesh::BenchMeshArgs),
+    Mesh(mesh::BenchMeshArgs),
     /// FSI solver: assembly, factorisation, refactorisation and step times at three mesh sizes.
-    Fsi(Box<super::bench_fsi::BenchFsiArgs>),
+    Fsi(Box<fsi::BenchFsiArgs>),
     /// A fit of the bundled synthetic recording end to end: build, evaluations, time per evaluation.
-    Fit(super::bench_fit::BenchFitArgs),
+    Fit(fit::BenchFitArgs),
     /// The blind benchmark of the diagnosis: full-chain recordings with withheld effects, scored.
-    Diagnose(super::bench_diagnose::BenchDiagnoseArgs),
+    Diagnose(diagnose::BenchDiagnoseArgs),
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
     match args.what {
-        BenchWhat::Optics(a) => super::bench_optics::run(a),
-        BenchWhat::Video(a) => super::bench_video::video(a),
-        BenchWhat::VideoMemory(a) => super::bench_video_memory::run(a),
-        BenchWhat::VideoAccuracy(a) => super::bench_video::accuracy(a),
-        BenchWhat::Mesh(a) => super::bench_mesh::run(a),
-        BenchWhat::Fsi(a) => super::bench_fsi::run(*a),
-        BenchWhat::Fit(a) => super::bench_fit::run(a),
-        BenchWhat::Diagnose(a) => super::bench_diagnose::run(a),
+        BenchWhat::Optics(a) => optics::run(a),
+        BenchWhat::Video(a) => video::video(a),
+        BenchWhat::VideoMemory(a) => video_memory::run(a),
+        BenchWhat::VideoAccuracy(a) => video::accuracy(a),
+        BenchWhat::Mesh(a) => mesh::run(a),
+        BenchWhat::Fsi(a) => fsi::run(*a),
+        BenchWhat::Fit(a) => fit::run(a),
+        BenchWhat::Diagnose(a) => diagnose::run(a),
     }
 }
 

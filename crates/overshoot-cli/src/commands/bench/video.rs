@@ -11,7 +11,7 @@
 //! LED, motion blur, vignetting, all combined; RMS and bias of Δx and P1,
 //! frames used, rejection reasons, Cramér–Rao bound, target met or not).
 
-use super::bench::median;
+use super::median;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use overshoot_core::imaging::accuracy::standard_sweeps;
@@ -274,7 +274,7 @@ pub fn video(a: BenchVideoArgs) -> Result<()> {
 
 /// 1-minute load average (Linux), to judge wall-clock figures on a shared machine.
 fn load_average() -> Option<f64> {
-    super::bench::load_averages().map(|l| l[0])
+    super::load_averages().map(|l| l[0])
 }
 
 fn fmt_list(v: &[f64]) -> String {

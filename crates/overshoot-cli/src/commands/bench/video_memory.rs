@@ -12,7 +12,7 @@
 //! not resident memory of the process and is not counted. Exits with an
 //! error when a check fails or the streamed analysis peaks at 1 GiB or more.
 
-use super::bench::load_averages;
+use super::load_averages;
 use anyhow::{Context, Result};
 use clap::Args;
 use overshoot_core::imaging::AnalysisEnd;

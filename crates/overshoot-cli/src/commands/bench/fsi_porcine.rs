@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use super::bench::median;
+use super::median;
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use overshoot_core::fem::LinearSolverKind;
@@ -59,7 +59,7 @@ pub struct PorcineSweep {
 
 /// Reads the `t_s, dec_mm, tilt_deg` columns of a `lens_pose.csv`.
 fn read_pose_csv(path: &Path) -> Result<Vec<overshoot_core::fsi::output::LensPose>> {
-    let csv = super::purkinje_trace::HeaderCsv::read(path)?;
+    let csv = crate::commands::purkinje_trace::HeaderCsv::read(path)?;
     let (t, dec, tilt) = (
         csv.column("t_s")?,
         csv.column("dec_mm")?,
@@ -90,7 +90,7 @@ fn read_pose_csv(path: &Path) -> Result<Vec<overshoot_core::fsi::output::LensPos
 fn write_pose_csv(dir: &Path, pose: &[overshoot_core::fsi::output::LensPose]) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let path = dir.join("lens_pose.csv");
-    let text = super::simulate_output::lens_pose_csv(pose);
+    let text = crate::commands::simulate_output::lens_pose_csv(pose);
     std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))
 }
 

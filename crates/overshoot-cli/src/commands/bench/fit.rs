@@ -26,8 +26,8 @@ use overshoot_core::progress::Progress;
 use overshoot_core::scene::{MeshPreset, Scene};
 use serde_json::json;
 
-use super::bench_fsi_porcine::peak_rss_mib;
-use super::fit::load_target;
+use super::fsi_porcine::peak_rss_mib;
+use crate::commands::fit::load_target;
 
 #[derive(Args)]
 pub struct BenchFitArgs {
@@ -351,7 +351,7 @@ fn evaluations_only(
             worst = worst.max(w);
         }
     }
-    let med = |v: Vec<f64>| 1e3 * super::bench::median(v);
+    let med = |v: Vec<f64>| 1e3 * super::median(v);
     let b = choice.fast_build.as_ref();
     println!(
         "fast model: build {build_s:.1} s ({} → {} dimensions, {} by energy); load before {load_before}, after {}",

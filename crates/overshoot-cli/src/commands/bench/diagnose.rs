@@ -36,7 +36,7 @@ use overshoot_core::synth::{
     Effects, Motion, MotionSettings, RecordingSettings, solve_motion, write_experiment,
 };
 
-use super::fit::load_target;
+use crate::commands::fit::load_target;
 
 #[derive(Args)]
 pub struct BenchDiagnoseArgs {
