@@ -9,28 +9,34 @@
 //! Truths: the zonular modulus stratified over 0.03–0.5 × the printed
 //! 950 kPa on a log scale (one draw per stratum), the damping minimum
 //! C_min log-uniform over 2–20 Pa·s, the pretension at the scene's value
-//! (known to the fit). Each truth is recorded with several noise seeds.
-//! Asserted: every fit recovers the modulus within 5 %, and the 95 %
-//! profile intervals of the modulus and of C_min cover the truth in
-//! ≥ 90 % of the cases.
+//! (known to the fit). Each truth is recorded once (see `TRUTHS`: the
+//! recordings of one truth share the detector's error and are not
+//! independent cases). Asserted: every fit recovers the modulus within
+//! 5 %, and the 95 % profile intervals of the modulus and of C_min cover
+//! the truth in ≥ 90 % of the cases.
 //!
 //! `cargo test --release -p overshoot-core --test fit_full_chain -- --ignored --nocapture`
 //!
-//! Status (2026-12-21, session 16): the modulus is recovered within
-//! 0.27 % in every case, the intervals cover the truth in 18/20 cases for
-//! the modulus and 17/20 for C_min, so this test fails its C_min coverage
-//! assertion and is kept out of CI (`scripts/check.sh`) until it holds.
-//! Session 15's suspect, the fast model's own deviation, is ruled out:
-//! with the closing check's output space mapping (`fit::space_mapping`)
-//! the values move by 0.08–0.34 standard errors and the coverage is the
-//! same (18/20, 17/20 before and after). The second test below fits the
-//! same recording's frames with the Δx an unbiased detector would give
-//! (from the truth): it recovers E and C_min to 0.00 standard errors, so
-//! what is left comes from the recorded Δx (detector errors of 0.76–0.87
-//! µm RMS against its σ of 0.62–0.70 µm), not from the model or the fit.
-//! Its printed profiles show why the intervals miss: on the detector's
-//! trace χ² is not smooth in C_min, with flat stretches and steps, so the
-//! interval ends depend on where the steps fall (BENCHMARKS.md).
+//! Status (2026-12-21, session 17): **fails its coverage assertions**, so
+//! it is kept out of CI (`scripts/check.sh`).
+//! - 20 independent truths: the modulus within 0.50 % everywhere, E
+//!   covered 15/20, C_min 17/20 (before the space mapping 16/20, 18/20).
+//!   The E misses are at the high moduli (200–405 kPa: errors 0.20–0.50 %
+//!   against intervals of ±0.2–0.4 %), where the fast model's closing
+//!   deviation is largest (0.7–1.6 %) and where the space mapping's first
+//!   step moved the fit by 23–154 standard errors in three cases (two did
+//!   not converge in 3 full runs).
+//! - The earlier 5 truths × 4 seeds: E 18/20 and C_min 16/20 with the
+//!   exact damping of the fast model (17/20 before it; the cases that
+//!   changed sat at their interval's edge, within 0.02 Pa·s).
+//! - The fast model's trace is now smooth in C_min
+//!   (`the_fast_models_trace_in_c_min_scanned_finely` passes): the band's
+//!   steps were not what made the intervals miss.
+//! - Session 16's second test below fits one recording's frames with the
+//!   Δx an unbiased detector would give (from the truth): it recovers E
+//!   and C_min to 0.00 standard errors, so the C_min misses come from the
+//!   recorded Δx (detector errors of 0.76–0.87 µm RMS against its σ of
+//!   0.62–0.70 µm), not from the model or the fit.
 //!
 //! The full model of the closing check is the one that made the data (the
 //! same coarse preset and Δt): the test checks the fit and its
@@ -59,8 +65,16 @@ const MODULUS_KEY: &str = "zonules.youngs_modulus";
 const C_MIN_KEY: &str = "damping.points[1].value";
 const PRINTED_MODULUS_PA: f64 = 950e3;
 /// Drawn truths (one per stratum of the modulus) and noise seeds of each.
-const TRUTHS: usize = 5;
-const SEEDS_PER_TRUTH: usize = 4;
+/// One seed per truth: the detector's error is a function of the pose
+/// (where the spots fall on the pixel grid), so recordings of one truth
+/// share it and are not independent cases for a coverage count (measured
+/// 2026-12-21: with 5 truths × 4 seeds, all four fits of one truth put
+/// C_min above it). 20 truths give 20 independent cases.
+const TRUTHS: usize = 20;
+const SEEDS_PER_TRUTH: usize = 1;
+/// The five truths of the earlier 5 × 4 design, which the by-hand
+/// measurements below use (truth 1 of these: E 70.53 kPa, C_min 6.257).
+const FIVE_TRUTHS: usize = 5;
 /// Motion and model end: 0.15 s of settling after the stop at 0.0813 s
 /// (the damping has risen to 150 Pa·s by 0.125 s; later frames are flat).
 const END_S: f64 = 0.23;
@@ -70,12 +84,12 @@ struct Truth {
     c_min_pa_s: f64,
 }
 
-fn draw_truths(seed: u64) -> Vec<Truth> {
+fn draw_truths(seed: u64, n: usize) -> Vec<Truth> {
     let mut rng = Rng::new(seed);
     let (lo, hi) = (0.03f64.ln(), 0.5f64.ln());
-    (0..TRUTHS)
+    (0..n)
         .map(|k| {
-            let u = (k as f64 + rng.uniform()) / TRUTHS as f64;
+            let u = (k as f64 + rng.uniform()) / n as f64;
             Truth {
                 modulus_pa: PRINTED_MODULUS_PA * (lo + u * (hi - lo)).exp(),
                 c_min_pa_s: rng.range(2f64.ln(), 20f64.ln()).exp(),
@@ -224,13 +238,13 @@ fn mapping_line(r: &SceneFitResult, truth: &Truth) -> String {
 }
 
 #[test]
-#[ignore = "slow: 5 full FE porcine runs, 20 rendered recordings, one fast-model build and 20 fits (≈ 13 min in release under load); not in CI (scripts/check.sh skips it): run by hand"]
+#[ignore = "slow: 20 full FE porcine runs, 20 rendered recordings, one fast-model build and 20 fits (≈ 35 min in release); not in CI (scripts/check.sh skips it): run by hand"]
 fn full_chain_fits_recover_the_modulus_and_their_intervals_cover_the_truth() {
     let base = Scene::porcine_default();
     let root: PathBuf =
         std::env::temp_dir().join(format!("overshoot-fit-chain-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
-    let truths = draw_truths(2026);
+    let truths = draw_truths(2026, TRUTHS);
     let clock = Instant::now();
     // The truths' FE runs are sequential inside; two at a time.
     let targets: Vec<Vec<RecordedTarget>> = truths
@@ -375,7 +389,7 @@ fn the_fit_of_the_ideal_detectors_trace_covers_the_truth() {
     let root: PathBuf =
         std::env::temp_dir().join(format!("overshoot-fit-bias-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&root);
-    let truths = draw_truths(2026);
+    let truths = draw_truths(2026, FIVE_TRUTHS);
     // truth 1: the chain's fits of its four recordings all put C_min above it
     let (index, truth) = (1, &truths[1]);
     let recorded = recordings_of(&base, truth, index, &root).remove(0);
@@ -497,7 +511,7 @@ fn the_fast_models_trace_in_c_min_scanned_finely() {
         base.camera.exposure.si(),
     )
     .unwrap();
-    let modulus = draw_truths(2026)[1].modulus_pa;
+    let modulus = draw_truths(2026, FIVE_TRUTHS)[1].modulus_pa;
     let c_values: Vec<f64> = (0..=20).map(|k| 7.2 * 1.002f64.powi(k)).collect();
     let mut traces = Vec::new();
     for &c in &c_values {

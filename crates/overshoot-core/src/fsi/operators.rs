@@ -116,6 +116,13 @@ pub struct Operators {
     pub solid_pattern: bool,
 }
 
+/// What [`Operators`] assembles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum AssemblyScope {
+    Everything,
+    SolidStiffness,
+}
+
 impl Operators {
     /// Total number of unknowns.
     pub fn n(&self) -> usize {
@@ -139,6 +146,31 @@ impl Operators {
 
     /// Assembles everything for `mesh` and `params` (validated by the caller).
     pub fn assemble(mesh: &TriMesh, params: &FsiParams, vspace: P2Space) -> Result<Self, FsiError> {
+        Self::assemble_scoped(mesh, params, vspace, AssemblyScope::Everything)
+    }
+
+    /// Only what the solids' stiffness needs: `stiff`, the solid rows of
+    /// `div`, `pmass` (and the dof layout, Dirichlet rows and pressure
+    /// pin); `mass`, `visc`, `damp`, `gx`, `gy` stay empty and the fluid
+    /// elements are skipped. `stiff`, `pmass` and the solid rows of `div`
+    /// are those of [`assemble`](Self::assemble), bit for bit (the same
+    /// triplets in the same order). For the fast model's stiffness slopes:
+    /// the full assembly's triplet lists of every operator at once were the
+    /// build's peak memory.
+    pub fn assemble_solid_stiffness(
+        mesh: &TriMesh,
+        params: &FsiParams,
+        vspace: P2Space,
+    ) -> Result<Self, FsiError> {
+        Self::assemble_scoped(mesh, params, vspace, AssemblyScope::SolidStiffness)
+    }
+
+    fn assemble_scoped(
+        mesh: &TriMesh,
+        params: &FsiParams,
+        vspace: P2Space,
+        scope: AssemblyScope,
+    ) -> Result<Self, FsiError> {
         let nt = mesh.triangles.len();
         if mesh.triangle_region.len() != nt {
             return Err(FsiError::BadMesh(
@@ -225,7 +257,7 @@ impl Operators {
             solid_pattern: params.geometric_nonlinearity,
         };
         let terms = super::terms::active_terms(mesh, params);
-        ops.assemble_matrices(params.rotation_centre_m, &terms)?;
+        ops.assemble_matrices(params.rotation_centre_m, &terms, scope)?;
         ops.build_dirichlet(mesh, params);
         ops.find_pressure_pin(mesh);
         Ok(ops)
@@ -235,7 +267,9 @@ impl Operators {
         &mut self,
         centre: [f64; 2],
         terms: &[Box<dyn FsiTerm>],
+        scope: AssemblyScope,
     ) -> Result<(), FsiError> {
+        let everything = scope == AssemblyScope::Everything;
         let (n_v, n_p) = (self.n_v, self.n_p);
         let mut tm = Triplets::new(n_v, n_v);
         let mut ta = Triplets::new(2 * n_v, 2 * n_v);
@@ -245,24 +279,27 @@ impl Operators {
         let mut tp = Triplets::new(n_p, n_p);
         for t in 0..self.elem.len() {
             let mat = self.elem[t];
-            if mat == ElemMaterial::Rigid {
+            let solid = matches!(mat, ElemMaterial::Solid { .. });
+            if mat == ElemMaterial::Rigid || !(everything || solid) {
                 continue;
             }
             let qps = self.qps(t)?;
             let dofs = self.vspace.elem_dofs[t];
             let idx: [usize; 12] = std::array::from_fn(|l| self.vidx(t, l));
-            // ρ φ_a φ_b
-            let m = local::mass_p2(&qps, mat.rho());
-            for a in 0..6 {
-                for b in 0..6 {
-                    tm.push(dofs[a], dofs[b], m[a][b]);
-                }
-            }
-            // ∫ ρ (x − x_c) φ_a
-            for q in &qps {
+            if everything {
+                // ρ φ_a φ_b
+                let m = local::mass_p2(&qps, mat.rho());
                 for a in 0..6 {
-                    self.gx[dofs[a]] += mat.rho() * (q.x[0] - centre[0]) * q.phi2[a] * q.jxw;
-                    self.gy[dofs[a]] += mat.rho() * (q.x[1] - centre[1]) * q.phi2[a] * q.jxw;
+                    for b in 0..6 {
+                        tm.push(dofs[a], dofs[b], m[a][b]);
+                    }
+                }
+                // ∫ ρ (x − x_c) φ_a
+                for q in &qps {
+                    for a in 0..6 {
+                        self.gx[dofs[a]] += mat.rho() * (q.x[0] - centre[0]) * q.phi2[a] * q.jxw;
+                        self.gy[dofs[a]] += mat.rho() * (q.x[1] - centre[1]) * q.phi2[a] * q.jxw;
+                    }
                 }
             }
             match mat {
@@ -292,7 +329,7 @@ impl Operators {
                 }
                 ElemMaterial::Rigid => {}
             }
-            if self.damped[t] {
+            if everything && self.damped[t] {
                 let d = local::strain_p2(&qps, 1.0);
                 push12(&mut td, &idx, &d);
             }

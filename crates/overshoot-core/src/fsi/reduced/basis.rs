@@ -250,7 +250,6 @@ pub(super) fn m_orthonormal(
     let n2 = 2 * ops.n_v;
     let m = vectors.len();
     let mut x = DMatrix::<f64>::zeros(n2, m);
-    let mut mx = DMatrix::<f64>::zeros(n2, m);
     let mut tmp = vec![0.0; n2];
     // each vector is dropped once copied (memory: the paper preset's 144
     // vectors are 230 MB)
@@ -260,13 +259,13 @@ pub(super) fn m_orthonormal(
         if !(norm > 0.0) {
             continue;
         }
-        for i in 0..n2 {
-            x[(i, j)] = v[i] / norm;
-            mx[(i, j)] = tmp[i] / norm;
+        for (xi, vi) in x.column_mut(j).iter_mut().zip(&v) {
+            *xi = vi / norm;
         }
     }
-    let gram = dense::tr_mul_par(&x, &mx, par);
-    let gram = 0.5 * (&gram + gram.transpose());
+    // the Gram matrix xᵀ M x by blocks of columns of M x (memory: one
+    // block beside x, not a second tall matrix)
+    let gram = gram_by_blocks(ops, &x, par);
     let eig = gram.symmetric_eigen();
     let lmax = eig.eigenvalues.iter().fold(0.0f64, |a, &b| a.max(b));
     let keep: Vec<usize> = (0..m)
@@ -282,12 +281,11 @@ pub(super) fn m_orthonormal(
             t[(r, c)] = eig.eigenvectors[(r, k)] * s;
         }
     }
-    let mut v = dense::mul(&x, &t, par);
-    drop(x);
-    let mut mv = dense::mul(&mx, &t, par);
-    drop(mx);
+    let v = dense::mul_in_place(x, &t, par);
+    let mv = mass_columns(ops, &v);
     // second pass: V ← V L⁻ᵀ with L Lᵀ = Vᵀ M V
     let gram2 = dense::tr_mul_par(&v, &mv, par);
+    drop(mv);
     let gram2 = 0.5 * (&gram2 + gram2.transpose());
     let chol = gram2.cholesky().ok_or(ReducedError::BasisRankLost)?;
     let l_inv = chol
@@ -295,9 +293,43 @@ pub(super) fn m_orthonormal(
         .solve_lower_triangular(&DMatrix::identity(keep.len(), keep.len()))
         .ok_or(ReducedError::SingularBasisFactor)?;
     let r_inv = l_inv.transpose();
-    v = dense::mul(&v, &r_inv, par);
-    mv = dense::mul(&mv, &r_inv, par);
+    let v = dense::mul_in_place(v, &r_inv, par);
+    let mv = mass_columns(ops, &v);
     Ok((v, mv))
+}
+
+/// `xᵀ M x` (symmetrised), `M x` formed a block of columns at a time.
+fn gram_by_blocks(ops: &Operators, x: &DMatrix<f64>, par: faer::Par) -> DMatrix<f64> {
+    const BLOCK: usize = 64;
+    let (n2, m) = x.shape();
+    let mut gram = DMatrix::<f64>::zeros(m, m);
+    let mut j0 = 0;
+    while j0 < m {
+        let cols = BLOCK.min(m - j0);
+        let mut mx = DMatrix::<f64>::zeros(n2, cols);
+        for c in 0..cols {
+            let src = &x.as_slice()[(j0 + c) * n2..(j0 + c + 1) * n2];
+            mass_apply(ops, src, &mut mx.as_mut_slice()[c * n2..(c + 1) * n2]);
+        }
+        let g = dense::tr_mul_par(x, &mx, par);
+        gram.columns_mut(j0, cols).copy_from(&g);
+        j0 += cols;
+    }
+    0.5 * (&gram + gram.transpose())
+}
+
+/// `M v` column by column.
+fn mass_columns(ops: &Operators, v: &DMatrix<f64>) -> DMatrix<f64> {
+    let (n2, k) = v.shape();
+    let mut mv = DMatrix::<f64>::zeros(n2, k);
+    for c in 0..k {
+        mass_apply(
+            ops,
+            &v.as_slice()[c * n2..(c + 1) * n2],
+            &mut mv.as_mut_slice()[c * n2..(c + 1) * n2],
+        );
+    }
+    mv
 }
 
 fn state_norm(s: &(Vec<f64>, Vec<f64>)) -> f64 {

@@ -41,6 +41,7 @@ pub(super) fn tr_mul_par(a: &DMatrix<f64>, b: &DMatrix<f64>, par: Par) -> DMatri
 }
 
 /// `a bᵀ`.
+#[cfg(test)]
 pub(super) fn mul_tr(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     assert_eq!(a.ncols(), b.ncols(), "mul_tr: column counts differ");
     let mut out = DMatrix::<f64>::zeros(a.nrows(), b.nrows());
@@ -56,7 +57,62 @@ pub(super) fn mul_tr(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
     out
 }
 
-/// `a b` on `par`.
+/// `out += alpha · a[ra..ra+rows, :]ᵀ b[rb..rb+rows, :]` (row blocks of
+/// two column-major matrices with the same row count, as views).
+pub(super) fn add_half_tr_mul(
+    out: &mut DMatrix<f64>,
+    alpha: f64,
+    a: &DMatrix<f64>,
+    ra: usize,
+    b: &DMatrix<f64>,
+    rb: usize,
+    rows: usize,
+) {
+    let n = a.nrows();
+    assert!(
+        b.nrows() == n && ra + rows <= n && rb + rows <= n,
+        "add_half_tr_mul: rows"
+    );
+    assert_eq!(
+        out.shape(),
+        (a.ncols(), b.ncols()),
+        "add_half_tr_mul: output shape"
+    );
+    let (r, c) = out.shape();
+    fn block(m: &DMatrix<f64>, r0: usize, rows: usize) -> MatRef<'_, f64> {
+        MatRef::from_column_major_slice_with_stride(&m.as_slice()[r0..], rows, m.ncols(), m.nrows())
+    }
+    matmul(
+        MatMut::from_column_major_slice_mut(out.as_mut_slice(), r, c),
+        Accum::Add,
+        block(a, ra, rows).transpose(),
+        block(b, rb, rows),
+        alpha,
+        Par::Seq,
+    );
+}
+
+/// `out += a bᵀ`.
+pub(super) fn add_mul_tr(out: &mut DMatrix<f64>, a: &DMatrix<f64>, b: &DMatrix<f64>) {
+    assert_eq!(a.ncols(), b.ncols(), "add_mul_tr: column counts differ");
+    assert_eq!(
+        out.shape(),
+        (a.nrows(), b.nrows()),
+        "add_mul_tr: output shape"
+    );
+    let (r, c) = out.shape();
+    matmul(
+        MatMut::from_column_major_slice_mut(out.as_mut_slice(), r, c),
+        Accum::Add,
+        view(a),
+        view(b).transpose(),
+        1.0,
+        Par::Seq,
+    );
+}
+
+/// `a b` on `par` (the reference of [`mul_in_place`]).
+#[cfg(test)]
 pub(super) fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>, par: Par) -> DMatrix<f64> {
     assert_eq!(a.ncols(), b.nrows(), "mul: inner dimensions differ");
     let mut out = DMatrix::<f64>::zeros(a.nrows(), b.ncols());
@@ -70,6 +126,42 @@ pub(super) fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>, par: Par) -> DMatrix<f64> 
         par,
     );
     out
+}
+
+/// `x ← x t` in place, keeping the first `t.ncols()` columns of `x`'s
+/// storage (`t` is `x.ncols() × k` with `k ≤ x.ncols()`): by blocks of
+/// rows, each block's product written back into its own rows of the first
+/// k columns, which no later block reads. The trailing columns are freed.
+/// Memory: one block of `rows × k` beside `x` instead of a second tall
+/// matrix (the basis build's peak: 1.2 → 0.9 GiB on the porcine box).
+pub(super) fn mul_in_place(x: DMatrix<f64>, t: &DMatrix<f64>, par: Par) -> DMatrix<f64> {
+    let (n, m) = x.shape();
+    assert_eq!(m, t.nrows(), "mul_in_place: inner dimensions differ");
+    let k = t.ncols();
+    assert!(k <= m, "mul_in_place: more columns out than in");
+    let mut data: Vec<f64> = x.data.into();
+    const BLOCK_ROWS: usize = 4096;
+    let mut block = vec![0.0; BLOCK_ROWS.min(n.max(1)) * k];
+    let mut r0 = 0;
+    while r0 < n {
+        let rows = BLOCK_ROWS.min(n - r0);
+        let out = &mut block[..rows * k];
+        matmul(
+            MatMut::from_column_major_slice_mut(out, rows, k),
+            Accum::Replace,
+            MatRef::from_column_major_slice_with_stride(&data[r0..], rows, m, n),
+            view(t),
+            1.0,
+            par,
+        );
+        for c in 0..k {
+            data[c * n + r0..c * n + r0 + rows].copy_from_slice(&out[c * rows..(c + 1) * rows]);
+        }
+        r0 += rows;
+    }
+    data.truncate(n * k);
+    data.shrink_to_fit();
+    DMatrix::from_vec(n, k, data)
 }
 
 #[cfg(test)]
@@ -86,5 +178,28 @@ mod tests {
         assert!((mul(&a, &c, par(2)) - &a * &c).abs().max() < 1e-12);
         assert!((tr_mul_par(&a, &b, par(2)) - a.tr_mul(&b)).abs().max() < 1e-12);
         assert!((mul_tr(&a, &a) - &a * a.transpose()).abs().max() < 1e-12);
+        let mut acc = mul_tr(&a, &a);
+        add_mul_tr(&mut acc, &a, &a);
+        assert!((acc - 2.0 * (&a * a.transpose())).abs().max() < 1e-12);
+        // row blocks: rows 3..13 of a against rows 20..30 of b
+        let mut half = DMatrix::<f64>::zeros(5, 4);
+        add_half_tr_mul(&mut half, -2.0, &a, 3, &b, 20, 10);
+        let reference = -2.0 * a.rows(3, 10).transpose() * b.rows(20, 10);
+        assert!((half - reference).abs().max() < 1e-12);
+    }
+
+    /// The in-place product equals the plain one, across several row
+    /// blocks, with fewer and with as many columns out as in.
+    #[test]
+    fn the_in_place_product_equals_the_plain_one() {
+        let n = 2 * 4096 + 37;
+        let a = DMatrix::<f64>::from_fn(n, 6, |i, j| (((i * 7 + j * 3) % 11) as f64 - 5.0) * 0.1);
+        for k in [1, 4, 6] {
+            let t = DMatrix::<f64>::from_fn(6, k, |i, j| (i as f64) - (j as f64) * 0.25);
+            let reference = &a * &t;
+            let got = mul_in_place(a.clone(), &t, par(2));
+            assert_eq!(got.shape(), (n, k));
+            assert!((got - reference).abs().max() < 1e-12, "k {k}");
+        }
     }
 }

@@ -352,9 +352,16 @@ impl ParametricModel {
             factorisations,
             threads_used,
         };
-        let (first, v) =
+        let (mut first, v) =
             ReducedSolver::from_vectors(full, reference.clone(), &base_opts, krylov, clock)?;
+        // the fast model makes no field frames: its vertex rows and solid
+        // pressures go before the slopes' assemblies (the build's peak memory)
+        let r1 = first.dimension();
+        first.vertex_rows = DMatrix::zeros(0, r1);
+        first.vertex_pressure = DMatrix::zeros(0, r1);
+        first.ops.solid_pressure = DMatrix::zeros(0, r1);
         let vt = v.transpose();
+        drop(v);
         let e_other = if (e_hi / e_ref - 1.0).abs() > 1e-9 {
             e_hi
         } else {
@@ -363,28 +370,18 @@ impl ParametricModel {
         let s_other = if s_hi > s_ref { s_hi } else { s_ref + 1e3 };
         let stiffness_at = |e: f64, s: f64| -> Result<DMatrix<f64>, FsiError> {
             let p = with_zonules(params, zonules, e, s);
-            let ops = Operators::assemble(mesh, &p, P2Space::new(mesh))?;
-            Ok(project_stiffness(&ops, &v, &vt)?.k)
+            let ops = Operators::assemble_solid_stiffness(mesh, &p, P2Space::new(mesh))?;
+            Ok(project_stiffness(&ops, &vt)?.k)
         };
-        // the two assemblies and projections are independent: on two
-        // threads when the build has them (same result either way)
-        let (at_e_other, at_s_other) = if super::sequences::thread_count(opts.threads) > 1 {
-            std::thread::scope(|scope| {
-                let other = scope.spawn(|| stiffness_at(e_ref, s_other));
-                let here = stiffness_at(e_other, s_ref);
-                (
-                    here,
-                    other
-                        .join()
-                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
-                )
-            })
-        } else {
-            (stiffness_at(e_other, s_ref), stiffness_at(e_ref, s_other))
-        };
+        // one after the other, each only the solids' stiffness: a full
+        // assembly's triplet lists of every operator were ≈ 340 MiB on the
+        // porcine coarse mesh, and two at once beside the first-stage basis
+        // made the build's peak memory (bench fit: 1.27 GiB before)
+        let at_e_other = stiffness_at(e_other, s_ref);
+        let at_s_other = stiffness_at(e_ref, s_other);
         let k_e = (at_e_other? - &first.ops.k) / (e_other - e_ref);
         let k_s = (at_s_other? - &first.ops.k) / (s_other - s_ref);
-        drop((v, vt));
+        drop(vt);
         build.first_stage_dimension = first.dimension();
         build.basis_s = clock.elapsed().as_secs_f64() - build.pilot_s - build.krylov_s;
         control.progress(moduli.len() as f64 / (moduli.len() + 2) as f64, 0.0);
@@ -401,8 +398,6 @@ impl ParametricModel {
         // fewest directions that keep the outputs (training and validation)
         control.stage("fast model: training runs");
         let t_train = Instant::now();
-        model.rom.vertex_rows = DMatrix::zeros(0, model.rom.dimension());
-        model.rom.vertex_pressure = DMatrix::zeros(0, model.rom.dimension());
         let validation = validation_points(training, opts.validation_points);
         let checked: Vec<&ParametricPoint> = training.iter().chain(&validation).collect();
         // the runs on the build's threads, results in point order (the

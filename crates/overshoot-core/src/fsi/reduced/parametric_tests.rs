@@ -235,3 +235,38 @@ fn the_fast_models_history_is_smooth_in_the_damping() {
         "not smooth: second difference {worst_second:e} against first {smallest_first:e}"
     );
 }
+
+/// The stiffness-only assembly of the slopes gives the full assembly's
+/// solid stiffness, pressure mass and solid divergence rows bit for bit,
+/// and leaves the fluid and mass operators empty.
+#[test]
+fn the_solid_stiffness_assembly_is_the_full_ones_solid_part() {
+    use crate::fem::space::P2Space;
+    use crate::fsi::operators::Operators;
+    let (mesh, mut params) = damped_toy_eye();
+    params.prestress = vec![RegionPrestress {
+        region: "zonules".into(),
+        stress_pa: 5e3,
+    }];
+    let full = Operators::assemble(&mesh, &params, P2Space::new(&mesh)).unwrap();
+    let part = Operators::assemble_solid_stiffness(&mesh, &params, P2Space::new(&mesh)).unwrap();
+    for (f, p) in [(&full.stiff, &part.stiff), (&full.pmass, &part.pmass)] {
+        assert_eq!((&f.row_ptr, &f.col), (&p.row_ptr, &p.col));
+        assert!(
+            f.val
+                .iter()
+                .zip(&p.val)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+    }
+    assert!(!full.stiff.val.is_empty() && !full.visc.val.is_empty());
+    assert!(part.mass.val.is_empty() && part.visc.val.is_empty() && part.damp.val.is_empty());
+    for q in (0..full.n_p).filter(|&q| full.p_solid[q]) {
+        let (a, b) = (
+            full.div.row_ptr[q]..full.div.row_ptr[q + 1],
+            part.div.row_ptr[q]..part.div.row_ptr[q + 1],
+        );
+        assert_eq!(full.div.col[a.clone()], part.div.col[b.clone()], "row {q}");
+        assert_eq!(full.div.val[a], part.div.val[b], "row {q}");
+    }
+}

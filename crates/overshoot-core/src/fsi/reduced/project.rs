@@ -44,25 +44,31 @@ pub(super) struct ReducedOperators {
 /// contiguous row of `V` of length r (vectorises; the column-by-column
 /// gather it replaces was 3 × slower).
 fn project_sparse(x: &CsrMatrix, vt: &DMatrix<f64>) -> DMatrix<f64> {
+    // rows at a time (memory: the two r × rows blocks of all the solid
+    // rows at once were ≈ 250 MB on the porcine box's first stage)
+    const BLOCK_ROWS: usize = 2048;
     let r = vt.nrows();
     let rows: Vec<usize> = (0..x.nrows)
         .filter(|&i| x.row_ptr[i + 1] > x.row_ptr[i])
         .collect();
-    // (X V)ᵀ and Vᵀ on those rows, as r × rows
-    let mut xvt = DMatrix::<f64>::zeros(r, rows.len());
-    let mut vst = DMatrix::<f64>::zeros(r, rows.len());
-    for (k, &i) in rows.iter().enumerate() {
-        let mut acc = xvt.column_mut(k);
-        let acc = acc.as_mut_slice();
-        for e in x.row_ptr[i]..x.row_ptr[i + 1] {
-            let (val, src) = (x.val[e], vt.column(x.col[e]));
-            for (a, s) in acc.iter_mut().zip(src.as_slice()) {
-                *a += val * s;
+    let mut p = DMatrix::<f64>::zeros(r, r);
+    for block in rows.chunks(BLOCK_ROWS) {
+        // (X V)ᵀ and Vᵀ on these rows, as r × rows
+        let mut xvt = DMatrix::<f64>::zeros(r, block.len());
+        let mut vst = DMatrix::<f64>::zeros(r, block.len());
+        for (k, &i) in block.iter().enumerate() {
+            let mut acc = xvt.column_mut(k);
+            let acc = acc.as_mut_slice();
+            for e in x.row_ptr[i]..x.row_ptr[i + 1] {
+                let (val, src) = (x.val[e], vt.column(x.col[e]));
+                for (a, s) in acc.iter_mut().zip(src.as_slice()) {
+                    *a += val * s;
+                }
             }
+            vst.column_mut(k).copy_from(&vt.column(i));
         }
-        vst.column_mut(k).copy_from(&vt.column(i));
+        dense::add_mul_tr(&mut p, &vst, &xvt);
     }
-    let p = dense::mul_tr(&vst, &xvt);
     0.5 * (&p + p.transpose())
 }
 
@@ -76,19 +82,28 @@ pub(super) struct StiffnessPart {
 
 pub(super) fn project_stiffness(
     ops: &Operators,
-    v: &DMatrix<f64>,
     vt: &DMatrix<f64>,
 ) -> Result<StiffnessPart, FsiError> {
-    let r = v.ncols();
+    let r = vt.nrows();
     let n_v = ops.n_v;
     let mut k = project_sparse(&ops.stiff, vt);
-    // condensed mixed pressure: K_vol = B_sᵀ P_s⁻¹ B_s
+    // condensed mixed pressure: K_vol = B_sᵀ P_s⁻¹ B_s; B V row by row
+    // from the contiguous rows of V (only Vᵀ is needed: the caller may
+    // drop V, the build's peak memory)
     let n_p = ops.n_p;
-    let mut bv = DMatrix::<f64>::zeros(n_p, r);
-    for j in 0..r {
-        ops.div
-            .mul_vec(v.column(j).as_slice(), bv.column_mut(j).as_mut_slice());
+    let mut bvt = DMatrix::<f64>::zeros(r, n_p);
+    for q in 0..n_p {
+        let mut acc = bvt.column_mut(q);
+        let acc = acc.as_mut_slice();
+        for e in ops.div.row_ptr[q]..ops.div.row_ptr[q + 1] {
+            let (val, src) = (ops.div.val[e], vt.column(ops.div.col[e]));
+            for (a, s) in acc.iter_mut().zip(src.as_slice()) {
+                *a += val * s;
+            }
+        }
     }
+    let bv = bvt.transpose();
+    drop(bvt);
     // |B_f V| against Σ|B_f||V| on the fluid rows the solver imposes
     // (row by row over contiguous rows of V, as `project_sparse`)
     let mut fluid_div = 0.0f64;
@@ -140,15 +155,13 @@ fn project_fluid_and_damping(
     let n_v = ops.n_v;
     let a = project_sparse(&ops.visc, vt);
     let d = project_sparse(&ops.damp, vt);
-    // Coriolis from M V
-    let mut gv = DMatrix::<f64>::zeros(n2, r);
-    for j in 0..r {
-        for i in 0..n_v {
-            gv[(i, j)] = 2.0 * mv[(n_v + i, j)];
-            gv[(n_v + i, j)] = -2.0 * mv[(i, j)];
-        }
-    }
-    let g = dense::tr_mul(v, &gv);
+    // Coriolis from M V: G V = 2(M V_y, −M V_x), so
+    // Vᵀ G V = 2 (V_xᵀ (M V)_y − V_yᵀ (M V)_x), on views of the two halves
+    // of the rows (no tall G V: 240 MB on the porcine box's first stage)
+    assert_eq!(n2, 2 * n_v, "velocity layout");
+    let mut g = DMatrix::<f64>::zeros(r, r);
+    dense::add_half_tr_mul(&mut g, 2.0, v, 0, mv, n_v, n_v);
+    dense::add_half_tr_mul(&mut g, -2.0, v, n_v, mv, 0, n_v);
     (a, d, g)
 }
 
@@ -168,7 +181,7 @@ impl ReducedOperators {
         let vt = &vt;
         let (stiffness, (a, d, g)) = if threads > 1 {
             std::thread::scope(|scope| {
-                let stiffness = scope.spawn(|| project_stiffness(ops, v, vt));
+                let stiffness = scope.spawn(|| project_stiffness(ops, vt));
                 let rest = project_fluid_and_damping(ops, v, vt, mv);
                 let stiffness = stiffness.join().unwrap_or_else(|_| {
                     Err(ReducedError::ThreadPanicked {
@@ -180,7 +193,7 @@ impl ReducedOperators {
             })
         } else {
             (
-                project_stiffness(ops, v, vt),
+                project_stiffness(ops, vt),
                 project_fluid_and_damping(ops, v, vt, mv),
             )
         };
