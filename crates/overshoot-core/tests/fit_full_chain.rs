@@ -23,7 +23,8 @@
 //!   covered 15/20, C_min 17/20 (before the space mapping 16/20, 18/20).
 //!   The E misses are at the high moduli (200–405 kPa: errors 0.20–0.50 %
 //!   against intervals of ±0.2–0.4 %), where the fast model's closing
-//!   deviation is largest (0.7–1.6 %) and where the space mapping's first
+//!   deviation is largest (0.85–1.58 % at 241–459 kPa, 0.22–0.34 % up to
+//!   103 kPa) and where the space mapping's first
 //!   step moved the fit by 23–154 standard errors in three cases (two did
 //!   not converge in 3 full runs).
 //! - The earlier 5 truths × 4 seeds: E 18/20 and C_min 16/20 with the
