@@ -37,6 +37,7 @@ use super::scene_model::{
 };
 use super::space_mapping::{
     CONVERGED_SHIFT_STDERR, MAX_FULL_RUNS, MotionDefect, SpaceMapping, SpaceMappingStep,
+    shift_scales,
 };
 use super::target::{Target, TargetError};
 
@@ -365,11 +366,14 @@ pub fn fit_scene_with(
                 )
                 .map(|m| m.with_motion_correction(defect))
             };
+            let keys_of_params: Vec<String> = params.iter().map(|p| p.key.clone()).collect();
+            let scales = shift_scales(&report, &keys_of_params);
             let mapped = space_map(
                 &corrected_of,
                 request,
                 &target,
                 &params,
+                &scales,
                 &report.x_si,
                 (&full0, &fast0),
                 progress,
@@ -458,6 +462,7 @@ fn space_map(
     request: &SceneFitRequest,
     target: &Target,
     params: &[ParamSpec],
+    scales: &[f64],
     x0: &[f64],
     (full0, fast0): (&Motion, &Motion),
     progress: &Progress,
@@ -469,12 +474,11 @@ fn space_map(
     let converged = loop {
         let corrected = corrected_of(defect.clone())?;
         let r = refit_from(&corrected, target, params, &x, &request.options, progress)?;
-        let shift = params
+        let shift = scales
             .iter()
             .zip(x.iter().zip(&r.x_si))
-            .map(|(p, (a, b))| {
-                // a parameter without a standard error never counts as settled
-                let se = r.param(&p.key).map_or(f64::NAN, |q| q.stderr);
+            .map(|(se, (a, b))| {
+                // a parameter without a scale never counts as settled
                 (b - a).abs() / se
             })
             .fold(

@@ -25,6 +25,7 @@
 
 use serde::Serialize;
 
+use super::report::FitReport;
 use crate::model::Motion;
 
 /// Full minus fast motion on the stop axis (see the module doc).
@@ -109,7 +110,8 @@ pub struct SpaceMappingStep {
     /// The fit's values (SI, the fit's order) this step ended at.
     pub x_si: Vec<f64>,
     /// The largest move of a parameter in this step, in its standard
-    /// errors (the covariance of the step's fit).
+    /// errors ([`shift_scales`]: the larger of the fast fit's Wald and
+    /// profile ones).
     pub max_shift_stderr: f64,
     /// The corrected model's camera-sampled deviation from the full model
     /// at the step's new point (the defect of the previous point applied):
@@ -131,8 +133,34 @@ pub struct SpaceMapping {
     pub last_defect_tilt_deg: f64,
 }
 
-/// A step that moves every parameter by less than this many standard
-/// errors ends the mapping.
+/// Each parameter's unit of movement for the mapping's convergence test:
+/// the larger of its standard error and its profile interval's half-width
+/// over 1.96, from the fast model's fit (with profiles). The Jacobian's
+/// standard error alone collapses where two parameters trade off (rank
+/// lost): measured on a 405 kPa full-chain recording, C_min's was
+/// 0.0014 Pa·s against a profile interval of [1.8, 6.1] Pa·s, so a move of
+/// 0.44 Pa·s counted as 313 "standard errors" and the mapping spent its
+/// full runs without converging. NaN where neither is known (such a
+/// parameter never counts as settled).
+pub fn shift_scales(report: &FitReport, keys: &[String]) -> Vec<f64> {
+    keys.iter()
+        .map(|k| {
+            let Some(p) = report.param(k) else {
+                return f64::NAN;
+            };
+            let half = 0.5 * (p.ci95[1] - p.ci95[0]) / 1.96;
+            match (p.stderr.is_finite(), half.is_finite() && half > 0.0) {
+                (true, true) => p.stderr.max(half),
+                (true, false) => p.stderr,
+                (false, true) => half,
+                (false, false) => f64::NAN,
+            }
+        })
+        .collect()
+}
+
+/// A step that moves every parameter by less than this many of its
+/// [`shift_scales`] ends the mapping.
 pub const CONVERGED_SHIFT_STDERR: f64 = 0.1;
 /// Full runs the mapping may make, the closing check's included.
 pub const MAX_FULL_RUNS: usize = 3;

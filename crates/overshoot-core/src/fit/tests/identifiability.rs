@@ -108,3 +108,43 @@ fn nearly_collinear_parameters_are_reported_correlated() {
         rep2.warning_messages()
     );
 }
+
+/// The space mapping's unit of movement (`space_mapping::shift_scales`)
+/// takes the profile interval where the Jacobian's standard error has
+/// collapsed along a trade-off: never below either, NaN for an unknown key.
+#[test]
+fn the_mapping_scale_of_a_traded_off_parameter_comes_from_its_profile() {
+    let t = times(50, 1.0);
+    let target = noisy_target(&t, |t| 2.0 * 3.0 * t, 0.05, 5);
+    let params = ["a=0.1..10", "b=0.1..10"].map(|s| ParamSpec::parse(s).unwrap());
+    let model = ClosureModel::new(t.len(), |x, out| {
+        out.iter_mut()
+            .zip(&t)
+            .for_each(|(o, t)| *o = x[0] * x[1] * t);
+        Ok(())
+    });
+    let options = FitOptions {
+        global: None,
+        ..FitOptions::default()
+    };
+    let rep = fit(&model, &target, &params, &options, &Progress::none()).unwrap();
+    let keys = ["a".to_string(), "b".to_string(), "c".to_string()];
+    let scales = crate::fit::space_mapping::shift_scales(&rep, &keys);
+    for (k, key) in keys[..2].iter().enumerate() {
+        let p = &rep.params[key];
+        let half = 0.5 * (p.ci95[1] - p.ci95[0]) / 1.96;
+        println!(
+            "{key}: stderr {:e}, profile half-width {half:e}, scale {:e}",
+            p.stderr, scales[k]
+        );
+        assert!(
+            half > 1.0,
+            "the profile runs far along the trade-off: {half}"
+        );
+        assert_eq!(
+            scales[k],
+            half.max(if p.stderr.is_finite() { p.stderr } else { 0.0 })
+        );
+    }
+    assert!(scales[2].is_nan());
+}
