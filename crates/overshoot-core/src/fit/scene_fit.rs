@@ -373,8 +373,7 @@ pub fn fit_scene_with(
                 request,
                 &target,
                 &params,
-                &scales,
-                &report.x_si,
+                (&report.x_si, &scales),
                 (&full0, &fast0),
                 progress,
             )?;
@@ -451,7 +450,8 @@ struct Mapped {
     model: SceneTraceModel,
 }
 
-/// Output space mapping from the fast optimum `x0` (`fit::space_mapping`):
+/// Output space mapping from the fast optimum `x0`, each parameter's move
+/// counted in its `scales` (`space_mapping::shift_scales`):
 /// LM on the fast model corrected by the full model's motion at the last
 /// full run, a new full run where LM moved by more than
 /// [`CONVERGED_SHIFT_STDERR`], at most [`MAX_FULL_RUNS`] full runs in
@@ -462,8 +462,7 @@ fn space_map(
     request: &SceneFitRequest,
     target: &Target,
     params: &[ParamSpec],
-    scales: &[f64],
-    x0: &[f64],
+    (x0, scales): (&[f64], &[f64]),
     (full0, fast0): (&Motion, &Motion),
     progress: &Progress,
 ) -> Result<Mapped, SceneFitError> {
