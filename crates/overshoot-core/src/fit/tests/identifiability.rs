@@ -4,9 +4,8 @@ use super::problems::{noisy_target, times};
 use crate::fit::{ClosureModel, FitOptions, FitWarning, ParamSpec, fit};
 use crate::progress::Progress;
 
-#[test]
-fn product_of_two_parameters_is_flagged_and_its_profile_runs_to_the_box() {
-    // y = a·b·t: only a·b = 6 is fixed by the data.
+/// y = a·b·t fitted for a and b: only a·b = 6 is fixed by the data.
+fn fit_of_a_product() -> crate::fit::FitReport {
     let t = times(50, 1.0);
     let target = noisy_target(&t, |t| 2.0 * 3.0 * t, 0.05, 5);
     let params = ["a=0.1..10", "b=0.1..10"].map(|s| ParamSpec::parse(s).unwrap());
@@ -20,7 +19,12 @@ fn product_of_two_parameters_is_flagged_and_its_profile_runs_to_the_box() {
         global: None,
         ..FitOptions::default()
     };
-    let rep = fit(&model, &target, &params, &options, &Progress::none()).unwrap();
+    fit(&model, &target, &params, &options, &Progress::none()).unwrap()
+}
+
+#[test]
+fn product_of_two_parameters_is_flagged_and_its_profile_runs_to_the_box() {
+    let rep = fit_of_a_product();
     let (a, b) = (&rep.params["a"], &rep.params["b"]);
     assert!(
         (a.value * b.value - 6.0).abs() < 0.05,
@@ -114,20 +118,7 @@ fn nearly_collinear_parameters_are_reported_correlated() {
 /// collapsed along a trade-off: never below either, NaN for an unknown key.
 #[test]
 fn the_mapping_scale_of_a_traded_off_parameter_comes_from_its_profile() {
-    let t = times(50, 1.0);
-    let target = noisy_target(&t, |t| 2.0 * 3.0 * t, 0.05, 5);
-    let params = ["a=0.1..10", "b=0.1..10"].map(|s| ParamSpec::parse(s).unwrap());
-    let model = ClosureModel::new(t.len(), |x, out| {
-        out.iter_mut()
-            .zip(&t)
-            .for_each(|(o, t)| *o = x[0] * x[1] * t);
-        Ok(())
-    });
-    let options = FitOptions {
-        global: None,
-        ..FitOptions::default()
-    };
-    let rep = fit(&model, &target, &params, &options, &Progress::none()).unwrap();
+    let rep = fit_of_a_product();
     let keys = ["a".to_string(), "b".to_string(), "c".to_string()];
     let scales = crate::fit::space_mapping::shift_scales(&rep, &keys);
     for (k, key) in keys[..2].iter().enumerate() {

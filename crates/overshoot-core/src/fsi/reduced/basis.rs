@@ -282,7 +282,7 @@ pub(super) fn m_orthonormal(
         }
     }
     let v = dense::mul_in_place(x, &t, par);
-    let mv = mass_columns(ops, &v);
+    let mv = mass_columns(ops, &v, 0..v.ncols());
     // second pass: V ← V L⁻ᵀ with L Lᵀ = Vᵀ M V
     let gram2 = dense::tr_mul_par(&v, &mv, par);
     drop(mv);
@@ -294,23 +294,19 @@ pub(super) fn m_orthonormal(
         .ok_or(ReducedError::SingularBasisFactor)?;
     let r_inv = l_inv.transpose();
     let v = dense::mul_in_place(v, &r_inv, par);
-    let mv = mass_columns(ops, &v);
+    let mv = mass_columns(ops, &v, 0..v.ncols());
     Ok((v, mv))
 }
 
 /// `xᵀ M x` (symmetrised), `M x` formed a block of columns at a time.
 fn gram_by_blocks(ops: &Operators, x: &DMatrix<f64>, par: faer::Par) -> DMatrix<f64> {
     const BLOCK: usize = 64;
-    let (n2, m) = x.shape();
+    let m = x.ncols();
     let mut gram = DMatrix::<f64>::zeros(m, m);
     let mut j0 = 0;
     while j0 < m {
         let cols = BLOCK.min(m - j0);
-        let mut mx = DMatrix::<f64>::zeros(n2, cols);
-        for c in 0..cols {
-            let src = &x.as_slice()[(j0 + c) * n2..(j0 + c + 1) * n2];
-            mass_apply(ops, src, &mut mx.as_mut_slice()[c * n2..(c + 1) * n2]);
-        }
+        let mx = mass_columns(ops, x, j0..j0 + cols);
         let g = dense::tr_mul_par(x, &mx, par);
         gram.columns_mut(j0, cols).copy_from(&g);
         j0 += cols;
@@ -318,14 +314,14 @@ fn gram_by_blocks(ops: &Operators, x: &DMatrix<f64>, par: faer::Par) -> DMatrix<
     0.5 * (&gram + gram.transpose())
 }
 
-/// `M v` column by column.
-fn mass_columns(ops: &Operators, v: &DMatrix<f64>) -> DMatrix<f64> {
-    let (n2, k) = v.shape();
-    let mut mv = DMatrix::<f64>::zeros(n2, k);
-    for c in 0..k {
+/// `M v[:, cols]`, column by column.
+fn mass_columns(ops: &Operators, v: &DMatrix<f64>, cols: std::ops::Range<usize>) -> DMatrix<f64> {
+    let n2 = v.nrows();
+    let mut mv = DMatrix::<f64>::zeros(n2, cols.len());
+    for (c, j) in cols.enumerate() {
         mass_apply(
             ops,
-            &v.as_slice()[c * n2..(c + 1) * n2],
+            &v.as_slice()[j * n2..(j + 1) * n2],
             &mut mv.as_mut_slice()[c * n2..(c + 1) * n2],
         );
     }

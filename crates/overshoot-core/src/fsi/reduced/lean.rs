@@ -27,7 +27,6 @@ use super::super::output::{FsiOutput, RunControl};
 use super::super::run_loop::{PollAt, StepPlan, run_steps};
 use super::ReducedSolver;
 use super::kernels::{cholesky_solve, matvec};
-use super::stepper::step_matrix;
 
 /// What a lean run calls after every step: `(step, a, b)`.
 pub type StepObserver<'a> = dyn FnMut(usize, &DVector<f64>, &DVector<f64>) + 'a;
@@ -118,19 +117,9 @@ impl ReducedSolver {
         let omega = self.params.rotation.omega_rad_s(tth);
         let means = self.params.rotation.step_means(t0, t1);
         let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
-        if self.modal.is_none() && self.band.follow(eta) {
-            let c = std::time::Instant::now();
-            self.step_factor = step_matrix(&self.ops, dt, th, self.band.level_pa_s)?;
-            self.output.stats.factor_s += c.elapsed().as_secs_f64();
-            self.output.stats.factorisations += 1;
-        }
+        let eta_l = self.matrix_level(eta, dt, th)?;
         let ops = &self.ops;
         let st = &mut self.state;
-        let eta_l = if self.modal.is_some() {
-            eta
-        } else {
-            self.band.level_pa_s
-        };
         // b* = b + θ (b − b_prev), b at the first step
         ws.b_star.copy_from(&st.b);
         if st.step > 0 {

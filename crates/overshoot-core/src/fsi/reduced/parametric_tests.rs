@@ -59,9 +59,19 @@ fn full_params(params: &FsiParams, point: &ParametricPoint, zonules: &str) -> Fs
     p
 }
 
-/// Measured: see the println.
-#[test]
-fn the_fast_model_follows_the_full_solver_across_a_box_on_the_toy_eye() {
+/// The toy eye's box, its training points and the fast model built on them.
+struct ToyBox {
+    mesh: crate::mesh::TriMesh,
+    params: FsiParams,
+    bounds: ParameterBox,
+    /// The scene's damping control points.
+    base: Vec<(f64, f64)>,
+    training: Vec<ParametricPoint>,
+    model: ParametricModel,
+}
+
+/// [`ToyBox`] with `n_training` Halton training points.
+fn toy_box_model(n_training: usize) -> ToyBox {
     let (mesh, params) = damped_toy_eye();
     let bounds = ParameterBox {
         zonule_modulus_pa: (200e3, 4e6),
@@ -69,7 +79,7 @@ fn the_fast_model_follows_the_full_solver_across_a_box_on_the_toy_eye() {
         damping_pa_s: (2.0, 800.0),
     };
     let base = params.damping.as_ref().unwrap().control_points.clone();
-    let training: Vec<ParametricPoint> = (0..6)
+    let training: Vec<ParametricPoint> = (0..n_training)
         .map(|k| point_from_unit(&halton(k, 3), &bounds, &base, &params.rotation))
         .collect();
     let model = ParametricModel::build(
@@ -82,6 +92,27 @@ fn the_fast_model_follows_the_full_solver_across_a_box_on_the_toy_eye() {
         &NoControl,
     )
     .unwrap();
+    ToyBox {
+        mesh,
+        params,
+        bounds,
+        base,
+        training,
+        model,
+    }
+}
+
+/// Measured: see the println.
+#[test]
+fn the_fast_model_follows_the_full_solver_across_a_box_on_the_toy_eye() {
+    let ToyBox {
+        mesh,
+        params,
+        bounds,
+        base,
+        training,
+        model,
+    } = toy_box_model(6);
     println!("build: {:?}", model.build);
     // the output-verified truncation: fewer dimensions than the energy
     // tolerance keeps, every candidate reported, the kept one within the
@@ -174,26 +205,9 @@ fn the_build_is_bit_identical_on_one_and_two_threads() {
 /// (`modal_damping`); a fit's finite differences and profiles need this.
 #[test]
 fn the_fast_models_history_is_smooth_in_the_damping() {
-    let (mesh, params) = damped_toy_eye();
-    let bounds = ParameterBox {
-        zonule_modulus_pa: (200e3, 4e6),
-        zonule_pretension_pa: (0.0, 20e3),
-        damping_pa_s: (2.0, 800.0),
-    };
-    let base = params.damping.as_ref().unwrap().control_points.clone();
-    let training: Vec<ParametricPoint> = (0..4)
-        .map(|k| point_from_unit(&halton(k, 3), &bounds, &base, &params.rotation))
-        .collect();
-    let model = ParametricModel::build(
-        &mesh,
-        &params,
-        &["zonules".to_string()],
-        &bounds,
-        &training,
-        &ParametricOptions::default(),
-        &NoControl,
-    )
-    .unwrap();
+    let ToyBox {
+        training, model, ..
+    } = toy_box_model(4);
     // C_min (the second of Table 3's points) alone: scaling every point
     // together would keep the band's switching steps where they are
     let histories: Vec<Vec<f64>> = (0..=40)

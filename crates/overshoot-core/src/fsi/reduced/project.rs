@@ -37,6 +37,17 @@ pub(super) struct ReducedOperators {
     pub solid_pressure: DMatrix<f64>,
 }
 
+/// `acc += (row i of X) V`, from the contiguous rows of V (`vt = Vᵀ`):
+/// each stored entry adds one column of `vt` (vectorises).
+fn add_row_times_v(x: &CsrMatrix, i: usize, vt: &DMatrix<f64>, acc: &mut [f64]) {
+    for e in x.row_ptr[i]..x.row_ptr[i + 1] {
+        let (val, src) = (x.val[e], vt.column(x.col[e]));
+        for (a, s) in acc.iter_mut().zip(src.as_slice()) {
+            *a += val * s;
+        }
+    }
+}
+
 /// `Vᵀ(X V)` for a sparse symmetric `X` over the velocity layout, over
 /// the rows where `X` has entries only (the damping lives on the zonules,
 /// the stiffness on the solids, the viscosity on the fluid). `vt = Vᵀ`
@@ -57,14 +68,7 @@ fn project_sparse(x: &CsrMatrix, vt: &DMatrix<f64>) -> DMatrix<f64> {
         let mut xvt = DMatrix::<f64>::zeros(r, block.len());
         let mut vst = DMatrix::<f64>::zeros(r, block.len());
         for (k, &i) in block.iter().enumerate() {
-            let mut acc = xvt.column_mut(k);
-            let acc = acc.as_mut_slice();
-            for e in x.row_ptr[i]..x.row_ptr[i + 1] {
-                let (val, src) = (x.val[e], vt.column(x.col[e]));
-                for (a, s) in acc.iter_mut().zip(src.as_slice()) {
-                    *a += val * s;
-                }
-            }
+            add_row_times_v(x, i, vt, xvt.column_mut(k).as_mut_slice());
             vst.column_mut(k).copy_from(&vt.column(i));
         }
         dense::add_mul_tr(&mut p, &vst, &xvt);
@@ -93,14 +97,7 @@ pub(super) fn project_stiffness(
     let n_p = ops.n_p;
     let mut bvt = DMatrix::<f64>::zeros(r, n_p);
     for q in 0..n_p {
-        let mut acc = bvt.column_mut(q);
-        let acc = acc.as_mut_slice();
-        for e in ops.div.row_ptr[q]..ops.div.row_ptr[q + 1] {
-            let (val, src) = (ops.div.val[e], vt.column(ops.div.col[e]));
-            for (a, s) in acc.iter_mut().zip(src.as_slice()) {
-                *a += val * s;
-            }
-        }
+        add_row_times_v(&ops.div, q, vt, bvt.column_mut(q).as_mut_slice());
     }
     let bv = bvt.transpose();
     drop(bvt);

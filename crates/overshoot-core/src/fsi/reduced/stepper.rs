@@ -36,6 +36,22 @@ pub(super) fn step_matrix(
 }
 
 impl ReducedSolver {
+    /// The damping level the step matrix carries for `C(t^{n+θ}) = eta`,
+    /// after refactorising when the band moved (both steppers): `eta`
+    /// itself with the exact damping ([`Self::with_exact_damping`]).
+    pub(super) fn matrix_level(&mut self, eta: f64, dt: f64, th: f64) -> Result<f64, FsiError> {
+        if self.modal.is_some() {
+            return Ok(eta);
+        }
+        if self.band.follow(eta) {
+            let c = Instant::now();
+            self.step_factor = step_matrix(&self.ops, dt, th, self.band.level_pa_s)?;
+            self.output.stats.factor_s += c.elapsed().as_secs_f64();
+            self.output.stats.factorisations += 1;
+        }
+        Ok(self.band.level_pa_s)
+    }
+
     /// Advances one step Δt.
     pub fn step(&mut self) -> Result<EnergyStep, FsiError> {
         let clock = Instant::now();
@@ -51,19 +67,9 @@ impl ReducedSolver {
             &st.b + th * (&st.b - &st.b_prev)
         };
         let eta = self.params.damping.as_ref().map_or(0.0, |d| d.c_pa_s(tth));
-        if self.modal.is_none() && self.band.follow(eta) {
-            let c = Instant::now();
-            self.step_factor = step_matrix(&self.ops, dt, th, self.band.level_pa_s)?;
-            self.output.stats.factor_s += c.elapsed().as_secs_f64();
-            self.output.stats.factorisations += 1;
-        }
+        let eta_l = self.matrix_level(eta, dt, th)?;
         let ops = &self.ops;
         let st = &self.state;
-        let eta_l = if self.modal.is_some() {
-            eta
-        } else {
-            self.band.level_pa_s
-        };
         let mut forces =
             means.alpha_rad_s2 * &ops.f_alpha + means.omega_sq_rad2_s2 * &ops.f_centrifugal;
         if omega != 0.0 {
