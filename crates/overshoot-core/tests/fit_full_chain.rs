@@ -551,3 +551,113 @@ fn the_fast_models_trace_in_c_min_scanned_finely() {
         "the trace is not smooth in C_min: worst second difference {worst_second:.4} µm against a mean first difference of {mean_first:.4} µm"
     );
 }
+
+#[test]
+#[ignore = "slow (≈ 20 min in release): reads the recordings a run of the calibration above left (OVERSHOOT_CHAIN_DIR=/tmp/overshoot-fit-chain-PID) and fits each three ways on the fast model; run by hand"]
+fn the_detectors_error_against_white_noise_of_its_size() {
+    // Is the calibration's shortfall the detector's error structure? Each
+    // recording's frames are fitted (fast model, no closing check) with
+    // (a) the detector's Δx; (b) the unbiased Δx (exposure-mean centres,
+    // from the truth) plus white Gaussian noise of the detector's own RMS
+    // error per σ; (c) the unbiased Δx plus the detector's own errors
+    // shuffled in time (their distribution kept, their order against the
+    // trajectory destroyed). If (b) and (c) cover and (a) does not, the
+    // errors' order along the trajectory is what biases the fit.
+    let Ok(dir) = std::env::var("OVERSHOOT_CHAIN_DIR") else {
+        println!("OVERSHOOT_CHAIN_DIR not set: nothing to do");
+        return;
+    };
+    let root = PathBuf::from(dir);
+    let base = Scene::porcine_default();
+    let truths = draw_truths(2026, TRUTHS);
+    let exposure = base.camera.exposure.si();
+    let recorded: Vec<RecordedTarget> = (0..TRUTHS)
+        .map(|k| {
+            RecordedTarget::from_recording(
+                &root.join(format!("truth{k}_seed0")).join("recording"),
+                exposure,
+            )
+            .unwrap()
+            .target
+        })
+        .collect();
+    let fast_request = |target: RecordedTarget| SceneFitRequest {
+        full_check: false,
+        space_mapping: false,
+        ..request(&base, target)
+    };
+    let choice = choose_engine(&fast_request(recorded[0].clone()), &Progress::none()).unwrap();
+    let engine = choice.engine;
+    let variants = ["detector", "white noise", "shuffled errors"];
+    let mut covered = [[0usize; 2]; 3];
+    let mut z_e: [Vec<f64>; 3] = Default::default();
+    for (k, truth) in truths.iter().enumerate() {
+        let truth_dir = root.join(format!("truth{k}_seed0")).join("truth");
+        let ideal = with_truth_dx(&recorded[k], &truth_dir, "dx_exposure_mm");
+        // the detector's errors in units of its σ, where both exist
+        let errors: Vec<(usize, f64)> = (0..ideal.dx_mm.len())
+            .filter(|&i| recorded[k].dx_mm[i].is_finite() && ideal.dx_mm[i].is_finite())
+            .map(|i| {
+                (
+                    i,
+                    (recorded[k].dx_mm[i] - ideal.dx_mm[i]) / recorded[k].sigma_mm[i],
+                )
+            })
+            .collect();
+        let rms = (errors.iter().map(|e| e.1 * e.1).sum::<f64>() / errors.len() as f64).sqrt();
+        let mut rng = Rng::new(7000 + k as u64);
+        let mut white = ideal.clone();
+        for &(i, _) in &errors {
+            white.dx_mm[i] += rms * recorded[k].sigma_mm[i] * rng.normal();
+        }
+        let mut order: Vec<usize> = (0..errors.len()).collect();
+        for i in (1..order.len()).rev() {
+            order.swap(i, rng.below(i + 1));
+        }
+        let mut shuffled = ideal.clone();
+        for (slot, &(i, _)) in errors.iter().enumerate() {
+            shuffled.dx_mm[i] += errors[order[slot]].1 * recorded[k].sigma_mm[i];
+        }
+        let mut line = format!(
+            "truth {k} (E {:.2} kPa, C_min {:.3}): detector error RMS {rms:.2} σ;",
+            1e-3 * truth.modulus_pa,
+            truth.c_min_pa_s
+        );
+        for (v, target) in [recorded[k].clone(), white, shuffled]
+            .into_iter()
+            .enumerate()
+        {
+            let choice = overshoot_core::fit::scene_fit::EngineChoice {
+                engine: engine.clone(),
+                full_model_reason: None,
+                fast_build: None,
+            };
+            let r = fit_scene_with(&fast_request(target), choice, &Progress::none()).unwrap();
+            let (e, c) = (&r.report.params[MODULUS_KEY], &r.report.params[C_MIN_KEY]);
+            let ce = covers(&r.report, MODULUS_KEY, truth.modulus_pa);
+            let cc = covers(&r.report, C_MIN_KEY, truth.c_min_pa_s);
+            covered[v][0] += usize::from(ce);
+            covered[v][1] += usize::from(cc);
+            // the error in units of the profile interval's half-width / 1.96
+            let half = 0.5 * (e.ci95[1] - e.ci95[0]) / 1.96;
+            let z = (e.value - truth.modulus_pa) / half;
+            z_e[v].push(z);
+            line += &format!(
+                " {}: E {z:+.2} s.e.{}, C_min {:+.2} s.e.{} (χ²_red {:.2});",
+                variants[v],
+                if ce { "" } else { " MISSED" },
+                (c.value - truth.c_min_pa_s) / (0.5 * (c.ci95[1] - c.ci95[0]) / 1.96),
+                if cc { "" } else { " MISSED" },
+                r.report.chi2_red
+            );
+        }
+        println!("{line}");
+    }
+    for v in 0..3 {
+        let rms = (z_e[v].iter().map(|z| z * z).sum::<f64>() / z_e[v].len() as f64).sqrt();
+        println!(
+            "{}: E covered {}/{TRUTHS}, C_min {}/{TRUTHS}; RMS of E's error in standard errors {rms:.2}",
+            variants[v], covered[v][0], covered[v][1]
+        );
+    }
+}

@@ -117,10 +117,22 @@ pub struct Operators {
 }
 
 /// What [`Operators`] assembles.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 enum AssemblyScope {
     Everything,
-    SolidStiffness,
+    /// The solids' stiffness: of every solid region (`None`) or of the
+    /// listed region indices only.
+    SolidStiffness(Option<Vec<usize>>),
+}
+
+impl AssemblyScope {
+    /// Does the scope assemble the elements of `region` (a solid's)?
+    fn has_solid_region(&self, region: usize) -> bool {
+        match self {
+            Self::Everything | Self::SolidStiffness(None) => true,
+            Self::SolidStiffness(Some(list)) => list.contains(&region),
+        }
+    }
 }
 
 impl Operators {
@@ -162,7 +174,26 @@ impl Operators {
         params: &FsiParams,
         vspace: P2Space,
     ) -> Result<Self, FsiError> {
-        Self::assemble_scoped(mesh, params, vspace, AssemblyScope::SolidStiffness)
+        Self::assemble_scoped(mesh, params, vspace, AssemblyScope::SolidStiffness(None))
+    }
+
+    /// The solid stiffness of the listed regions only (indices into
+    /// `mesh.regions`): as [`assemble_solid_stiffness`](Self::assemble_solid_stiffness)
+    /// with every other element skipped, and `p_solid` marking only those
+    /// regions' pressure unknowns (each solid region has its own pressure
+    /// group, so their condensed volumetric stiffness is theirs alone).
+    /// Two such assemblies that differ only in those regions' materials
+    /// differ exactly as the whole stiffness does: the fast model's slopes
+    /// in the zonular modulus and pretension, without the lens, capsule
+    /// and cornea (1.7 s of the porcine build before).
+    pub fn assemble_region_stiffness(
+        mesh: &TriMesh,
+        params: &FsiParams,
+        vspace: P2Space,
+        regions: &[usize],
+    ) -> Result<Self, FsiError> {
+        let scope = AssemblyScope::SolidStiffness(Some(regions.to_vec()));
+        Self::assemble_scoped(mesh, params, vspace, scope)
     }
 
     fn assemble_scoped(
@@ -232,7 +263,12 @@ impl Operators {
         let pspace = P1GroupSpace::new(mesh, &group);
         let n_v = vspace.n_dofs();
         let n_p = pspace.n_dofs();
-        let p_solid: Vec<bool> = pspace.dof_owner.iter().map(|&(_, g)| g > 0).collect();
+        // a solid group g is region g − 1's
+        let p_solid: Vec<bool> = pspace
+            .dof_owner
+            .iter()
+            .map(|&(_, g)| g > 0 && scope.has_solid_region(g - 1))
+            .collect();
         let quad = TriQuadrature::degree5();
         let mut ops = Self {
             vspace,
@@ -257,7 +293,7 @@ impl Operators {
             solid_pattern: params.geometric_nonlinearity,
         };
         let terms = super::terms::active_terms(mesh, params);
-        ops.assemble_matrices(params.rotation_centre_m, &terms, scope)?;
+        ops.assemble_matrices(params.rotation_centre_m, &terms, &scope)?;
         ops.build_dirichlet(mesh, params);
         ops.find_pressure_pin(mesh);
         Ok(ops)
@@ -267,9 +303,9 @@ impl Operators {
         &mut self,
         centre: [f64; 2],
         terms: &[Box<dyn FsiTerm>],
-        scope: AssemblyScope,
+        scope: &AssemblyScope,
     ) -> Result<(), FsiError> {
-        let everything = scope == AssemblyScope::Everything;
+        let everything = *scope == AssemblyScope::Everything;
         let (n_v, n_p) = (self.n_v, self.n_p);
         let mut tm = Triplets::new(n_v, n_v);
         let mut ta = Triplets::new(2 * n_v, 2 * n_v);
@@ -280,7 +316,9 @@ impl Operators {
         for t in 0..self.elem.len() {
             let mat = self.elem[t];
             let solid = matches!(mat, ElemMaterial::Solid { .. });
-            if mat == ElemMaterial::Rigid || !(everything || solid) {
+            if mat == ElemMaterial::Rigid
+                || !(everything || solid && scope.has_solid_region(self.tri_region[t]))
+            {
                 continue;
             }
             let qps = self.qps(t)?;

@@ -371,6 +371,15 @@ fn evaluations_only(
             b.training_points,
             b.validation_points
         );
+        println!(
+            "  basis: {} Krylov vectors at {} moduli; divergence {:.1} s, orthonormal {:.1} s, projection {:.1} s, slopes {:.1} s",
+            b.raw_vectors,
+            b.moduli_pa.len(),
+            b.basis_divergence_s,
+            b.basis_orthonormal_s,
+            b.basis_project_s,
+            b.basis_slopes_s
+        );
         for t in &b.truncation {
             println!(
                 "  truncation: dimension {:4}  worst output deviation {:.4} %",

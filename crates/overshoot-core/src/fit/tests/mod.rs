@@ -7,3 +7,4 @@ mod identifiability;
 mod linear;
 mod problems;
 mod profile_ends;
+mod robust_calibration;

@@ -266,27 +266,30 @@ pub(super) fn m_orthonormal(
     // the Gram matrix xᵀ M x by blocks of columns of M x (memory: one
     // block beside x, not a second tall matrix)
     let gram = gram_by_blocks(ops, &x, par);
-    let eig = gram.symmetric_eigen();
-    let lmax = eig.eigenvalues.iter().fold(0.0f64, |a, &b| a.max(b));
+    let (eigenvalues, eigenvectors) =
+        dense::symmetric_eigen(&gram).ok_or(ReducedError::EigenNotConverged {
+            what: "Krylov vectors' Gram matrix",
+        })?;
+    let lmax = eigenvalues.iter().fold(0.0f64, |a, &b| a.max(b));
     let keep: Vec<usize> = (0..m)
-        .filter(|&k| eig.eigenvalues[k] > rel_tol * rel_tol * lmax)
+        .filter(|&k| eigenvalues[k] > rel_tol * rel_tol * lmax)
         .collect();
     if keep.is_empty() {
         return Err(ReducedError::NothingMoves.into());
     }
     let mut t = DMatrix::<f64>::zeros(m, keep.len());
     for (c, &k) in keep.iter().enumerate() {
-        let s = 1.0 / eig.eigenvalues[k].sqrt();
+        let s = 1.0 / eigenvalues[k].sqrt();
         for r in 0..m {
-            t[(r, c)] = eig.eigenvectors[(r, k)] * s;
+            t[(r, c)] = eigenvectors[(r, k)] * s;
         }
     }
     let v = dense::mul_in_place(x, &t, par);
     let mv = mass_columns(ops, &v, 0..v.ncols());
     // second pass: V ← V L⁻ᵀ with L Lᵀ = Vᵀ M V
-    let gram2 = dense::tr_mul_par(&v, &mv, par);
+    let gram2 =
+        dense::symmetric_tr_mul_by_blocks(&v, &mut |cols| mv.columns_range(cols).into_owned(), par);
     drop(mv);
-    let gram2 = 0.5 * (&gram2 + gram2.transpose());
     let chol = gram2.cholesky().ok_or(ReducedError::BasisRankLost)?;
     let l_inv = chol
         .l()
@@ -298,20 +301,11 @@ pub(super) fn m_orthonormal(
     Ok((v, mv))
 }
 
-/// `xᵀ M x` (symmetrised), `M x` formed a block of columns at a time.
+/// `xᵀ M x`, `M x` formed a block of columns at a time (memory: one
+/// block beside x, not a second tall matrix; half the flops of the whole
+/// product, [`dense::symmetric_tr_mul_by_blocks`]).
 fn gram_by_blocks(ops: &Operators, x: &DMatrix<f64>, par: faer::Par) -> DMatrix<f64> {
-    const BLOCK: usize = 64;
-    let m = x.ncols();
-    let mut gram = DMatrix::<f64>::zeros(m, m);
-    let mut j0 = 0;
-    while j0 < m {
-        let cols = BLOCK.min(m - j0);
-        let mx = mass_columns(ops, x, j0..j0 + cols);
-        let g = dense::tr_mul_par(x, &mx, par);
-        gram.columns_mut(j0, cols).copy_from(&g);
-        j0 += cols;
-    }
-    0.5 * (&gram + gram.transpose())
+    dense::symmetric_tr_mul_by_blocks(x, &mut |cols| mass_columns(ops, x, cols), par)
 }
 
 /// `M v[:, cols]`, column by column.

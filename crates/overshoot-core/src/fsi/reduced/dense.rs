@@ -3,8 +3,8 @@
 //! sizes was measured ≈ 7 Gflop/s, the largest cost of the basis build).
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, MatMut, MatRef, Par};
-use nalgebra::DMatrix;
+use faer::{Accum, MatMut, MatRef, Par, Side};
+use nalgebra::{DMatrix, DVector};
 
 fn view(a: &DMatrix<f64>) -> MatRef<'_, f64> {
     MatRef::from_column_major_slice(a.as_slice(), a.nrows(), a.ncols())
@@ -17,6 +17,76 @@ pub(super) fn par(threads: usize) -> Par {
     } else {
         Par::Seq
     }
+}
+
+/// The eigen-decomposition of the symmetric `a` (its lower triangle is
+/// read): eigenvalues in nondecreasing order and their orthonormal
+/// eigenvectors as columns. faer's blocked tridiagonalisation: 0.12 s
+/// against nalgebra's `symmetric_eigen` 0.39 s on a Gram matrix of 896
+/// basis vectors (measured side by side, 2026-12-21). `None` if the
+/// iteration did not converge.
+pub(super) fn symmetric_eigen(a: &DMatrix<f64>) -> Option<(DVector<f64>, DMatrix<f64>)> {
+    let n = a.nrows();
+    assert_eq!(n, a.ncols(), "symmetric_eigen: not square");
+    let evd = view(a).self_adjoint_eigen(Side::Lower).ok()?;
+    let s = evd.S().column_vector();
+    let u = evd.U();
+    let values = DVector::from_fn(n, |i, _| s[i]);
+    let vectors = DMatrix::from_fn(n, n, |i, j| u[(i, j)]);
+    Some((values, vectors))
+}
+
+/// The symmetric `aᵀ b` where `b`'s columns come a block at a time from
+/// `block_of_b(columns)` (e.g. `M a` formed per block, never whole): each
+/// block is multiplied only by the columns of `a` up to its own (the
+/// upper part and the diagonal block), then mirrored with each diagonal
+/// block symmetrised — half the flops of the whole product. For `aᵀ b`
+/// that is symmetric by construction (a Gram matrix `aᵀ M a`).
+pub(super) fn symmetric_tr_mul_by_blocks(
+    a: &DMatrix<f64>,
+    block_of_b: &mut dyn FnMut(std::ops::Range<usize>) -> DMatrix<f64>,
+    par: Par,
+) -> DMatrix<f64> {
+    const BLOCK: usize = 64;
+    let (n, m) = a.shape();
+    let mut out = DMatrix::<f64>::zeros(m, m);
+    let mut j0 = 0;
+    while j0 < m {
+        let cols = BLOCK.min(m - j0);
+        let b = block_of_b(j0..j0 + cols);
+        assert_eq!(
+            b.shape(),
+            (n, cols),
+            "symmetric_tr_mul_by_blocks: block shape"
+        );
+        let lead = j0 + cols;
+        matmul(
+            MatMut::from_column_major_slice_with_stride_mut(
+                &mut out.as_mut_slice()[j0 * m..],
+                lead,
+                cols,
+                m,
+            ),
+            Accum::Replace,
+            MatRef::from_column_major_slice(&a.as_slice()[..n * lead], n, lead).transpose(),
+            view(&b),
+            1.0,
+            par,
+        );
+        j0 += cols;
+    }
+    for j in 0..m {
+        for i in 0..j {
+            let g = if i / BLOCK == j / BLOCK {
+                0.5 * (out[(i, j)] + out[(j, i)])
+            } else {
+                out[(i, j)]
+            };
+            out[(i, j)] = g;
+            out[(j, i)] = g;
+        }
+    }
+    out
 }
 
 /// `aᵀ b`.
@@ -186,6 +256,41 @@ mod tests {
         add_half_tr_mul(&mut half, -2.0, &a, 3, &b, 20, 10);
         let reference = -2.0 * a.rows(3, 10).transpose() * b.rows(20, 10);
         assert!((half - reference).abs().max() < 1e-12);
+    }
+
+    /// faer's eigen-decomposition reconstructs the matrix, in ascending
+    /// order, with orthonormal vectors.
+    #[test]
+    fn the_symmetric_eigen_decomposition_reconstructs_the_matrix() {
+        let b = DMatrix::<f64>::from_fn(9, 6, |i, j| (((i * 5 + j * 3) % 7) as f64) - 2.5);
+        let a = &b * b.transpose(); // rank 6 of 9: three zero eigenvalues
+        let (values, vectors) = symmetric_eigen(&a).unwrap();
+        for w in values.as_slice().windows(2) {
+            assert!(w[0] <= w[1]);
+        }
+        let back = &vectors * DMatrix::from_diagonal(&values) * vectors.transpose();
+        assert!((back - &a).abs().max() < 1e-10 * a.abs().max());
+        let eye = vectors.transpose() * &vectors;
+        assert!((eye - DMatrix::<f64>::identity(9, 9)).abs().max() < 1e-12);
+    }
+
+    /// The blocked symmetric product equals the plain one, across several
+    /// column blocks and a ragged last block.
+    #[test]
+    fn the_blocked_symmetric_product_equals_the_plain_one() {
+        let a = DMatrix::<f64>::from_fn(50, 150, |i, j| (((i * 7 + j * 3) % 11) as f64) - 5.0);
+        let weight =
+            DMatrix::<f64>::from_fn(
+                50,
+                50,
+                |i, j| if i == j { 1.0 + (i % 3) as f64 } else { 0.0 },
+            );
+        let wa = &weight * &a;
+        let got =
+            symmetric_tr_mul_by_blocks(&a, &mut |cols| wa.columns_range(cols).into_owned(), par(2));
+        let reference = a.transpose() * &wa;
+        assert!((&got - &reference).abs().max() < 1e-9 * reference.abs().max());
+        assert_eq!(got, got.transpose());
     }
 
     /// The in-place product equals the plain one, across several row

@@ -25,6 +25,8 @@ pub enum ReducedError {
     BasisRankLost,
     #[error("singular Cholesky factor of the basis")]
     SingularBasisFactor,
+    #[error("the eigen-decomposition of the {what} did not converge")]
+    EigenNotConverged { what: &'static str },
     #[error("the {task} thread panicked")]
     ThreadPanicked { task: &'static str },
     #[error("solid pressure unknown {unknown} has no positive mass (1/λ = 0?)")]

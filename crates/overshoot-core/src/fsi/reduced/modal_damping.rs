@@ -28,9 +28,10 @@
 //! by the band's splitting error, measured at 0.06 % RMS of the camera
 //! trace on the porcine box (tolerance 0.5; docs/fits.md).
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 
 use super::super::error::FsiError;
+use super::dense;
 use super::error::ReducedError;
 use super::kernels::matvec;
 use super::project::ReducedOperators;
@@ -66,12 +67,15 @@ impl ModalStepSolve {
             .solve_lower_triangular(&x.transpose())
             .ok_or(ReducedError::StepMatrixIndefinite { level_pa_s: 0.0 })?;
         c = 0.5 * (&c + c.transpose());
-        let eig = SymmetricEigen::new(c);
+        let (eigenvalues, eigenvectors) =
+            dense::symmetric_eigen(&c).ok_or(ReducedError::EigenNotConverged {
+                what: "damping pencil",
+            })?;
         let t = l
             .transpose()
-            .solve_upper_triangular(&eig.eigenvectors)
+            .solve_upper_triangular(&eigenvectors)
             .ok_or(ReducedError::StepMatrixIndefinite { level_pa_s: 0.0 })?;
-        let lambda = eig.eigenvalues.map(|x| x.max(0.0));
+        let lambda = eigenvalues.map(|x| x.max(0.0));
         Ok(Self {
             t_transposed: t.transpose(),
             t,

@@ -62,7 +62,7 @@
 
 use std::time::Instant;
 
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, DVector};
 
 use crate::fem::space::P2Space;
 use crate::mesh::TriMesh;
@@ -74,6 +74,7 @@ use super::super::output::{FsiOutput, NoControl, RunControl, RunStats};
 use super::super::params::{FsiParams, Material, RegionPrestress};
 use super::super::rotation::RotationProfile;
 use super::super::solver::FsiSolver;
+use super::dense;
 use super::error::ReducedError;
 use super::parallel::map_indexed;
 use super::project::{ReducedOperators, project_stiffness};
@@ -188,6 +189,15 @@ pub struct ParametricBuild {
     pub pilot_s: f64,
     pub krylov_s: f64,
     pub basis_s: f64,
+    /// Within `basis_s`: the divergence projection of the Krylov vectors,
+    /// their M-orthonormalisation, the projection of the operators, and
+    /// the two stiffness slopes (assembly and projection), s.
+    pub basis_divergence_s: f64,
+    pub basis_orthonormal_s: f64,
+    pub basis_project_s: f64,
+    pub basis_slopes_s: f64,
+    /// Krylov vectors before the orthonormalisation dropped the dependent ones.
+    pub raw_vectors: usize,
     pub training_s: f64,
     pub total_s: f64,
 }
@@ -203,6 +213,17 @@ pub struct ParametricModel {
     k_per_pretension: DMatrix<f64>,
     bounds: ParameterBox,
     pub build: ParametricBuild,
+}
+
+/// [`with_zonules`] for the tests.
+#[cfg(test)]
+pub(super) fn with_zonules_for_tests(
+    params: &FsiParams,
+    zonules: &[String],
+    e_pa: f64,
+    s_pa: f64,
+) -> FsiParams {
+    with_zonules(params, zonules, e_pa, s_pa)
 }
 
 /// `params` with the zonule regions' modulus and pretension set.
@@ -356,6 +377,12 @@ impl ParametricModel {
             ReducedSolver::from_vectors(full, reference.clone(), &base_opts, krylov, clock)?;
         // the fast model makes no field frames: its vertex rows and solid
         // pressures go before the slopes' assemblies (the build's peak memory)
+        let times = first.build_times();
+        build.basis_divergence_s = times.divergence_s;
+        build.basis_orthonormal_s = times.orthonormal_s;
+        build.basis_project_s = times.project_s;
+        build.raw_vectors = times.raw_vectors;
+        let t_slopes = Instant::now();
         let r1 = first.dimension();
         first.vertex_rows = DMatrix::zeros(0, r1);
         first.vertex_pressure = DMatrix::zeros(0, r1);
@@ -368,20 +395,29 @@ impl ParametricModel {
             2.0 * e_ref
         };
         let s_other = if s_hi > s_ref { s_hi } else { s_ref + 1e3 };
-        let stiffness_at = |e: f64, s: f64| -> Result<DMatrix<f64>, FsiError> {
+        // the slopes from the zonule regions' stiffness alone (the rest of
+        // K does not move with E_z or s): three small assemblies, one
+        // after the other (a full assembly's triplet lists of every
+        // operator were ≈ 340 MiB on the porcine coarse mesh)
+        let zonule_regions: Vec<usize> = zonules
+            .iter()
+            .filter_map(|name| mesh.region_index(name))
+            .collect();
+        let zonule_stiffness_at = |e: f64, s: f64| -> Result<DMatrix<f64>, FsiError> {
             let p = with_zonules(params, zonules, e, s);
-            let ops = Operators::assemble_solid_stiffness(mesh, &p, P2Space::new(mesh))?;
+            let ops = Operators::assemble_region_stiffness(
+                mesh,
+                &p,
+                P2Space::new(mesh),
+                &zonule_regions,
+            )?;
             Ok(project_stiffness(&ops, &vt)?.k)
         };
-        // one after the other, each only the solids' stiffness: a full
-        // assembly's triplet lists of every operator were ≈ 340 MiB on the
-        // porcine coarse mesh, and two at once beside the first-stage basis
-        // made the build's peak memory (bench fit: 1.27 GiB before)
-        let at_e_other = stiffness_at(e_other, s_ref);
-        let at_s_other = stiffness_at(e_ref, s_other);
-        let k_e = (at_e_other? - &first.ops.k) / (e_other - e_ref);
-        let k_s = (at_s_other? - &first.ops.k) / (s_other - s_ref);
+        let at_ref = zonule_stiffness_at(e_ref, s_ref)?;
+        let k_e = (zonule_stiffness_at(e_other, s_ref)? - &at_ref) / (e_other - e_ref);
+        let k_s = (zonule_stiffness_at(e_ref, s_other)? - &at_ref) / (s_other - s_ref);
         drop(vt);
+        build.basis_slopes_s = t_slopes.elapsed().as_secs_f64();
         build.first_stage_dimension = first.dimension();
         build.basis_s = clock.elapsed().as_secs_f64() - build.pilot_s - build.krylov_s;
         control.progress(moduli.len() as f64 / (moduli.len() + 2) as f64, 0.0);
@@ -697,16 +733,22 @@ fn pod_directions(
         if !(norm2 > 0.0) {
             continue;
         }
+        // each set scaled to unit Frobenius norm
+        let scale = norm2.sqrt().recip();
         let mut x = DMatrix::<f64>::zeros(r, set.len());
         for (j, s) in set.iter().enumerate() {
-            x.column_mut(j).copy_from(s);
+            x.column_mut(j).copy_from(&(s * scale));
         }
-        gram += (&x * x.transpose()) / norm2;
+        dense::add_mul_tr(&mut gram, &x, &x);
     }
-    let eig = SymmetricEigen::new(gram);
+    let gram = 0.5 * (&gram + gram.transpose());
+    let (eigenvalues, eigenvectors) =
+        dense::symmetric_eigen(&gram).ok_or(ReducedError::EigenNotConverged {
+            what: "snapshots' correlation matrix",
+        })?;
     let mut order: Vec<usize> = (0..r).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
-    let total: f64 = eig.eigenvalues.iter().map(|l| l.max(0.0)).sum();
+    order.sort_by(|&i, &j| eigenvalues[j].total_cmp(&eigenvalues[i]));
+    let total: f64 = eigenvalues.iter().map(|l| l.max(0.0)).sum();
     if !(total > 0.0) {
         return Err(ReducedError::StillSnapshots.into());
     }
@@ -716,18 +758,18 @@ fn pod_directions(
         if left / total <= tolerance {
             break;
         }
-        left -= eig.eigenvalues[i].max(0.0);
+        left -= eigenvalues[i].max(0.0);
         kept += 1;
     }
     // the directions with energy (a zero-energy direction carries nothing)
     let useful = order
         .iter()
-        .take_while(|&&i| eig.eigenvalues[i] > total * 1e-300)
+        .take_while(|&&i| eigenvalues[i] > total * 1e-300)
         .count()
         .max(kept);
     let mut w = DMatrix::<f64>::zeros(r, useful);
     for (c, &i) in order.iter().take(useful).enumerate() {
-        w.column_mut(c).copy_from(&eig.eigenvectors.column(i));
+        w.column_mut(c).copy_from(&eigenvectors.column(i));
     }
     Ok((w, kept))
 }

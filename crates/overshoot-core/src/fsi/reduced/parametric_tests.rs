@@ -284,3 +284,55 @@ fn the_solid_stiffness_assembly_is_the_full_ones_solid_part() {
         assert_eq!(full.div.val[a], part.div.val[b], "row {q}");
     }
 }
+
+/// The zonule-only assembly of the slopes: two of them at different
+/// zonular moduli (and pretensions) differ as the whole solid stiffness
+/// does — stiffness and condensed volumetric part — while holding only the
+/// zonules' elements and pressure unknowns.
+#[test]
+fn the_zonule_assemblies_differ_as_the_whole_stiffness_does() {
+    use super::project::project_stiffness;
+    use crate::fem::space::P2Space;
+    use crate::fsi::operators::Operators;
+    use nalgebra::DMatrix;
+    let (mesh, params) = damped_toy_eye();
+    let zonules = vec!["zonules".to_string()];
+    let regions = vec![mesh.region_index("zonules").unwrap()];
+    let n2 = 2 * Operators::assemble(&mesh, &params, P2Space::new(&mesh))
+        .unwrap()
+        .n_v;
+    // a few smooth, fixed test directions as the basis rows
+    let vt = DMatrix::<f64>::from_fn(3, n2, |j, i| ((i * (j + 3)) as f64 * 0.013).sin());
+    let whole = |e: f64, s: f64| {
+        let p = super::parametric::with_zonules_for_tests(&params, &zonules, e, s);
+        let ops = Operators::assemble_solid_stiffness(&mesh, &p, P2Space::new(&mesh)).unwrap();
+        project_stiffness(&ops, &vt).unwrap().k
+    };
+    let zonule = |e: f64, s: f64| {
+        let p = super::parametric::with_zonules_for_tests(&params, &zonules, e, s);
+        let ops =
+            Operators::assemble_region_stiffness(&mesh, &p, P2Space::new(&mesh), &regions).unwrap();
+        let solid_dofs = ops.p_solid.iter().filter(|&&b| b).count();
+        (project_stiffness(&ops, &vt).unwrap().k, solid_dofs)
+    };
+    let (z0, n_zonule_p) = zonule(200e3, 1e3);
+    let (z1, _) = zonule(800e3, 1e3);
+    let (z2, _) = zonule(200e3, 9e3);
+    let w0 = whole(200e3, 1e3);
+    let full_ops = Operators::assemble(&mesh, &params, P2Space::new(&mesh)).unwrap();
+    let n_solid_p = full_ops.p_solid.iter().filter(|&&b| b).count();
+    assert!(
+        0 < n_zonule_p && n_zonule_p < n_solid_p,
+        "{n_zonule_p} of {n_solid_p}"
+    );
+    for (z, w) in [(&z1, whole(800e3, 1e3)), (&z2, whole(200e3, 9e3))] {
+        let dz = z - &z0;
+        let dw = w - &w0;
+        let scale = dw.abs().max();
+        assert!(scale > 0.0);
+        assert!(
+            (&dz - &dw).abs().max() < 1e-9 * scale,
+            "zonule difference {dz} against the whole {dw}"
+        );
+    }
+}

@@ -122,21 +122,28 @@ pub(super) fn project_stiffness(
             }
         }
     }
-    let mut ys = DMatrix::<f64>::zeros(n_p, r);
-    let mut zs = DMatrix::<f64>::zeros(n_p, r);
+    // K_vol = (B_s V)ᵀ P_s⁻¹ (B_s V) on the solid unknowns only
+    let pressure = PressureMassSolver::new(&ops.pmass, &ops.p_solid)?;
+    let n_s = pressure.index.len();
+    let mut ys = DMatrix::<f64>::zeros(n_s, r);
+    let mut zs = DMatrix::<f64>::zeros(n_s, r);
     for j in 0..r {
-        let y: Vec<f64> = (0..n_p)
-            .map(|q| if ops.p_solid[q] { bv[(q, j)] } else { 0.0 })
-            .collect();
-        let z = solve_pressure_mass(&ops.pmass, &ops.p_solid, &y)?;
+        let y: Vec<f64> = pressure.index.iter().map(|&q| bv[(q, j)]).collect();
+        let z = pressure.solve(&y)?;
         ys.column_mut(j).copy_from_slice(&y);
         zs.column_mut(j).copy_from_slice(&z);
     }
     let kvol = dense::tr_mul(&ys, &zs);
     k += 0.5 * (&kvol + kvol.transpose());
+    let mut solid_pressure = DMatrix::<f64>::zeros(n_p, r);
+    for j in 0..r {
+        for (k, &q) in pressure.index.iter().enumerate() {
+            solid_pressure[(q, j)] = -zs[(k, j)];
+        }
+    }
     Ok(StiffnessPart {
         k,
-        solid_pressure: -zs,
+        solid_pressure,
         fluid_divergence_rel: fluid_div,
     })
 }
@@ -217,58 +224,91 @@ impl ReducedOperators {
     }
 }
 
-/// Solves `P_s z = y` on the solid pressure unknowns (`P_s` the pressure
-/// mass weighted by 1/λ: symmetric positive definite there) by
+/// `P_s z = y` on the solid pressure unknowns (`P_s` the pressure mass
+/// weighted by 1/λ: symmetric positive definite there), by
 /// Jacobi-preconditioned conjugate gradients to a relative residual of
-/// 1e-13 (a mass matrix: a few dozen iterations).
-fn solve_pressure_mass(p: &CsrMatrix, solid: &[bool], y: &[f64]) -> Result<Vec<f64>, FsiError> {
-    let n = y.len();
-    let diag: Vec<f64> = (0..n)
-        .map(|i| if solid[i] { p.get(i, i) } else { 0.0 })
-        .collect();
-    if let Some(i) = (0..n).find(|&i| solid[i] && !(diag[i] > 0.0)) {
-        return Err(ReducedError::NoSolidPressureMass { unknown: i }.into());
-    }
-    let apply = |x: &[f64], out: &mut [f64]| {
-        p.mul_vec(x, out);
-        for i in 0..n {
-            if !solid[i] {
-                out[i] = 0.0;
+/// 1e-13 (a mass matrix: a few dozen iterations). Set up once for all
+/// the basis vectors: the solid rows compacted (each solid region's
+/// pressure group couples only to itself), their diagonal read once — per
+/// vector, on the full pressure layout with a diagonal search each time,
+/// this was most of the fast model's slope projections.
+struct PressureMassSolver {
+    /// The solid unknowns, in order.
+    index: Vec<usize>,
+    /// `P_s` on them (compact numbering).
+    sub: CsrMatrix,
+    diag: Vec<f64>,
+}
+
+impl PressureMassSolver {
+    fn new(p: &CsrMatrix, solid: &[bool]) -> Result<Self, FsiError> {
+        let index: Vec<usize> = (0..solid.len()).filter(|&i| solid[i]).collect();
+        let mut compact = vec![usize::MAX; solid.len()];
+        for (k, &i) in index.iter().enumerate() {
+            compact[i] = k;
+        }
+        let mut sub = CsrMatrix {
+            nrows: index.len(),
+            ncols: index.len(),
+            row_ptr: Vec::with_capacity(index.len() + 1),
+            col: Vec::new(),
+            val: Vec::new(),
+        };
+        sub.row_ptr.push(0);
+        let mut diag = vec![0.0; index.len()];
+        for (k, &i) in index.iter().enumerate() {
+            for e in p.row_ptr[i]..p.row_ptr[i + 1] {
+                let c = compact[p.col[e]];
+                if c == usize::MAX {
+                    continue; // (a fluid column: none in a solid's row)
+                }
+                if c == k {
+                    diag[k] += p.val[e];
+                }
+                sub.col.push(c);
+                sub.val.push(p.val[e]);
             }
+            sub.row_ptr.push(sub.col.len());
         }
-    };
-    let precond = |r: &[f64]| -> Vec<f64> {
-        (0..n)
-            .map(|i| if solid[i] { r[i] / diag[i] } else { 0.0 })
-            .collect()
-    };
-    let mut x = vec![0.0; n];
-    let mut r: Vec<f64> = y.to_vec();
-    let norm_y = dot(y, y).sqrt();
-    if norm_y == 0.0 {
-        return Ok(x);
+        if let Some(k) = (0..index.len()).find(|&k| !(diag[k] > 0.0)) {
+            return Err(ReducedError::NoSolidPressureMass { unknown: index[k] }.into());
+        }
+        Ok(Self { index, sub, diag })
     }
-    let mut z = precond(&r);
-    let mut d = z.clone();
-    let mut rz = dot(&r, &z);
-    let mut ad = vec![0.0; n];
-    for _ in 0..500 {
-        apply(&d, &mut ad);
-        let alpha = rz / dot(&d, &ad);
-        for i in 0..n {
-            x[i] += alpha * d[i];
-            r[i] -= alpha * ad[i];
-        }
-        if dot(&r, &r).sqrt() <= 1e-13 * norm_y {
+
+    /// `z` (compact, on [`Self::index`]) for the compact right-hand side `y`.
+    fn solve(&self, y: &[f64]) -> Result<Vec<f64>, FsiError> {
+        let n = y.len();
+        let mut x = vec![0.0; n];
+        let norm_y = dot(y, y).sqrt();
+        if norm_y == 0.0 {
             return Ok(x);
         }
-        z = precond(&r);
-        let rz1 = dot(&r, &z);
-        let beta = rz1 / rz;
-        rz = rz1;
-        for i in 0..n {
-            d[i] = z[i] + beta * d[i];
+        let precond =
+            |r: &[f64]| -> Vec<f64> { r.iter().zip(&self.diag).map(|(r, d)| r / d).collect() };
+        let mut r: Vec<f64> = y.to_vec();
+        let mut z = precond(&r);
+        let mut d = z.clone();
+        let mut rz = dot(&r, &z);
+        let mut ad = vec![0.0; n];
+        for _ in 0..500 {
+            self.sub.mul_vec(&d, &mut ad);
+            let alpha = rz / dot(&d, &ad);
+            for i in 0..n {
+                x[i] += alpha * d[i];
+                r[i] -= alpha * ad[i];
+            }
+            if dot(&r, &r).sqrt() <= 1e-13 * norm_y {
+                return Ok(x);
+            }
+            z = precond(&r);
+            let rz1 = dot(&r, &z);
+            let beta = rz1 / rz;
+            rz = rz1;
+            for i in 0..n {
+                d[i] = z[i] + beta * d[i];
+            }
         }
+        Err(ReducedError::PressureMassSolve { iterations: 500 }.into())
     }
-    Err(ReducedError::PressureMassSolve { iterations: 500 }.into())
 }
