@@ -17,8 +17,19 @@
 //!
 //! `cargo test --release -p overshoot-core --test fit_full_chain -- --ignored --nocapture`
 //!
-//! Status (2026-12-21, session 17): **fails its coverage assertions**, so
+//! Status (2026-12-21, session 18): **fails its coverage assertions**, so
 //! it is kept out of CI (`scripts/check.sh`).
+//! - Rerun with the mapping's convergence counted in profile-based scales
+//!   (`space_mapping::shift_scales`): every mapping converged in 2 full
+//!   runs, coverage unchanged (E 15/20, C_min 17/20; the fast fits 16/20,
+//!   18/20).
+//! - `the_detectors_error_against_white_noise_of_its_size` (below) fits
+//!   the same recordings with the unbiased Δx plus white noise of the
+//!   detector's RMS error (E 18/20, C_min 20/20) or plus the detector's
+//!   own errors shuffled in time (19/20, 20/20) against the detector's Δx
+//!   (17/20, 18/20): the error model carries the detector's understated σ
+//!   correctly; the order of its errors along the trajectory is what is
+//!   left (E's errors 1.28 standard errors RMS against 0.98 shuffled).
 //! - 20 independent truths: the modulus within 0.50 % everywhere, E
 //!   covered 15/20, C_min 17/20 (before the space mapping 16/20, 18/20).
 //!   The E misses are at the high moduli (200–405 kPa: errors 0.20–0.50 %
