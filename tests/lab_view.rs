@@ -251,6 +251,9 @@ fn fit_runs_shows_its_table_and_cancels() {
     // Export writes the CLI's files; Apply writes the value into the scene.
     let dir = common::recording::temp_dir("fit-export");
     harness.state().lab().fit.export(&dir).expect("export");
+    // the plot too, as the CLI writes it (one set of files, fit::outputs)
+    let png = std::fs::read(dir.join("fit.png")).expect("fit.png");
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "fit.png is a PNG");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("fit.json")).unwrap()).unwrap();
     assert!(
@@ -338,6 +341,17 @@ fn diagnose_shows_a_verdict_and_cancels() {
         .unwrap_or_else(|| panic!("{:?}", lab.diagnose.error()));
     assert!(!d.verdict.effect.is_empty());
     assert!(!d.where_.is_empty());
+    // Export writes the CLI's report set (diagnosis::report_md)
+    let dir = common::recording::temp_dir("diagnose-export");
+    let report = lab.diagnose.export(&dir).expect("export");
+    let text = std::fs::read_to_string(&report).expect("report.md");
+    assert!(text.contains("**Verdict: `"), "{text}");
+    for plot in ["traces.png", "where.png"] {
+        let png = std::fs::read(dir.join(plot)).expect(plot);
+        assert_eq!(&png[..4], b"\x89PNG", "{plot}");
+    }
+    assert!(dir.join("diagnosis.json").exists());
+    std::fs::remove_dir_all(&dir).ok();
     harness.run_steps(2);
     harness.get_by_label_contains("Verdict:");
 }

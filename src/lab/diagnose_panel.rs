@@ -19,14 +19,15 @@ use crate::numbers::{self, fixed, interval, sci, with_unit};
 use crate::worker::{JobOutcome, JobProgress, JobSlot};
 use egui::Color32;
 use egui_plot::{Bar, BarChart, Legend, Plot};
-use overshoot_core::atomic_io::write_atomic;
+use overshoot_core::atomic_io::write_named_set_atomic;
+use overshoot_core::diagnosis::report_md::diagnosis_files;
 use overshoot_core::diagnosis::{Candidate, Diagnosis, DiagnosisRequest, diagnose_with};
 use overshoot_core::fit::ParamSpec;
 use overshoot_core::fit::scene_fit::RecordedTarget;
 use overshoot_core::model::{FastModel, ForwardOverrides};
 use overshoot_core::scene::Scene;
 use overshoot_core::scene::keys::set_si_all;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 const NO_CONFIDENCE: &str = "no BIC weight: no hypothesis was fitted";
@@ -55,6 +56,8 @@ pub struct DiagnosePanel {
     result_generation: u64,
     error: Option<String>,
     pub export_dir: String,
+    /// The recording and scene the last diagnosis ran on (for the report).
+    ran_on: (String, String),
     export_message: Option<Result<String, String>>,
 }
 
@@ -73,6 +76,7 @@ impl Default for DiagnosePanel {
                 .display()
                 .to_string(),
             export_message: None,
+            ran_on: (String::new(), String::new()),
         }
     }
 }
@@ -132,6 +136,7 @@ impl DiagnosePanel {
             self.error = Some("no analysed recording: open one and let it be analysed".into());
             return;
         };
+        self.ran_on = (target.source.clone(), inputs.scene.name.clone());
         let Some(fast) = inputs.fast else {
             self.error =
                 Some("the fast model is not built (Parameters > Build the fast model)".into());
@@ -182,14 +187,16 @@ impl DiagnosePanel {
         }
     }
 
-    /// Write `diagnosis.json` into `dir`.
-    pub fn export(&self, dir: &Path) -> Result<std::path::PathBuf, String> {
-        self.result.as_ref().ok_or("no diagnosis to export")?;
+    /// Write the diagnosis's report into `dir`, the set `overshoot-cli
+    /// diagnose` writes (`report.md`, `traces.png`, `where.png`,
+    /// `diagnosis.json`; `diagnosis::report_md`); the path of `report.md`.
+    pub fn export(&self, dir: &Path) -> Result<PathBuf, String> {
+        let d = self.result.as_ref().ok_or("no diagnosis to export")?;
+        let (target, scene) = &self.ran_on;
+        let files = diagnosis_files(d, target, scene).map_err(|e| e.to_string())?;
         std::fs::create_dir_all(dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
-        let text = self.result_json()?;
-        let path = dir.join("diagnosis.json");
-        write_atomic(&path, text.as_bytes()).map_err(|e| e.to_string())?;
-        Ok(path)
+        write_named_set_atomic(dir, files).map_err(|e| e.to_string())?;
+        Ok(dir.join("report.md"))
     }
 
     pub fn ui(
@@ -406,7 +413,9 @@ impl DiagnosePanel {
         let mut export = false;
         ui.horizontal(|ui| {
             ui.add(egui::TextEdit::singleline(&mut self.export_dir).desired_width(200.0))
-                .on_hover_text("folder Export writes diagnosis.json into");
+                .on_hover_text(
+                    "folder Export writes the report into (report.md, traces.png, where.png, diagnosis.json: what overshoot-cli diagnose writes)",
+                );
             export = ui.button("Export diagnosis").clicked();
         });
         if export {

@@ -12,9 +12,8 @@
 //! interval, identifiability), correlations, χ²_red, the fitted trace over
 //! the recording; Apply writes the values into the scene (one
 //! `SetScene`, undone by Edit > Undo / Ctrl+Z), Export writes `fit.json`,
-//! `residuals.csv` and `fitted_scene.toml` as the CLI does
-//! (`fit::outputs`, one atomic set). Not yet: `fit.png` (the CLI draws it
-//! with its own plotting code).
+//! `residuals.csv`, `fitted_scene.toml` and `fit.png`, the CLI's set
+//! (`fit::outputs::fit_files`, one atomic set).
 //!
 //! A features fit (`fit::feature_fit::fit_features`, as `overshoot-cli fit
 //! --target features.json`) runs on the same job with the same progress
@@ -32,7 +31,7 @@ use super::{features_fit, fit_report};
 use crate::command::Command;
 use crate::numbers::{fixed, sci, with_unit};
 use crate::worker::{JobOutcome, JobProgress, JobSlot};
-use overshoot_core::atomic_io::write_all_atomic;
+use overshoot_core::atomic_io::write_named_set_atomic;
 use overshoot_core::fit::feature_fit::{
     FeatureFitRequest, FeatureFitResult, fit_features, fit_features_with,
 };
@@ -40,7 +39,7 @@ use overshoot_core::fit::outputs;
 use overshoot_core::fit::scene_fit::{
     EngineChoice, RecordedTarget, SceneFitRequest, SceneFitResult, fit_scene_with,
 };
-use overshoot_core::fit::scene_model::{BASELINE_KEY, Engine, STOP_OFFSET_KEY};
+use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
 use overshoot_core::fit::{FitOptions, ParamSpec};
 use overshoot_core::fsi::reduced::parametric::ParametricOptions;
 use overshoot_core::model::{FastModel, ForwardOverrides};
@@ -378,11 +377,7 @@ impl FitPanel {
         self.spawn(ctx, move |job| {
             let result = match fast {
                 Some(fast) => {
-                    let choice = EngineChoice {
-                        fast_build: Some(fast.parametric().build.clone()),
-                        engine: Engine::Fast(fast),
-                        full_model_reason: None,
-                    };
+                    let choice = EngineChoice::on_fast_model(fast);
                     job.report(0.0, "features fit on the fast model");
                     job.with_progress(0.0, 1.0, |p| fit_features_with(&request, choice, p))
                 }
@@ -430,11 +425,7 @@ impl FitPanel {
             fast_options: ParametricOptions::default(),
         };
         self.spawn(ctx, move |job| {
-            let choice = EngineChoice {
-                fast_build: Some(fast.parametric().build.clone()),
-                engine: Engine::Fast(fast),
-                full_model_reason: None,
-            };
+            let choice = EngineChoice::on_fast_model(fast);
             job.report(0.0, "fitting on the fast model");
             job.with_progress(0.0, 1.0, |p| fit_scene_with(&request, choice, p))
                 .map(|r| FitOutcome::Trace(Box::new(r)))
@@ -459,21 +450,17 @@ impl FitPanel {
         }
     }
 
-    /// Write fit.json, residuals.csv and fitted_scene.toml into `dir`.
+    /// Write the fit's files into `dir`, the set `overshoot-cli fit` writes
+    /// (`fit.json`, `residuals.csv`, `fitted_scene.toml`, and `fit.png` for
+    /// a trace fit; `fit::outputs`).
     pub fn export(&self, dir: &Path) -> Result<Vec<PathBuf>, String> {
-        let (residuals, scene) = match self.result.as_ref().ok_or("no fit result to export")? {
-            FitOutcome::Trace(r) => (outputs::residuals_csv(r), &r.fitted_scene),
-            FitOutcome::Features(r) => (outputs::feature_residuals_csv(r), &r.fitted_scene),
-        };
+        let files = match self.result.as_ref().ok_or("no fit result to export")? {
+            FitOutcome::Trace(r) => outputs::fit_files(r),
+            FitOutcome::Features(r) => outputs::feature_fit_files(r),
+        }
+        .map_err(|e| e.to_string())?;
         std::fs::create_dir_all(dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
-        let json = self.result_json()?;
-        let files = vec![
-            (dir.join("residuals.csv"), residuals.into_bytes()),
-            (dir.join("fitted_scene.toml"), scene.to_toml().into_bytes()),
-            (dir.join("fit.json"), json.into_bytes()),
-        ];
-        write_all_atomic(&files).map_err(|e| e.to_string())?;
-        Ok(files.into_iter().map(|(p, _)| p).collect())
+        write_named_set_atomic(dir, files).map_err(|e| e.to_string())
     }
 
     /// The panel. `inputs` is what Run needs; `commands` receives Apply.

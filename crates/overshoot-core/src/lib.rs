@@ -27,6 +27,7 @@ pub mod interp;
 pub mod mesh;
 pub mod model;
 pub mod optics;
+pub mod plot_png;
 pub mod progress;
 pub mod rng;
 pub mod scene;

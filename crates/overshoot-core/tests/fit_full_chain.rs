@@ -58,9 +58,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use overshoot_core::fit::scene_fit::{
-    RecordedTarget, SceneFitRequest, SceneFitResult, choose_engine, fit_scene_with,
+    EngineChoice, RecordedTarget, SceneFitRequest, SceneFitResult, choose_engine, fit_scene_with,
 };
-use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
+use overshoot_core::fit::scene_model::{BASELINE_KEY, Engine, STOP_OFFSET_KEY};
 use overshoot_core::fit::{FitOptions, FitReport, ParamSpec};
 use overshoot_core::fsi::reduced::parametric::ParametricOptions;
 use overshoot_core::model::ForwardOverrides;
@@ -202,6 +202,15 @@ fn recordings_of(
         .collect()
 }
 
+/// The fit's engine, built once, for another fit (no build record).
+fn reuse(engine: &Engine) -> EngineChoice {
+    EngineChoice {
+        engine: engine.clone(),
+        full_model_reason: None,
+        fast_build: None,
+    }
+}
+
 fn covers(report: &FitReport, key: &str, truth: f64) -> bool {
     let p = &report.params[key];
     p.ci95[0] <= truth && truth <= p.ci95[1]
@@ -280,11 +289,7 @@ fn full_chain_fits_recover_the_modulus_and_their_intervals_cover_the_truth() {
     for (k, (truth, cases)) in truths.iter().zip(&targets).enumerate() {
         for (s, target) in cases.iter().enumerate() {
             let c = Instant::now();
-            let choice = overshoot_core::fit::scene_fit::EngineChoice {
-                engine: engine.clone(),
-                full_model_reason: None,
-                fast_build: None,
-            };
+            let choice = reuse(&engine);
             let r = fit_scene_with(&request(&base, target.clone()), choice, &Progress::none())
                 .unwrap_or_else(|e| panic!("truth {k} seed {s}: {e}"));
             let e = &r.report.params[MODULUS_KEY];
@@ -422,11 +427,7 @@ fn the_fit_of_the_ideal_detectors_trace_covers_the_truth() {
     let engine = choice.engine;
     let mut ideal_covers = (false, false);
     for (name, target) in targets {
-        let choice = overshoot_core::fit::scene_fit::EngineChoice {
-            engine: engine.clone(),
-            full_model_reason: None,
-            fast_build: None,
-        };
+        let choice = reuse(&engine);
         let mut req = request(&base, target);
         if name == "detector, least squares" {
             req.options.robust = false;
@@ -638,11 +639,7 @@ fn the_detectors_error_against_white_noise_of_its_size() {
             .into_iter()
             .enumerate()
         {
-            let choice = overshoot_core::fit::scene_fit::EngineChoice {
-                engine: engine.clone(),
-                full_model_reason: None,
-                fast_build: None,
-            };
+            let choice = reuse(&engine);
             let r = fit_scene_with(&fast_request(target), choice, &Progress::none()).unwrap();
             let (e, c) = (&r.report.params[MODULUS_KEY], &r.report.params[C_MIN_KEY]);
             let ce = covers(&r.report, MODULUS_KEY, truth.modulus_pa);

@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! 0 scene, interp, progress, rng,    (data and small utilities)
-//!   atomic_io
+//!   atomic_io, plot_png
 //! 1 geometry
 //! 2 mesh
 //! 3 fem
@@ -25,6 +25,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("progress", 0),
     ("rng", 0),
     ("atomic_io", 0),
+    ("plot_png", 0),
     ("geometry", 1),
     ("mesh", 2),
     ("fem", 3),

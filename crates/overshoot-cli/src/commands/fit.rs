@@ -19,10 +19,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use overshoot_core::atomic_io::write_all_atomic;
+use overshoot_core::atomic_io::write_named_set_atomic;
 use overshoot_core::fit::feature_fit::{FeatureFitRequest, fit_features};
 use overshoot_core::fit::feature_target::FeatureTarget;
-use overshoot_core::fit::outputs::{feature_fit_json, feature_residuals_csv};
+use overshoot_core::fit::outputs::{feature_fit_files, fit_files};
 use overshoot_core::fit::scene_fit::{RecordedTarget, SceneFitRequest, fit_scene};
 use overshoot_core::fit::scene_model::{BASELINE_KEY, STOP_OFFSET_KEY};
 use overshoot_core::fit::{FitOptions, ParamSpec};
@@ -31,7 +31,6 @@ use overshoot_core::model::ForwardOverrides;
 use overshoot_core::progress::Progress;
 use overshoot_core::scene::{MeshPreset, Scene};
 
-use super::fit_plot::fit_png;
 use super::purkinje_trace::HeaderCsv;
 
 #[derive(Args)]
@@ -105,8 +104,6 @@ pub(crate) fn load_target(path: &Path, exposure_s: f64) -> Result<RecordedTarget
     Ok(read.target)
 }
 
-pub(crate) use overshoot_core::fit::outputs::{fit_json, residuals_csv};
-
 pub fn run(args: FitArgs) -> Result<()> {
     let scene = Scene::load(&args.scene)?;
     let preset: MeshPreset = args
@@ -157,19 +154,10 @@ pub fn run(args: FitArgs) -> Result<()> {
     eprintln!();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let json = fit_json(&result);
-    let text = serde_json::to_string_pretty(&json)?;
     // One set: an interruption leaves every earlier output as it was.
-    let out = |name: &str| args.out.join(name);
-    write_all_atomic(&[
-        (out("residuals.csv"), residuals_csv(&result).into_bytes()),
-        (
-            out("fitted_scene.toml"),
-            result.fitted_scene.to_toml().into_bytes(),
-        ),
-        (out("fit.png"), fit_png(&result)?),
-        (out("fit.json"), text.clone().into_bytes()),
-    ])?;
+    let files = fit_files(&result)?;
+    let text = String::from_utf8_lossy(&files.last().expect("fit.json").1).into_owned();
+    write_named_set_atomic(&args.out, files)?;
     if args.json {
         println!("{text}");
     } else {
@@ -241,19 +229,9 @@ fn run_features(
     eprintln!();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let text = serde_json::to_string_pretty(&feature_fit_json(&result))?;
-    let out = |name: &str| args.out.join(name);
-    write_all_atomic(&[
-        (
-            out("residuals.csv"),
-            feature_residuals_csv(&result).into_bytes(),
-        ),
-        (
-            out("fitted_scene.toml"),
-            result.fitted_scene.to_toml().into_bytes(),
-        ),
-        (out("fit.json"), text.clone().into_bytes()),
-    ])?;
+    let files = feature_fit_files(&result)?;
+    let text = String::from_utf8_lossy(&files.last().expect("fit.json").1).into_owned();
+    write_named_set_atomic(&args.out, files)?;
     if args.json {
         println!("{text}");
         return Ok(());

@@ -4,7 +4,6 @@ pub mod analyze_video;
 pub mod bench;
 pub mod diagnose;
 pub mod fit;
-pub mod fit_plot;
 pub mod mesh;
 pub mod optics;
 pub mod purkinje;

@@ -122,6 +122,19 @@ pub fn write_all_atomic(files: &[(PathBuf, Vec<u8>)]) -> Result<()> {
     first_error.map_or(Ok(()), Err)
 }
 
+/// [`write_all_atomic`] for a set of files named inside one folder `dir`
+/// (the report sets of `fit` and `diagnose`: [`crate::fit::outputs::fit_files`],
+/// [`crate::diagnosis::report_md::diagnosis_files`]); the paths written,
+/// in order.
+pub fn write_named_set_atomic(dir: &Path, files: Vec<(&str, Vec<u8>)>) -> Result<Vec<PathBuf>> {
+    let files: Vec<(PathBuf, Vec<u8>)> = files
+        .into_iter()
+        .map(|(name, bytes)| (dir.join(name), bytes))
+        .collect();
+    write_all_atomic(&files)?;
+    Ok(files.into_iter().map(|(path, _)| path).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

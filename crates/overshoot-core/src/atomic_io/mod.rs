@@ -29,7 +29,7 @@ pub mod dir;
 pub mod file;
 
 pub use dir::{MARKER_FILE, StagedDir};
-pub use file::{write_all_atomic, write_atomic, write_atomic_with};
+pub use file::{write_all_atomic, write_atomic, write_atomic_with, write_named_set_atomic};
 
 use std::path::PathBuf;
 use thiserror::Error;

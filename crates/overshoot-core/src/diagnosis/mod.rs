@@ -56,6 +56,7 @@ pub mod features;
 pub mod hypothesis;
 pub mod noise;
 pub mod phases;
+pub mod report_md;
 pub mod run;
 pub mod screen;
 

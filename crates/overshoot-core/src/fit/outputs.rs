@@ -65,6 +65,61 @@ fn report_json(r: &FitReport) -> Map<String, Value> {
 }
 
 /// The `fit.json` of `result`.
+/// What [`fit_files`] could not make.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error(transparent)]
+    Plot(#[from] crate::plot_png::PlotError),
+    #[error("fit.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// The files of a trace fit, by name, `fit.json` last: `residuals.csv`,
+/// `fitted_scene.toml`, `fit.png` (data, fit and weighted residuals) and
+/// `fit.json` — one set for `overshoot-cli fit --out DIR` and the app's
+/// Export, written by the caller in one atomic set
+/// ([`crate::atomic_io::write_all_atomic`]).
+pub fn fit_files(result: &SceneFitResult) -> Result<Vec<(&'static str, Vec<u8>)>, OutputError> {
+    Ok(vec![
+        ("residuals.csv", residuals_csv(result).into_bytes()),
+        (
+            "fitted_scene.toml",
+            result.fitted_scene.to_toml().into_bytes(),
+        ),
+        (
+            "fit.png",
+            crate::plot_png::traces_png(
+                &result.times_from_stop_s,
+                &result.data_mm,
+                &result.sigma_mm,
+                &[(&result.fitted_mm, [30, 90, 220])],
+            )?,
+        ),
+        (
+            "fit.json",
+            serde_json::to_string_pretty(&fit_json(result))?.into_bytes(),
+        ),
+    ])
+}
+
+/// The files of a features fit (no trace to plot): `residuals.csv`,
+/// `fitted_scene.toml` and `fit.json`.
+pub fn feature_fit_files(
+    result: &FeatureFitResult,
+) -> Result<Vec<(&'static str, Vec<u8>)>, OutputError> {
+    Ok(vec![
+        ("residuals.csv", feature_residuals_csv(result).into_bytes()),
+        (
+            "fitted_scene.toml",
+            result.fitted_scene.to_toml().into_bytes(),
+        ),
+        (
+            "fit.json",
+            serde_json::to_string_pretty(&feature_fit_json(result))?.into_bytes(),
+        ),
+    ])
+}
+
 pub fn fit_json(result: &SceneFitResult) -> Value {
     let mut m = report_json(&result.report);
     let extra = json!({

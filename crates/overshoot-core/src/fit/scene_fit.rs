@@ -175,6 +175,18 @@ pub struct EngineChoice {
     pub fast_build: Option<ParametricBuild>,
 }
 
+impl EngineChoice {
+    /// A fit on an already built fast model (the lab's, a test's), its
+    /// build record kept for the report.
+    pub fn on_fast_model(fast: std::sync::Arc<FastModel>) -> Self {
+        Self {
+            fast_build: Some(fast.parametric().build.clone()),
+            engine: Engine::Fast(fast),
+            full_model_reason: None,
+        }
+    }
+}
+
 /// The fit's parameters checked against the scene, and its target
 /// windowed: the parts of [`fit_scene`] before the model.
 fn checked_inputs(request: &SceneFitRequest) -> Result<(Vec<ParamSpec>, Target), SceneFitError> {
@@ -265,12 +277,7 @@ pub fn choose_engine_for(
         fast_options,
         &crate::fsi::NoControl,
     )?;
-    let build = fast.parametric().build.clone();
-    Ok(EngineChoice {
-        engine: Engine::Fast(std::sync::Arc::new(fast)),
-        full_model_reason: None,
-        fast_build: Some(build),
-    })
+    Ok(EngineChoice::on_fast_model(std::sync::Arc::new(fast)))
 }
 
 /// Runs the fit of `request` (see the module doc).

@@ -1,12 +1,23 @@
-//! `fit.png`: the recorded Δx (dots), the fitted trace (line) and the
-//! weighted residuals (lower panel) on the stop axis — a plain raster plot
-//! so a fit can be judged without other software. The plots are encoded in
-//! memory, so that the commands write them with their other outputs in one
-//! atomic set (`overshoot_core::atomic_io`).
+//! # Plain raster plots of the reports (`fit.png`, `traces.png`, `where.png`)
+//!
+//! Drawing only (layer 0: it knows traces and bars, not fits); the fit's
+//! and the diagnosis's report sets call it.
+//!
+//! The recorded Δx (dots), fitted traces (lines) and the weighted
+//! residuals (lower panel) on the stop axis, and bars of the diagnosis's
+//! per-phase excess — so a fit or a diagnosis can be judged without other
+//! software. The plots are encoded in memory, so that the CLI and the app
+//! write them with their other outputs in one atomic set
+//! ([`crate::atomic_io`]).
 
-use anyhow::{Context, Result};
 use image::{Rgb, RgbImage};
-use overshoot_core::fit::scene_fit::SceneFitResult;
+
+/// A plot could not be encoded.
+#[derive(Debug, thiserror::Error)]
+#[error("encoding a PNG plot: {0}")]
+pub struct PlotError(#[from] image::ImageError);
+
+type Result<T> = std::result::Result<T, PlotError>;
 
 const W: u32 = 1000;
 const H: u32 = 700;
@@ -99,16 +110,6 @@ fn frame(img: &mut RgbImage, p: &Panel) {
         p.px(0.0, p.y.1),
         Rgb([220, 220, 220]),
     );
-}
-
-/// The plot of `result`, PNG-encoded.
-pub fn fit_png(result: &SceneFitResult) -> Result<Vec<u8>> {
-    traces_png(
-        &result.times_from_stop_s,
-        &result.data_mm,
-        &result.sigma_mm,
-        &[(&result.fitted_mm, [30, 90, 220])],
-    )
 }
 
 /// Data (dots) and any number of model traces (lines, one colour each) on
@@ -211,7 +212,45 @@ pub fn bars_png(bars: &[(String, f64, bool)]) -> Result<Vec<u8>> {
 /// The image as PNG bytes.
 fn encode_png(img: &RgbImage) -> Result<Vec<u8>> {
     let mut bytes = std::io::Cursor::new(Vec::new());
-    img.write_to(&mut bytes, image::ImageFormat::Png)
-        .context("encoding a PNG plot")?;
+    img.write_to(&mut bytes, image::ImageFormat::Png)?;
     Ok(bytes.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn decoded(png: &[u8]) -> RgbImage {
+        image::load_from_memory(png).expect("a PNG").to_rgb8()
+    }
+
+    /// A trace plot with a rejected (NaN) frame and a flat model still
+    /// draws: data dots and the model line in its colour.
+    #[test]
+    fn a_trace_plot_draws_data_and_model_in_their_colours() {
+        let t: Vec<f64> = (0..50).map(|i| i as f64 * 1e-3).collect();
+        let mut data: Vec<f64> = t.iter().map(|t| (40.0 * t).sin()).collect();
+        data[7] = f64::NAN;
+        let sigma = vec![0.01; t.len()];
+        let model: Vec<f64> = t.iter().map(|t| (40.0 * t).sin() * 0.9).collect();
+        let img = decoded(&traces_png(&t, &data, &sigma, &[(&model, [230, 120, 20])]).unwrap());
+        assert_eq!((img.width(), img.height()), (W, H));
+        assert!(img.pixels().any(|p| p.0 == [230, 120, 20]), "model line");
+        let flat = vec![0.0; t.len()];
+        assert!(traces_png(&t, &flat, &sigma, &[(&flat, [1, 2, 3])]).is_ok());
+    }
+
+    /// Bars: a flagged one in red, a plain one in blue, a NaN one skipped.
+    #[test]
+    fn bars_are_coloured_by_their_flag() {
+        let bars = vec![
+            ("a".to_string(), 3.0, true),
+            ("b".to_string(), -1.0, false),
+            ("c".to_string(), f64::NAN, false),
+        ];
+        let img = decoded(&bars_png(&bars).unwrap());
+        assert!(img.pixels().any(|p| p.0 == [200, 60, 40]));
+        assert!(img.pixels().any(|p| p.0 == [90, 120, 200]));
+        assert!(decoded(&bars_png(&[]).unwrap()).width() > 0);
+    }
 }
