@@ -357,7 +357,7 @@ fn diagnose_shows_a_verdict_and_cancels() {
 }
 
 #[test]
-fn the_plots_save_as_png() {
+fn the_plots_save_as_png_and_svg() {
     let mut harness = lab_app(common::lab::tiny_settings());
     harness.run_steps(2);
     step_until(&mut harness, "the recording's analysis", |a| {
@@ -380,6 +380,22 @@ fn the_plots_save_as_png() {
         png.width(),
         png.height()
     );
+    // and as SVG: the time axis's panels with the recorded trace and band
+    let svg_path = dir.join("plots.svg");
+    harness.state_mut().lab_mut().svg_path = svg_path.display().to_string();
+    harness.run_steps(1);
+    harness.get_by_label("Save plots as SVG").click_accesskit();
+    harness.run_steps(2);
+    let message = harness.state().lab().svg_message().cloned();
+    assert!(matches!(message, Some(Ok(_))), "{message:?}");
+    let svg = std::fs::read_to_string(&svg_path).expect("an SVG");
+    assert!(svg.contains("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(
+        svg.contains("recorded Δx") && svg.contains("<polyline"),
+        "the recorded trace"
+    );
+    assert!(svg.contains("<polygon"), "its ±σ band");
+    assert!(!svg.contains("NaN"));
     std::fs::remove_dir_all(&dir).ok();
 }
 

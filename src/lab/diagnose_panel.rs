@@ -424,14 +424,6 @@ impl DiagnosePanel {
                     .map(|p| format!("wrote {}", p.display())),
             );
         }
-        match &self.export_message {
-            Some(Ok(m)) => {
-                ui.label(m);
-            }
-            Some(Err(e)) => {
-                ui.colored_label(ui.visuals().error_fg_color, format!("export: {e}"));
-            }
-            None => {}
-        }
+        super::outcome::outcome_label(ui, "export", self.export_message.as_ref());
     }
 }

@@ -634,15 +634,7 @@ impl FitPanel {
                     format!("wrote {} files to {}", files.len(), self.export_dir.trim())
                 }));
         }
-        match &self.export_message {
-            Some(Ok(m)) => {
-                ui.label(m);
-            }
-            Some(Err(e)) => {
-                ui.colored_label(ui.visuals().error_fg_color, format!("export: {e}"));
-            }
-            None => {}
-        }
+        super::outcome::outcome_label(ui, "export", self.export_message.as_ref());
     }
 }
 

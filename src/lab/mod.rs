@@ -34,7 +34,9 @@
 //!   [`fit_report`]: a fit's report table; [`features_target`] /
 //!   [`features_fit`]: the Fit panel's features target and its result.
 //! - [`guide`]: the first-run panel.
-//! - [`plot_png`]: "Save plots as PNG".
+//! - [`plot_png`]: "Save plots as PNG"; "Save plots as SVG" writes the
+//!   time axis's panels as vector graphics (`timeline::timeline_svg`,
+//!   `overshoot_core::plot_svg`).
 
 pub mod diagnose_panel;
 pub mod fast_model;
@@ -43,6 +45,7 @@ pub mod features_target;
 pub mod fit_panel;
 pub mod fit_report;
 pub mod guide;
+pub mod outcome;
 pub mod params;
 pub mod plot_png;
 pub mod recorded;
@@ -192,6 +195,9 @@ pub struct LabView {
     /// Where "Save plots as PNG" writes, and what happened last time.
     pub png_path: String,
     png_message: plot_png::ExportMessage,
+    /// Where "Save plots as SVG" writes, and what happened last time.
+    pub svg_path: String,
+    svg_message: Option<Result<String, String>>,
 }
 
 impl Default for LabView {
@@ -233,7 +239,17 @@ impl LabView {
                 .display()
                 .to_string(),
             png_message: Arc::new(Mutex::new(None)),
+            svg_path: std::env::temp_dir()
+                .join("overshoot-lab-plots.svg")
+                .display()
+                .to_string(),
+            svg_message: None,
         }
+    }
+
+    /// The outcome of the last "Save plots as SVG".
+    pub fn svg_message(&self) -> Option<&Result<String, String>> {
+        self.svg_message.as_ref()
     }
 
     /// The outcome of the last "Save plots as PNG", once written.
@@ -848,15 +864,18 @@ impl LabView {
                 .on_hover_text("the plots below as a PNG file (the path beside)")
                 .clicked();
             ui.add(egui::TextEdit::singleline(&mut self.png_path).desired_width(260.0));
-            match self.png_message() {
-                Some(Ok(m)) => {
-                    ui.label(m);
-                }
-                Some(Err(e)) => {
-                    ui.colored_label(ui.visuals().error_fg_color, format!("PNG: {e}"));
-                }
-                None => {}
-            }
+            outcome::outcome_label(ui, "PNG", self.png_message().as_ref());
+        });
+        let mut save_svg = false;
+        ui.horizontal(|ui| {
+            save_svg = ui
+                .button("Save plots as SVG")
+                .on_hover_text(
+                    "the time axis's plots (Δx ± σ, P1, residual, the phases) as vector graphics (the path beside)",
+                )
+                .clicked();
+            ui.add(egui::TextEdit::singleline(&mut self.svg_path).desired_width(260.0));
+            outcome::outcome_label(ui, "SVG", self.svg_message.as_ref());
         });
         let shades = match &self.shown {
             Some(s) => timeline::phase_shades(&s.scene, s),
@@ -870,6 +889,15 @@ impl LabView {
             shades: &shades,
             cursor_s: self.cursor_s,
         };
+        if save_svg {
+            let path = std::path::PathBuf::from(self.svg_path.trim());
+            let svg = timeline::timeline_svg(&data);
+            self.svg_message = Some(
+                overshoot_core::atomic_io::write_atomic(&path, svg.as_bytes())
+                    .map(|()| format!("wrote {}", path.display()))
+                    .map_err(|e| e.to_string()),
+            );
+        }
         let height = ui.available_height().max(160.0);
         let top = ui.cursor().min;
         let picked = timeline::plots_ui(ui, &data, height);

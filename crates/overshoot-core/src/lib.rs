@@ -28,6 +28,7 @@ pub mod mesh;
 pub mod model;
 pub mod optics;
 pub mod plot_png;
+pub mod plot_svg;
 pub mod progress;
 pub mod rng;
 pub mod scene;

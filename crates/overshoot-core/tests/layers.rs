@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! 0 scene, interp, progress, rng,    (data and small utilities)
-//!   atomic_io, plot_png
+//!   atomic_io, plot_png, plot_svg
 //! 1 geometry
 //! 2 mesh
 //! 3 fem
@@ -26,6 +26,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("rng", 0),
     ("atomic_io", 0),
     ("plot_png", 0),
+    ("plot_svg", 0),
     ("geometry", 1),
     ("mesh", 2),
     ("fem", 3),
