@@ -215,19 +215,13 @@ pub struct ParametricModel {
     pub build: ParametricBuild,
 }
 
-/// [`with_zonules`] for the tests.
-#[cfg(test)]
-pub(super) fn with_zonules_for_tests(
+/// `params` with the zonule regions' modulus and pretension set.
+pub(super) fn with_zonules(
     params: &FsiParams,
     zonules: &[String],
     e_pa: f64,
     s_pa: f64,
 ) -> FsiParams {
-    with_zonules(params, zonules, e_pa, s_pa)
-}
-
-/// `params` with the zonule regions' modulus and pretension set.
-fn with_zonules(params: &FsiParams, zonules: &[String], e_pa: f64, s_pa: f64) -> FsiParams {
     let mut p = params.clone();
     for r in &mut p.regions {
         if zonules.contains(&r.region)

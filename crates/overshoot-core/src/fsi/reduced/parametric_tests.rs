@@ -304,12 +304,12 @@ fn the_zonule_assemblies_differ_as_the_whole_stiffness_does() {
     // a few smooth, fixed test directions as the basis rows
     let vt = DMatrix::<f64>::from_fn(3, n2, |j, i| ((i * (j + 3)) as f64 * 0.013).sin());
     let whole = |e: f64, s: f64| {
-        let p = super::parametric::with_zonules_for_tests(&params, &zonules, e, s);
+        let p = super::parametric::with_zonules(&params, &zonules, e, s);
         let ops = Operators::assemble_solid_stiffness(&mesh, &p, P2Space::new(&mesh)).unwrap();
         project_stiffness(&ops, &vt).unwrap().k
     };
     let zonule = |e: f64, s: f64| {
-        let p = super::parametric::with_zonules_for_tests(&params, &zonules, e, s);
+        let p = super::parametric::with_zonules(&params, &zonules, e, s);
         let ops =
             Operators::assemble_region_stiffness(&mesh, &p, P2Space::new(&mesh), &regions).unwrap();
         let solid_dofs = ops.p_solid.iter().filter(|&&b| b).count();
