@@ -27,6 +27,7 @@ pub mod interp;
 pub mod mesh;
 pub mod model;
 pub mod optics;
+pub mod parallel;
 pub mod plot_png;
 pub mod plot_svg;
 pub mod progress;

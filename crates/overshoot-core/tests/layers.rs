@@ -24,6 +24,7 @@ const LAYERS: &[(&str, u32)] = &[
     ("interp", 0),
     ("progress", 0),
     ("rng", 0),
+    ("parallel", 0),
     ("atomic_io", 0),
     ("plot_png", 0),
     ("plot_svg", 0),

@@ -68,6 +68,10 @@ pub struct DiagnoseArgs {
     /// verdict's held-out check).
     #[arg(long, default_value_t = 20)]
     pub max_full_runs: usize,
+    /// Worker threads for the candidates' fits (default: all cores; the
+    /// result does not depend on it).
+    #[arg(long)]
+    pub threads: Option<usize>,
     /// Print diagnosis.json on stdout.
     #[arg(long)]
     pub json: bool,
@@ -112,6 +116,10 @@ pub fn run(args: DiagnoseArgs) -> Result<()> {
     request.dx_floor_um = args.dx_floor_um;
     request.full_screening = !args.no_full_screening;
     request.max_full_runs = args.max_full_runs;
+    if let Some(t) = args.threads {
+        anyhow::ensure!(t >= 1, "--threads must be at least 1");
+        request.threads = t;
+    }
     if let Some(w) = &args.window_s {
         request.window_s = Some(parse_window(w)?);
     }

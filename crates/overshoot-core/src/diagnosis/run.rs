@@ -80,6 +80,9 @@ pub struct DiagnosisRequest {
     /// screening's reference, its columns and check runs, and the held-out
     /// check of a screened verdict.
     pub max_full_runs: usize,
+    /// Worker threads for the candidates' fits (default: the machine's
+    /// available parallelism; the result is the same for any count).
+    pub threads: usize,
 }
 
 impl DiagnosisRequest {
@@ -108,6 +111,7 @@ impl DiagnosisRequest {
             dx_floor_um: DX_SYSTEMATIC_FLOOR_UM,
             full_screening: true,
             max_full_runs: 20,
+            threads: crate::parallel::default_threads(),
         }
     }
 }
@@ -852,14 +856,19 @@ pub fn diagnose_with(
     let mut ranking: Vec<(Candidate, Outcome)> = Vec::new();
     let total = tested.len() + 1;
     let mut untested = untested;
-    for (k, (t, specs)) in tested.iter().zip(&term_params).enumerate() {
+    // the candidates' fits are independent: spread over the request's
+    // threads, results in registry order (the same for any thread count)
+    let fits = crate::parallel::map_in_order(tested.len(), request.threads, &|k| {
         progress.report(
             0.15 + 0.7 * k as f64 / total as f64,
-            &format!("diagnosis: candidate {}", t.name),
+            &format!("diagnosis: candidate {}", tested[k].name),
         );
+        fit_candidate(tested[k].name, &term_params[k])
+    });
+    for (t, fitted) in tested.iter().zip(fits) {
         // a candidate whose fit fails (e.g. a start where the pattern is
         // lost) is reported, not the end of the diagnosis
-        match fit_candidate(t.name, specs) {
+        match fitted {
             Ok(c) => ranking.push(c),
             Err(e) => untested.push(Untested {
                 effect: t.name.into(),
