@@ -15,7 +15,7 @@ use crate::fem::P2Space;
 use crate::fem::test_meshes;
 use crate::fsi::params::{
     BoundaryCondition, DampingParams, FsiParams, Gravity, LensPoseParams, Material, ParamError,
-    Probe, RegionParams, RegionPrestress, TimeParams, VelocityProfile,
+    Probe, RegionGel, RegionParams, RegionPrestress, TimeParams, VelocityProfile,
 };
 use crate::fsi::rotation::{CsvQuantity, RotationProfile};
 use crate::fsi::steady_fsi::SteadyFsiControls;
@@ -219,7 +219,9 @@ fn build_mesh(ctx: &Ctx, spec: &MeshSpec) -> Result<TriMesh, CaseError> {
 
 fn material(ctx: &Ctx, name: &str, spec: &RegionSpec) -> Result<Material, CaseError> {
     Ok(match spec {
-        RegionSpec::Fluid { density, viscosity } => Material::Fluid {
+        RegionSpec::Fluid {
+            density, viscosity, ..
+        } => Material::Fluid {
             density_kg_m3: density.si(),
             viscosity_pa_s: viscosity.si(),
         },
@@ -246,6 +248,33 @@ fn material(ctx: &Ctx, name: &str, spec: &RegionSpec) -> Result<Material, CaseEr
 }
 
 /// The regions' `pretension` values (solid regions only, ≥ 0 Pa).
+/// The gel fluid regions (`shear_modulus` of a fluid region).
+fn gel(ctx: &Ctx, file: &CaseFile) -> Result<Vec<RegionGel>, CaseError> {
+    let mut out = Vec::new();
+    for (name, spec) in &file.regions {
+        if let RegionSpec::Fluid {
+            shear_modulus: Some(g),
+            ..
+        } = spec
+        {
+            let pa = g.si();
+            if !(pa >= 0.0 && pa.is_finite()) {
+                return Err(ctx.invalid(
+                    &format!("regions.{name}.shear_modulus"),
+                    format!("{pa} Pa: a shear modulus must be finite and ≥ 0"),
+                ));
+            }
+            if pa > 0.0 {
+                out.push(RegionGel {
+                    region: name.clone(),
+                    shear_modulus_pa: pa,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
 fn prestress(ctx: &Ctx, file: &CaseFile) -> Result<Vec<RegionPrestress>, CaseError> {
     let mut out = Vec::new();
     for (name, spec) in &file.regions {
@@ -439,6 +468,7 @@ fn unused_time() -> TimeParams {
 /// Builds the mesh and the parameters of `file` (parsed from `ctx.source`).
 pub(super) fn build(ctx: &Ctx, file: CaseFile) -> Result<Case, CaseError> {
     let region_prestress = prestress(ctx, &file)?;
+    let region_gel = gel(ctx, &file)?;
     let mut mesh = build_mesh(ctx, &file.mesh)?;
     let mesh_line = ctx.table_line("mesh");
     let mesh_regions = names(mesh.regions.iter().map(|r| r.name.as_str()));
@@ -716,6 +746,7 @@ pub(super) fn build(ctx: &Ctx, file: CaseFile) -> Result<Case, CaseError> {
         geometric_nonlinearity: file.physics.geometric_nonlinearity,
         linear_solver: file.physics.linear_solver,
         prestress: region_prestress,
+        gel: region_gel,
         boundary_conditions,
         probes,
         force_boundaries,

@@ -140,6 +140,10 @@ pub enum RegionSpec {
     Fluid {
         density: Quantity<Density>,
         viscosity: Quantity<Viscosity>,
+        /// Shear modulus of the fluid as a Kelvin–Voigt gel
+        /// (`fsi::terms::gel`); none (a Newtonian liquid) by default.
+        #[serde(default)]
+        shear_modulus: Option<Quantity<Pressure>>,
     },
     Solid {
         young_modulus: Quantity<Pressure>,

@@ -24,6 +24,7 @@ use super::terms::pretension::is_zonule_region;
 use super::terms::terms_from_scene;
 use crate::geometry::EyeGeometry;
 use crate::mesh::TriMesh;
+use crate::scene::FluidMaterial;
 use crate::scene::RotationParams;
 use crate::scene::Scene;
 
@@ -36,6 +37,22 @@ fn solid(m: &crate::scene::SolidMaterial) -> Material {
             poisson: m.poisson_ratio,
             density_kg_m3: m.density.si(),
         }
+    }
+}
+
+/// The humor filling a region of this (lower-cased) name, by the rule of
+/// the module doc (`*vitreous*` → vitreous; `*aqueous*`, `*petit*`,
+/// `*canal*` → aqueous), or `None` for a region that is not a humor.
+pub fn fluid_of_region<'a>(scene: &'a Scene, lower_name: &str) -> Option<&'a FluidMaterial> {
+    if lower_name.contains("vitreous") {
+        Some(&scene.fluids.vitreous)
+    } else if ["aqueous", "petit", "canal"]
+        .iter()
+        .any(|k| lower_name.contains(k))
+    {
+        Some(&scene.fluids.aqueous)
+    } else {
+        None
     }
 }
 
@@ -65,15 +82,10 @@ pub fn params_from_scene(
             solid(&mats.ciliary_body)
         } else if n.contains("sclera") {
             solid(&mats.sclera)
-        } else if n.contains("vitreous") {
+        } else if let Some(fluid) = fluid_of_region(scene, &n) {
             Material::Fluid {
-                density_kg_m3: scene.fluids.vitreous.density.si(),
-                viscosity_pa_s: scene.fluids.vitreous.viscosity.si(),
-            }
-        } else if n.contains("aqueous") || n.contains("petit") || n.contains("canal") {
-            Material::Fluid {
-                density_kg_m3: scene.fluids.aqueous.density.si(),
-                viscosity_pa_s: scene.fluids.aqueous.viscosity.si(),
+                density_kg_m3: fluid.density.si(),
+                viscosity_pa_s: fluid.viscosity.si(),
             }
         } else {
             return Err(ParamError::MissingMaterial(r.name.clone()).into());

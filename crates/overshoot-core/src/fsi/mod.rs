@@ -106,8 +106,10 @@
 //! Physics beyond the core operators is one module per term in [`terms`]
 //! (its parameters, scene keys, assembly or load contribution, energy flow
 //! and reduced-model support), iterated generically by the assembly, the
-//! step, the energy budget and the reduced model's guard. Today: gravity
-//! and pretension.
+//! step, the energy budget and the reduced model's guard. Today: gravity,
+//! pretension and a gel humor (a fluid region's Kelvin–Voigt shear
+//! stiffness, `2G ε(u)` added to `K` there: the solver integrates `u` on
+//! the fluid dofs as well).
 //!
 //! ## Pre-stressed regions (term `pretension`, scene `[zonules] pretension`)
 //!
@@ -204,6 +206,8 @@ mod svk_newton;
 pub mod terms;
 pub mod vtk;
 
+#[cfg(test)]
+mod gel_tests;
 #[cfg(test)]
 mod gravity_tests;
 #[cfg(test)]

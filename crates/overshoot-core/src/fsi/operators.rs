@@ -91,8 +91,8 @@ pub struct Operators {
     /// Unit Kelvin–Voigt operator `2 ε:ε` over damped triangles.
     pub damp: CsrMatrix,
     /// Solid shear stiffness `2G ε:ε`, plus the stiffness of the active
-    /// terms (e.g. the initial-stress stiffness of pretension,
-    /// [`super::terms`]).
+    /// terms (e.g. the initial-stress stiffness of pretension, a gel
+    /// humor's shear stiffness; [`super::terms`]).
     pub stiff: CsrMatrix,
     /// `B_(q)(i) = ∫ q div φ_i` (n_p × 2n_v).
     pub div: CsrMatrix,
@@ -344,6 +344,11 @@ impl Operators {
                 ElemMaterial::Fluid { mu, .. } => {
                     let a = local::strain_p2(&qps, mu);
                     push12(&mut ta, &idx, &a);
+                    for term in terms {
+                        if let Some(g) = term.fluid_element_stiffness(t, &qps) {
+                            push12(&mut tk, &idx, &g);
+                        }
+                    }
                 }
                 ElemMaterial::Solid {
                     shear_pa,

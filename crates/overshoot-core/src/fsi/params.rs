@@ -7,6 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use super::terms::gel::RegionGel;
 pub use super::terms::gravity::Gravity;
 pub use super::terms::pretension::RegionPrestress;
 
@@ -219,6 +220,10 @@ pub struct FsiParams {
     /// [`super::terms::pretension`]).
     #[serde(default)]
     pub prestress: Vec<RegionPrestress>,
+    /// Fluid regions filled by a gel (none by default; term
+    /// [`super::terms::gel`]).
+    #[serde(default)]
+    pub gel: Vec<RegionGel>,
     pub boundary_conditions: Vec<BoundaryCondition>,
     pub probes: Vec<Probe>,
     /// Boundaries over which the fluid force (drag, lift) is integrated.
@@ -246,6 +251,7 @@ impl Default for FsiParams {
             geometric_nonlinearity: false,
             linear_solver: LinearSolverKind::default(),
             prestress: Vec::new(),
+            gel: Vec::new(),
             boundary_conditions: Vec::new(),
             probes: Vec::new(),
             force_boundaries: Vec::new(),

@@ -121,6 +121,15 @@ impl Zonules {
 pub struct FluidMaterial {
     pub density: Quantity<Density>,
     pub viscosity: Quantity<Viscosity>,
+    /// Shear modulus of the humor as a Kelvin–Voigt gel (this tool; the
+    /// study's humors are Newtonian). 0 (default) = a Newtonian liquid;
+    /// term `gel` (`fsi::terms::gel`), effect `vitreous_gel`.
+    #[serde(default = "no_gel")]
+    pub shear_modulus: Quantity<Pressure>,
+}
+
+fn no_gel() -> Quantity<Pressure> {
+    Quantity::from_si(0.0)
 }
 
 impl FluidMaterial {
@@ -138,6 +147,13 @@ impl FluidMaterial {
             1e-6,
             1e4,
             "Pa*s",
+        );
+        v.quantity(
+            &format!("{field}.shear_modulus"),
+            &self.shear_modulus,
+            0.0,
+            1e4,
+            "Pa",
         );
     }
 }

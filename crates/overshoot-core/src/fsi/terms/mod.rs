@@ -11,7 +11,7 @@
 //!   with units and help ([`TermEntry::scene_keys`]; the CLI's
 //!   `overshoot-cli terms`, the GUI's field help and the docs list these);
 //! * what it adds to the discrete system ([`FsiTerm`]): a contribution to
-//!   the solid element stiffness at assembly, and/or a body load at each
+//!   the solid (or fluid) element stiffness at assembly, and/or a body load at each
 //!   step's θ-point;
 //! * where its energy goes in the step's budget ([`TermEnergy`]): stored in
 //!   the elastic energy (a stiffness), or an energy flow of its own, listed
@@ -21,8 +21,8 @@
 //!
 //! The solver, the assembly, the reduced model's guard, the scene mapping
 //! and the energy budget iterate over the active terms; none of them names
-//! a term. Terms here: [`gravity`] (a load) and [`pretension`] (a
-//! stiffness). The diagnosis issue's *effect terms* (`model::effects`) are
+//! a term. Terms here: [`gravity`] (a load), [`pretension`] (a solid
+//! stiffness) and [`gel`] (a fluid stiffness). The diagnosis issue's *effect terms* (`model::effects`) are
 //! scene-level: they change scene values, which reach the solver through
 //! these terms and the core operators.
 //!
@@ -33,6 +33,7 @@
 //!    neutral by default), and — if a scene sets it — its scene values.
 //! 3. One line in [`TERMS`].
 
+pub mod gel;
 pub mod gravity;
 pub mod pretension;
 
@@ -81,6 +82,12 @@ pub trait FsiTerm: Send + Sync {
     /// Stiffness added to solid element `t` at assembly (its quadrature
     /// points given), or `None`.
     fn solid_element_stiffness(&self, _t: usize, _qps: &[QuadPoint]) -> Option<ElementBlock> {
+        None
+    }
+    /// Stiffness added to fluid element `t` at assembly (a gel humor), or
+    /// `None`. The solver integrates `u = ∫ v dt` on fluid dofs too, so a
+    /// fluid stiffness acts on the humor's displacement.
+    fn fluid_element_stiffness(&self, _t: usize, _qps: &[QuadPoint]) -> Option<ElementBlock> {
         None
     }
     /// Called once after assembly, before the first step.
@@ -132,7 +139,7 @@ pub struct TermEntry {
 }
 
 /// Every term, in the order their loads are summed and their flows listed.
-pub const TERMS: &[TermEntry] = &[pretension::ENTRY, gravity::ENTRY];
+pub const TERMS: &[TermEntry] = &[pretension::ENTRY, gel::ENTRY, gravity::ENTRY];
 
 /// The registry line of `name`.
 pub fn entry(name: &str) -> Option<&'static TermEntry> {

@@ -15,6 +15,7 @@
 //! | `zonule_pretension_kpa` | `zonules.pretension` | 0 kPa | yes |
 //! | `rotation_centre_offset_mm` | `geometry.rotation_center_offset_x`, `_y` | 0 mm | no |
 //! | `vitreous_viscosity_scale` | `fluids.vitreous.viscosity` (× the base) | × 1 | no |
+//! | `vitreous_gel` | `fluids.vitreous.shear_modulus` | 0 Pa (a liquid) | no |
 //! | `lens_thickness_scale` | `geometry.lens_thickness` (× the base) | × 1 | no |
 //! | `iop_mmhg` | `pressure.iop` | the scene's | no |
 //! | `geometric_nonlinearity` | `simulation.geometric_nonlinearity = true` | off | no |
@@ -32,14 +33,17 @@
 //!   centripetal acceleration of the whole eye.
 //! * `vitreous_viscosity_scale` — the vitreous of a fresh eye is a gel
 //!   far more viscous than the liquefied one the study assumed.
+//! * `vitreous_gel` — the vitreous as a Kelvin–Voigt gel: an elastic
+//!   shear stiffness `2G ε(u)` beside its viscosity (`fsi::terms::gel`;
+//!   fresh vitreous G′ ≈ 1–10 Pa, Nickerson et al. 2008). Its own modes
+//!   lie at a few hertz, so on the recording it shows as a slow return
+//!   of the lens after the stop. A Maxwell relaxation is not modelled.
 //! * `lens_thickness_scale` — mass, mode and optics change together
 //!   (the eye is rebuilt from the geometry).
 //! * `iop_mmhg` — the initial pressure of the humors.
 //! * `geometric_nonlinearity` — St. Venant–Kirchhoff kinematics
 //!   (`fsi::nonlinear`).
 //!
-//! Not in the registry yet (the issue lists it; not implemented, so not
-//! offered): `vitreous_gel`, a viscoelastic vitreous.
 
 pub mod rotation;
 
@@ -202,6 +206,22 @@ pub const REGISTRY: &[EffectTerm] = &[
             },
             log: true,
             report_unit: "Pa*s",
+        }],
+        switch: None,
+        fast: false,
+    },
+    EffectTerm {
+        name: "vitreous_gel",
+        summary: "the vitreous as a Kelvin–Voigt gel with a shear modulus, not a Newtonian liquid",
+        params: &[TermParam {
+            key: "fluids.vitreous.shear_modulus",
+            // fresh porcine/bovine vitreous: G′ ≈ 1–10 Pa; 0 (neutral) in the box
+            range: TermRange::Absolute {
+                lo_si: 0.0,
+                hi_si: 50.0,
+            },
+            log: false,
+            report_unit: "Pa",
         }],
         switch: None,
         fast: false,
