@@ -74,4 +74,19 @@ fn a_diagnosis_is_the_same_on_one_and_two_threads() {
     }
     assert_eq!(a, b, "the diagnosis depends on the thread count");
     assert_eq!(one.ranking.len(), 2, "both candidates fitted");
+    // the bundled recording withholds nothing: no term may be named, and
+    // what a term changes is within the detector's systematic floor
+    assert_eq!(one.verdict.effect, "none", "{}", one.verdict.reason);
+    for c in &one.ranking {
+        println!(
+            "{}: effect {:.2} µm on Δx, {:.2} µm on P1",
+            c.effect, c.effect_rms_um, c.effect_p1_rms_um
+        );
+    }
+    let mapping = one.baseline_mapping.as_ref().expect("mapped by default");
+    println!(
+        "space mapping: full run {:.1} s, peak defect {:.2} µm, χ² {:.1} → {:.1}",
+        mapping.full_run_s, mapping.peak_defect_dec_um, mapping.chi2_fast, mapping.chi2_corrected
+    );
+    assert!(mapping.peak_defect_dec_um.is_finite() && mapping.peak_defect_dec_um < 5.0);
 }

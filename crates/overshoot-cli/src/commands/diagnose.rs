@@ -68,6 +68,10 @@ pub struct DiagnoseArgs {
     /// verdict's held-out check).
     #[arg(long, default_value_t = 20)]
     pub max_full_runs: usize,
+    /// Fit the candidates on the fast model as it is, without its
+    /// correction by one full FE run at the baseline (space mapping).
+    #[arg(long)]
+    pub no_space_mapping: bool,
     /// Worker threads for the candidates' fits (default: all cores; the
     /// result does not depend on it).
     #[arg(long)]
@@ -116,6 +120,7 @@ pub fn run(args: DiagnoseArgs) -> Result<()> {
     request.dx_floor_um = args.dx_floor_um;
     request.full_screening = !args.no_full_screening;
     request.max_full_runs = args.max_full_runs;
+    request.space_mapping = !args.no_space_mapping;
     if let Some(t) = args.threads {
         anyhow::ensure!(t >= 1, "--threads must be at least 1");
         request.threads = t;

@@ -12,10 +12,12 @@ use crate::fit::param::lookup_unit;
 use crate::fit::scene_fit::RecordedTarget;
 use crate::fit::scene_model::{
     BASELINE_KEY, Engine, EvaluationTimes, P1_BASELINE_KEY, STOP_OFFSET_KEY, SceneTraceModel,
+    full_motion,
 };
+use crate::fit::space_mapping::MotionDefect;
 use crate::fit::{FitOptions, FitReport, ParamSpec, Target, fit};
-use crate::model::FastModel;
 use crate::model::effects::EffectTerm;
+use crate::model::{FastModel, ForwardOverrides};
 use crate::progress::Progress;
 use crate::scene::Scene;
 use crate::scene::keys::si_unit;
@@ -172,7 +174,9 @@ pub struct Fitted {
 }
 
 /// Fits `params` (scene keys and nuisances) of `base` to `target` on the
-/// fast model.
+/// fast model, corrected by `correction` (the full model's motion defect
+/// at the baseline, `fit::space_mapping`) when given.
+#[allow(clippy::too_many_arguments)]
 pub fn fit_hypothesis(
     base: &Scene,
     fast: &Arc<FastModel>,
@@ -180,6 +184,7 @@ pub fn fit_hypothesis(
     channels: &Channels,
     exposure_s: f64,
     options: &FitOptions,
+    correction: Option<&MotionDefect>,
     progress: &Progress,
 ) -> Result<Fitted, DiagnosisError> {
     fit_hypothesis_on(
@@ -189,13 +194,29 @@ pub fn fit_hypothesis(
         channels,
         exposure_s,
         options,
+        correction,
         progress,
     )
+}
+
+/// The full model's motion minus the fast model's at `scene` (one full FE
+/// run): the output space mapping's defect the diagnosis corrects its fast
+/// model by, so that what a candidate term gains is not the fast model's
+/// own error near the baseline.
+pub fn motion_defect_at(
+    scene: &Scene,
+    fast: &FastModel,
+    overrides: &ForwardOverrides,
+) -> Result<MotionDefect, DiagnosisError> {
+    let fast_motion = fast.motion(scene)?;
+    let full = full_motion(scene, None, overrides)?;
+    Ok(MotionDefect::between(&full, &fast_motion))
 }
 
 /// As [`fit_hypothesis`] on `engine` (the full model for a held-out check
 /// of a term the fast model cannot represent: with only nuisances free,
 /// the fit reuses its one motion).
+#[allow(clippy::too_many_arguments)]
 pub fn fit_hypothesis_on(
     base: &Scene,
     engine: Engine,
@@ -203,10 +224,11 @@ pub fn fit_hypothesis_on(
     channels: &Channels,
     exposure_s: f64,
     options: &FitOptions,
+    correction: Option<&MotionDefect>,
     progress: &Progress,
 ) -> Result<Fitted, DiagnosisError> {
     let keys: Vec<String> = params.iter().map(|p| p.key.clone()).collect();
-    let model = SceneTraceModel::new(
+    let mut model = SceneTraceModel::new(
         base.clone(),
         None,
         keys,
@@ -215,6 +237,9 @@ pub fn fit_hypothesis_on(
         exposure_s,
     )?
     .with_p1(channels.p1_times_s.clone());
+    if let Some(defect) = correction {
+        model = model.with_motion_correction(defect.clone());
+    }
     let report = fit(&model, &channels.target, params, options, progress)?;
     let scene = model.scene_at(&report.x_si)?;
     let (prediction_mm, _) = model.predict(&report.x_si)?;
@@ -238,6 +263,7 @@ pub fn held_out_fit(
     engine: Engine,
     channels: &Channels,
     exposure_s: f64,
+    correction: Option<&MotionDefect>,
     progress: &Progress,
 ) -> Result<Fitted, DiagnosisError> {
     let options = FitOptions {
@@ -251,6 +277,7 @@ pub fn held_out_fit(
         channels,
         exposure_s,
         &options,
+        correction,
         progress,
     )
 }

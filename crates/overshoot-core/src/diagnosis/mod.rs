@@ -4,12 +4,16 @@
 //! ```text
 //! recording ─► baseline fit (fast model; by default E_z and C_min free,
 //!              plus the stop offset and Δx baseline nuisances)
+//!   ─► the fast model corrected by one full FE run at the baseline's
+//!      optimum (output space mapping, fit::space_mapping), the baseline
+//!      refitted on it; every fast-model hypothesis below uses it
 //!   ─► noise scale from the data (noise::noise_scale)
 //!   ─► where: the residual by phase and channel, χ² and a significance
 //!      test (phases); by feature, against a bootstrap σ (features)
 //!   ─► which: every registry term (model::effects) refitted with the
-//!      baseline's parameters, ranked by ΔBIC; the best pair when no
-//!      single term explains the data; Ljung–Box whiteness before/after
+//!      baseline's parameters (in parallel), ranked by ΔBIC; when no
+//!      single term explains the data, the best term paired with each
+//!      other one that gains; Ljung–Box whiteness before/after
 //!   ─► verdict: a term | a pair | "none" | "unexplained"
 //!   ─► how much: the gap before/after on the fitted recording and on
 //!      held-out recordings (physical values fixed, nuisances refitted)

@@ -123,6 +123,19 @@ pub fn report_md(d: &Diagnosis, target: &str, scene: &str) -> String {
         "\n{} model evaluations, {:.1} s (fast model build {:.1} s, dimension {}).\n",
         d.evaluations, d.wall_s, d.fast_build.total_s, d.fast_build.dimension
     );
+    match &d.baseline_mapping {
+        Some(m) => {
+            s += &format!(
+                "Every fast-model hypothesis was fitted on the fast model corrected by one full FE run at the baseline ({:.1} s; peak full − fast difference {:.2} µm of decentration, {:.4}° of tilt; the baseline's χ² {:.1} on the fast model, {:.1} corrected).\n",
+                m.full_run_s,
+                m.peak_defect_dec_um,
+                m.peak_defect_tilt_deg,
+                m.chi2_fast,
+                m.chi2_corrected
+            )
+        }
+        None => s += "The fast model was not corrected by the full model (`--no-space-mapping`).\n",
+    }
     if let Some(f) = &d.full_screening {
         s += &format!(
             "Full-model screening ({}): {} full FE runs, {:.1} s of the total.\n",

@@ -19,8 +19,8 @@ use crate::scene::Scene;
 use super::DiagnosisError;
 use super::features::{FeatureResidual, feature_table};
 use super::hypothesis::{
-    Channels, DX_CHANNEL, Fitted, P1_CHANNEL, ParamValue, fit_hypothesis, held_out_fit, nuisances,
-    param_values, recording_channels, term_specs,
+    Channels, DX_CHANNEL, Fitted, P1_CHANNEL, ParamValue, fit_hypothesis, held_out_fit,
+    motion_defect_at, nuisances, param_values, recording_channels, term_specs,
 };
 use super::noise::{Whiteness, ljung_box, median, noise_scale};
 
@@ -83,6 +83,11 @@ pub struct DiagnosisRequest {
     /// Worker threads for the candidates' fits (default: the machine's
     /// available parallelism; the result is the same for any count).
     pub threads: usize,
+    /// Correct the fast model by the full model at the baseline's optimum
+    /// before the candidates are fitted (output space mapping, one full FE
+    /// run; default true): without it, a term can gain ΔBIC by absorbing
+    /// the fast model's own error near the baseline.
+    pub space_mapping: bool,
 }
 
 impl DiagnosisRequest {
@@ -112,6 +117,7 @@ impl DiagnosisRequest {
             full_screening: true,
             max_full_runs: 20,
             threads: crate::parallel::default_threads(),
+            space_mapping: true,
         }
     }
 }
@@ -144,6 +150,18 @@ pub struct Candidate {
     pub within_systematic_floor: bool,
     /// The P1 channel's systematic residual (µm; 0 without P1).
     pub gap_p1_um: f64,
+    /// How much the hypothesis changes the prediction against the
+    /// baseline's: the RMS of the difference about its mean (µm), on Δx
+    /// and on P1 (0 for the baseline itself).
+    pub effect_rms_um: f64,
+    pub effect_p1_rms_um: f64,
+    /// Whether that change exceeds the chain's systematic floor on either
+    /// channel (`DiagnosisRequest::dx_floor_um`, `p1_floor_um`). A term
+    /// whose whole effect is within the detector's own systematic error
+    /// cannot be told from it, however much χ² it gains (χ² counts the
+    /// residual as white noise, and the detector's error is not): it is
+    /// not named.
+    pub effect_above_floor: bool,
     /// The study's features of the recording against this hypothesis
     /// (`features`: the "where" by feature; the baseline's is
     /// `where_features`).
@@ -158,6 +176,21 @@ pub struct Candidate {
     pub motion_s: f64,
     pub optics_s: f64,
     pub wall_s: f64,
+}
+
+/// The fast model's correction by the full model at the baseline
+/// (`DiagnosisRequest::space_mapping`).
+#[derive(Clone, Debug, Serialize)]
+pub struct BaselineMapping {
+    /// The full FE run's wall time (s).
+    pub full_run_s: f64,
+    /// The largest full − fast difference of the lens decentration (µm)
+    /// and tilt (°) at the baseline's optimum.
+    pub peak_defect_dec_um: f64,
+    pub peak_defect_tilt_deg: f64,
+    /// The baseline's χ² on the fast model and on the corrected one.
+    pub chi2_fast: f64,
+    pub chi2_corrected: f64,
 }
 
 /// A candidate the diagnosis could not test, and why.
@@ -240,6 +273,8 @@ pub struct Diagnosis {
     /// The full-model screening's runs and time (reported apart from the
     /// fast model's evaluations), when it ran.
     pub full_screening: Option<FullScreening>,
+    /// The fast model's correction at the baseline, when it ran.
+    pub baseline_mapping: Option<BaselineMapping>,
     pub evaluations: usize,
     pub wall_s: f64,
     pub traces: DiagnosisTraces,
@@ -252,6 +287,21 @@ fn key_range(p: &ParamSpec) -> KeyRange {
         hi_si: p.hi_si,
         log: p.scale == Scale::Log,
     }
+}
+
+/// RMS of `a − b` about its mean (µm; 0 for no samples).
+fn rms_about_mean_um(a: &[f64], b: &[f64]) -> f64 {
+    let d: Vec<f64> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| x - y)
+        .filter(|v| v.is_finite())
+        .collect();
+    if d.is_empty() {
+        return 0.0;
+    }
+    let mean = d.iter().sum::<f64>() / d.len() as f64;
+    1e3 * (d.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / d.len() as f64).sqrt()
 }
 
 /// The systematic part of a residual: `√max(0, ⟨r²⟩ − ⟨σ²⟩)` (µm).
@@ -283,6 +333,9 @@ struct Hypothesis<'a> {
 /// Shared context of the hypotheses of one diagnosis.
 struct Context {
     fast: Arc<FastModel>,
+    /// The fast model's correction by the full model at the baseline
+    /// (every fast-model hypothesis is fitted with it), when mapped.
+    correction: Option<crate::fit::space_mapping::MotionDefect>,
     channels: Channels,
     /// Stop-axis times, data and σ of every sample: the Δx samples
     /// (`..n_dx`, σ scaled by `s`), then the P1 samples.
@@ -413,6 +466,16 @@ impl Context {
             FEATURE_REPLICATES,
             1,
         );
+        // how much the hypothesis changes the prediction, channel by channel
+        // (RMS about the mean: the offsets are nuisances), in µm
+        let (effect_dx, effect_p1) = match baseline {
+            None => (0.0, 0.0),
+            Some((b, ..)) => (
+                rms_about_mean_um(&pred[..nd], &b.prediction_mm[..nd]),
+                rms_about_mean_um(&pred[nd..], &b.prediction_mm[nd..]),
+            ),
+        };
+        let above_floor = effect_dx > self.dx_floor_um || effect_p1 > self.p1_floor_um;
         let (delta_bic, gap_before, phases_improved) = match baseline {
             None => (0.0, gap_after, Vec::new()),
             Some((b, before, bic_b, features_before)) => {
@@ -467,6 +530,9 @@ impl Context {
             statistically_consistent: statistically,
             within_systematic_floor: within_floor,
             gap_p1_um: gap_p1,
+            effect_rms_um: effect_dx,
+            effect_p1_rms_um: effect_p1,
+            effect_above_floor: above_floor,
             evaluations: h.evaluations,
             motion_s: h.times.motion_s,
             optics_s: h.times.optics_s,
@@ -676,7 +742,8 @@ fn screen_all(
     untested: &mut Vec<Untested>,
 ) -> (Vec<Screened>, Option<FullScreening>) {
     let clock = Instant::now();
-    let reserve = 2 * request.held_out.len();
+    // the baseline's space-mapping run counts against the budget
+    let reserve = 2 * request.held_out.len() + usize::from(request.space_mapping);
     let reference = match Reference::new(input, progress) {
         Ok(r) => r,
         Err(e) => {
@@ -761,15 +828,50 @@ pub fn diagnose_with(
     let mut baseline_params = request.baseline.clone();
     baseline_params.extend(nuisances(&channels));
     let t0 = Instant::now();
-    let base_fit = fit_hypothesis(
+    let mut base_fit = fit_hypothesis(
         base,
         fast,
         &baseline_params,
         &channels,
         exposure,
         &options,
+        None,
         progress,
     )?;
+    // the fast model corrected by the full one at the baseline's optimum,
+    // and the baseline refitted on it from there
+    let mut correction = None;
+    let mut baseline_mapping = None;
+    if request.space_mapping {
+        progress.report(
+            0.12,
+            "diagnosis: full FE run at the baseline (space mapping)",
+        );
+        let c = Instant::now();
+        let defect = motion_defect_at(&base_fit.scene, fast, &request.overrides)?;
+        let full_run_s = c.elapsed().as_secs_f64();
+        let chi2_fast = base_fit.report.chi2;
+        let restart = started_at(&baseline_params, &base_fit, base);
+        base_fit = fit_hypothesis(
+            base,
+            fast,
+            &restart,
+            &channels,
+            exposure,
+            &options,
+            Some(&defect),
+            progress,
+        )?;
+        let (dec_mm, tilt_deg) = defect.peak();
+        baseline_mapping = Some(BaselineMapping {
+            full_run_s,
+            peak_defect_dec_um: 1e3 * dec_mm,
+            peak_defect_tilt_deg: tilt_deg,
+            chi2_fast,
+            chi2_corrected: base_fit.report.chi2,
+        });
+        correction = Some(defect);
+    }
     let base_wall = t0.elapsed().as_secs_f64();
     // the measured noise of Δx (the P1 σ is measured already)
     let z0: Vec<f64> = (0..n_dx)
@@ -778,6 +880,7 @@ pub fn diagnose_with(
     let s = noise_scale(&z0).unwrap_or(1.0).max(1e-3);
     let ctx = Context {
         fast: fast.clone(),
+        correction,
         sigma_eff: (0..sigma.len())
             .map(|i| if i < n_dx { sigma[i] * s } else { sigma[i] })
             .collect(),
@@ -815,7 +918,7 @@ pub fn diagnose_with(
         base_wall,
     );
     let bic_base = baseline.chi2 + baseline.n_params as f64 * ctx.n.ln();
-    // which: every tested term, then the best pair
+    // which: every tested term, then pairs with the best
     let fit_candidate =
         |name: &str, term_specs: &[ParamSpec]| -> Result<(Candidate, Outcome), DiagnosisError> {
             let mut params = request.baseline.clone();
@@ -836,6 +939,7 @@ pub fn diagnose_with(
                 &ctx.channels,
                 exposure,
                 &options,
+                ctx.correction.as_ref(),
                 progress,
             )?;
             let cand = ctx.summarise(
@@ -930,34 +1034,49 @@ pub fn diagnose_with(
         summary
     };
     ranking.sort_by(|a, b| b.0.delta_bic.total_cmp(&a.0.delta_bic));
-    let best_single_ok = ranking.first().is_some_and(|(c, _)| {
-        c.delta_bic >= request.delta_bic_threshold && c.consistent_with_noise
-    });
-    // the best pair of fast-model terms
-    let best_fast: Vec<(String, f64)> = ranking
+    let nameable = |c: &Candidate| {
+        c.delta_bic >= request.delta_bic_threshold
+            && c.consistent_with_noise
+            && c.effect_above_floor
+    };
+    let best_single_ok = ranking.first().is_some_and(|(c, _)| nameable(c));
+    // pairs: the best fast-model term with each other one that gains
+    // (a second effect can rank low alone when the first hides it), fitted
+    // in parallel
+    let fast_gains: Vec<(String, f64)> = ranking
         .iter()
         .filter(|(_, o)| o.fast)
         .map(|(c, _)| (c.effect.clone(), c.delta_bic))
-        .take(2)
         .collect();
-    if let [(a, _), (b, gain_b)] = &best_fast[..]
+    if let [(a, _), rest @ ..] = &fast_gains[..]
         && !best_single_ok
-        && *gain_b > 0.0
     {
-        let (a, b) = (a.clone(), b.clone());
-        progress.report(0.85, &format!("diagnosis: pair {a}+{b}"));
-        let mut specs = Vec::new();
-        for name in [&a, &b] {
-            let t = term(name).expect("a registry term");
-            specs.extend(term_specs(t, base)?);
+        let partners: Vec<&String> = rest
+            .iter()
+            .filter(|(_, gain)| *gain > 0.0)
+            .map(|(b, _)| b)
+            .collect();
+        let mut pairs = Vec::new();
+        for b in partners {
+            let mut specs = Vec::new();
+            for name in [a, b] {
+                let t = term(name).expect("a registry term");
+                specs.extend(term_specs(t, base)?);
+            }
+            pairs.push((format!("{a}+{b}"), specs));
         }
-        let pair = format!("{a}+{b}");
-        match fit_candidate(&pair, &specs) {
-            Ok(c) => ranking.push(c),
-            Err(e) => untested.push(Untested {
-                effect: pair,
-                reason: format!("its fit failed: {e}"),
-            }),
+        let fits = crate::parallel::map_in_order(pairs.len(), request.threads, &|k| {
+            progress.report(0.85, &format!("diagnosis: pair {}", pairs[k].0));
+            fit_candidate(&pairs[k].0, &pairs[k].1)
+        });
+        for ((pair, _), fitted) in pairs.iter().zip(fits) {
+            match fitted {
+                Ok(c) => ranking.push(c),
+                Err(e) => untested.push(Untested {
+                    effect: pair.clone(),
+                    reason: format!("its fit failed: {e}"),
+                }),
+            }
         }
         ranking.sort_by(|a, b| b.0.delta_bic.total_cmp(&a.0.delta_bic));
     }
@@ -969,10 +1088,7 @@ pub fn diagnose_with(
     let weights: Vec<f64> = bics.iter().map(|b| (-(b - best_bic) / 2.0).exp()).collect();
     let wsum: f64 = weights.iter().sum();
     let thr = request.delta_bic_threshold;
-    let named = ranking
-        .iter()
-        .enumerate()
-        .find(|(_, (c, _))| c.delta_bic >= thr && c.consistent_with_noise);
+    let named = ranking.iter().enumerate().find(|(_, (c, _))| nameable(c));
     let verdict = if let Some((i, (c, _))) = named {
         Verdict {
             effect: c.effect.clone(),
@@ -988,14 +1104,16 @@ pub fn diagnose_with(
             ),
         }
     } else if baseline.consistent_with_noise
-        && ranking.first().is_none_or(|(c, _)| c.delta_bic < thr)
+        && ranking
+            .iter()
+            .all(|(c, _)| c.delta_bic < thr || !c.effect_above_floor)
     {
         Verdict {
             effect: "none".into(),
             params: baseline.params.clone(),
             confidence: weights[0] / wsum,
             reason: format!(
-                "the baseline fit is {} (χ² {:.0} for {} samples, systematic part {:.2} µm) and no term gains ΔBIC ≥ {thr}",
+                "the baseline fit is {} (χ² {:.0} for {} samples, systematic part {:.2} µm) and no term gains ΔBIC ≥ {thr} with an effect above the chain's systematic floor",
                 consistency(&baseline),
                 baseline.chi2,
                 ctx.n,
@@ -1061,8 +1179,29 @@ pub fn diagnose_with(
             let k = c.n_dx();
             let values = &c.target.values()[..k];
             let s_eff: Vec<f64> = c.target.sigma()[..k].iter().map(|v| v * s).collect();
-            let before = held_out_fit(&base_fit.scene, engine(), &c, rec.exposure_s, progress)?;
-            let after = held_out_fit(&after_scene, engine(), &c, rec.exposure_s, progress)?;
+            // the fast model's correction holds for this eye's motion, not
+            // for one recording's: it applies to the held-out fits too
+            let correction = if after_fast {
+                ctx.correction.as_ref()
+            } else {
+                None
+            };
+            let before = held_out_fit(
+                &base_fit.scene,
+                engine(),
+                &c,
+                rec.exposure_s,
+                correction,
+                progress,
+            )?;
+            let after = held_out_fit(
+                &after_scene,
+                engine(),
+                &c,
+                rec.exposure_s,
+                correction,
+                progress,
+            )?;
             per.push([
                 gap_um(values, &before.prediction_mm[..k], &s_eff),
                 gap_um(values, &after.prediction_mm[..k], &s_eff),
@@ -1098,6 +1237,7 @@ pub fn diagnose_with(
         held_out,
         fast_build,
         full_screening,
+        baseline_mapping,
         evaluations,
         wall_s: clock.elapsed().as_secs_f64(),
         traces,

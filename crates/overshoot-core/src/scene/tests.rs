@@ -204,3 +204,31 @@ fn zonule_pretension_defaults_to_none_and_reaches_the_solver() {
     let err = load_str(&bad).unwrap_err().to_string();
     assert!(err.contains("zonules.pretension"), "{err}");
 }
+
+#[test]
+fn a_gel_vitreous_defaults_to_a_liquid_and_reaches_the_vitreous_regions_only() {
+    use crate::fsi::from_scene::params_from_scene;
+    use crate::geometry::EyeGeometry;
+    use crate::mesh::generate_eye_mesh;
+    use crate::progress::Progress;
+    use crate::scene::keys::set_si;
+    let base = Scene::porcine_default();
+    assert_eq!(base.fluids.vitreous.shear_modulus.si(), 0.0);
+    assert_eq!(base.fluids.aqueous.shear_modulus.si(), 0.0);
+    let scene = set_si(&base, "fluids.vitreous.shear_modulus", 5.0).unwrap();
+    let mesh = generate_eye_mesh(&scene, MeshPreset::Coarse, &Progress::none()).unwrap();
+    let geometry = EyeGeometry::from_scene(&scene).unwrap();
+    let params = params_from_scene(&scene, &mesh, &geometry, None).unwrap();
+    assert!(!params.gel.is_empty());
+    for g in &params.gel {
+        assert!(g.region.to_lowercase().contains("vitreous"), "{}", g.region);
+        assert_eq!(g.shear_modulus_pa, 5.0);
+    }
+    // a liquid scene carries no gel, and a negative modulus is refused by name
+    let liquid = params_from_scene(&base, &mesh, &geometry, None).unwrap();
+    assert!(liquid.gel.is_empty());
+    let err = set_si(&base, "fluids.vitreous.shear_modulus", -1.0)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("fluids.vitreous.shear_modulus"), "{err}");
+}

@@ -65,6 +65,10 @@ pub struct BenchDiagnoseArgs {
     /// competition only).
     #[arg(long)]
     pub full_screening: bool,
+    /// Fit the candidates on the uncorrected fast model (no full FE run
+    /// at each baseline; see `diagnose --no-space-mapping`).
+    #[arg(long)]
+    pub no_space_mapping: bool,
 }
 
 /// The recordings' camera window and length (as the tests' synth runs).
@@ -282,6 +286,7 @@ pub fn run(args: BenchDiagnoseArgs) -> Result<()> {
     let mut request = DiagnosisRequest::new(base.clone(), first);
     request.candidates = args.candidates.clone();
     request.full_screening = args.full_screening;
+    request.space_mapping = !args.no_space_mapping;
     request.overrides = ForwardOverrides {
         preset: Some(MeshPreset::Coarse),
         ..Default::default()
