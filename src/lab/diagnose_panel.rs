@@ -45,6 +45,9 @@ pub struct DiagnoseInputs<'a> {
 pub struct DiagnosePanel {
     /// Screen the full-model terms (≈ 11 full FE runs).
     pub full_screening: bool,
+    /// Correct the fast model by one full FE run at the baseline before
+    /// the candidates are fitted (`DiagnosisRequest::space_mapping`).
+    pub space_mapping: bool,
     /// Registry names to test; empty = all.
     pub candidates: Vec<String>,
     /// The baseline's free values as `KEY=LO..HI UNIT`; empty = the
@@ -65,6 +68,7 @@ impl Default for DiagnosePanel {
     fn default() -> Self {
         Self {
             full_screening: false,
+            space_mapping: true,
             candidates: Vec::new(),
             baseline: Vec::new(),
             job: JobSlot::default(),
@@ -159,6 +163,7 @@ impl DiagnosePanel {
         }
         request.overrides = inputs.overrides.clone();
         request.full_screening = self.full_screening;
+        request.space_mapping = self.space_mapping;
         request.candidates = self.candidates.clone();
         let repaint = {
             let ctx = ctx.clone();
@@ -207,7 +212,9 @@ impl DiagnosePanel {
     ) {
         let scene = inputs.scene;
         ui.checkbox(&mut self.full_screening, "screen the full-model terms (≈ 11 full FE runs)")
-            .on_hover_text("off: the terms the fast model cannot carry (rotation centre, vitreous viscosity, lens thickness, IOP, geometric nonlinearity) are listed as untested");
+            .on_hover_text("off: the terms the fast model cannot carry (rotation centre, vitreous viscosity, vitreous gel, lens thickness, IOP, geometric nonlinearity) are listed as untested");
+        ui.checkbox(&mut self.space_mapping, "correct the fast model at the baseline (1 full FE run)")
+            .on_hover_text("one full FE run at the baseline's optimum; every candidate is then fitted on the fast model plus the full model's difference there, so no term gains by fitting the fast model's own error");
         ui.horizontal(|ui| {
             if let Some(p) = self.job.progress() {
                 ui.add(
