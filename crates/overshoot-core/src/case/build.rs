@@ -247,58 +247,70 @@ fn material(ctx: &Ctx, name: &str, spec: &RegionSpec) -> Result<Material, CaseEr
     })
 }
 
-/// The regions' `pretension` values (solid regions only, ≥ 0 Pa).
-/// The gel fluid regions (`shear_modulus` of a fluid region).
-fn gel(ctx: &Ctx, file: &CaseFile) -> Result<Vec<RegionGel>, CaseError> {
+/// The positive values of one pressure field of the regions
+/// (`regions.NAME.FIELD`, picked from a region's spec by `pick`; 0 is the
+/// same as absent). A value that is negative or not finite is refused as
+/// `what` ("a tension") at the field.
+fn positive_region_pressures(
+    ctx: &Ctx,
+    file: &CaseFile,
+    field: &str,
+    what: &str,
+    pick: impl Fn(&RegionSpec) -> Option<f64>,
+) -> Result<Vec<(String, f64)>, CaseError> {
     let mut out = Vec::new();
     for (name, spec) in &file.regions {
-        if let RegionSpec::Fluid {
-            shear_modulus: Some(g),
-            ..
-        } = spec
-        {
-            let pa = g.si();
-            if !(pa >= 0.0 && pa.is_finite()) {
-                return Err(ctx.invalid(
-                    &format!("regions.{name}.shear_modulus"),
-                    format!("{pa} Pa: a shear modulus must be finite and ≥ 0"),
-                ));
-            }
-            if pa > 0.0 {
-                out.push(RegionGel {
-                    region: name.clone(),
-                    shear_modulus_pa: pa,
-                });
-            }
+        let Some(pa) = pick(spec) else {
+            continue;
+        };
+        if !(pa >= 0.0 && pa.is_finite()) {
+            return Err(ctx.invalid(
+                &format!("regions.{name}.{field}"),
+                format!("{pa} Pa: {what} must be finite and ≥ 0"),
+            ));
+        }
+        if pa > 0.0 {
+            out.push((name.clone(), pa));
         }
     }
     Ok(out)
 }
 
+/// The gel fluid regions (`shear_modulus` of a fluid region, ≥ 0 Pa).
+fn gel(ctx: &Ctx, file: &CaseFile) -> Result<Vec<RegionGel>, CaseError> {
+    let pick = |spec: &RegionSpec| match spec {
+        RegionSpec::Fluid {
+            shear_modulus: Some(g),
+            ..
+        } => Some(g.si()),
+        _ => None,
+    };
+    Ok(
+        positive_region_pressures(ctx, file, "shear_modulus", "a shear modulus", pick)?
+            .into_iter()
+            .map(|(region, shear_modulus_pa)| RegionGel {
+                region,
+                shear_modulus_pa,
+            })
+            .collect(),
+    )
+}
+
+/// The regions' `pretension` values (solid regions only, ≥ 0 Pa).
 fn prestress(ctx: &Ctx, file: &CaseFile) -> Result<Vec<RegionPrestress>, CaseError> {
-    let mut out = Vec::new();
-    for (name, spec) in &file.regions {
-        if let RegionSpec::Solid {
+    let pick = |spec: &RegionSpec| match spec {
+        RegionSpec::Solid {
             pretension: Some(s),
             ..
-        } = spec
-        {
-            let pa = s.si();
-            if !(pa >= 0.0 && pa.is_finite()) {
-                return Err(ctx.invalid(
-                    &format!("regions.{name}.pretension"),
-                    format!("{pa} Pa: a tension must be finite and ≥ 0"),
-                ));
-            }
-            if pa > 0.0 {
-                out.push(RegionPrestress {
-                    region: name.clone(),
-                    stress_pa: pa,
-                });
-            }
-        }
-    }
-    Ok(out)
+        } => Some(s.si()),
+        _ => None,
+    };
+    Ok(
+        positive_region_pressures(ctx, file, "pretension", "a tension", pick)?
+            .into_iter()
+            .map(|(region, stress_pa)| RegionPrestress { region, stress_pa })
+            .collect(),
+    )
 }
 
 fn unit_direction(ctx: &Ctx, field: &str, d: [f64; 2]) -> Result<[f64; 2], CaseError> {

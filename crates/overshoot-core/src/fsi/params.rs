@@ -295,6 +295,22 @@ pub enum ParamError {
     BadRotation(String),
 }
 
+/// The index of region `name` in `mesh`, or the `field`'s error naming
+/// the regions the mesh has.
+pub(crate) fn require_region(mesh: &TriMesh, field: &str, name: &str) -> Result<usize, ParamError> {
+    mesh.region_index(name)
+        .ok_or_else(|| ParamError::UnknownRegion {
+            field: field.into(),
+            name: name.into(),
+            known: mesh
+                .regions
+                .iter()
+                .map(|r| r.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+}
+
 /// `Ok` when `ok` and `value` is finite, else the field's range error.
 pub(crate) fn range(
     field: impl Into<String>,
@@ -488,12 +504,6 @@ impl FsiParams {
     /// [`validate`](Self::validate) plus name checks against `mesh`.
     pub fn validate_for_mesh(&self, mesh: &TriMesh) -> Result<(), ParamError> {
         self.validate()?;
-        let known_r = mesh
-            .regions
-            .iter()
-            .map(|r| r.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ");
         let known_b = mesh
             .boundaries
             .iter()
@@ -505,17 +515,7 @@ impl FsiParams {
                 return Err(ParamError::MissingMaterial(r.name.clone()));
             }
         }
-        let region = |field: &str, name: &str| {
-            if mesh.region_index(name).is_none() {
-                Err(ParamError::UnknownRegion {
-                    field: field.into(),
-                    name: name.into(),
-                    known: known_r.clone(),
-                })
-            } else {
-                Ok(())
-            }
-        };
+        let region = |field: &str, name: &str| require_region(mesh, field, name).map(|_| ());
         for p in &self.regions {
             region("regions", &p.region)?;
         }

@@ -251,18 +251,7 @@ fn lens_load(
     dt_s: f64,
     theta: f64,
 ) -> Result<LensLoad, FsiError> {
-    let region = mesh.region_index(lens_region).ok_or_else(|| {
-        FsiError::from(crate::fsi::params::ParamError::UnknownRegion {
-            field: "lens region".into(),
-            name: lens_region.into(),
-            known: mesh
-                .regions
-                .iter()
-                .map(|r| r.name.clone())
-                .collect::<Vec<_>>()
-                .join(", "),
-        })
-    })?;
+    let region = crate::fsi::params::require_region(mesh, "lens region", lens_region)?;
     let rho = params
         .regions
         .iter()

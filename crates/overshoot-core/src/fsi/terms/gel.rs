@@ -38,7 +38,7 @@ use super::{ElementBlock, FsiTerm, ReducedSupport, SceneKeyDoc, TermEnergy, Term
 use crate::fem::element::QuadPoint;
 use crate::fem::local::strain_p2;
 use crate::fsi::from_scene::fluid_of_region;
-use crate::fsi::params::{FsiParams, Material, ParamError, range};
+use crate::fsi::params::{FsiParams, Material, ParamError, range, require_region};
 use crate::mesh::TriMesh;
 use crate::scene::Scene;
 
@@ -85,18 +85,7 @@ fn validate(params: &FsiParams, mesh: Option<&TriMesh>) -> Result<(), ParamError
         let Some(mesh) = mesh else {
             continue;
         };
-        if mesh.region_index(&g.region).is_none() {
-            return Err(ParamError::UnknownRegion {
-                field: "gel.region".into(),
-                name: g.region.clone(),
-                known: mesh
-                    .regions
-                    .iter()
-                    .map(|r| r.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            });
-        }
+        require_region(mesh, "gel.region", &g.region)?;
         let fluid = params
             .material(&g.region)
             .is_some_and(|m| matches!(m, Material::Fluid { .. }));

@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 use super::{ElementBlock, FsiTerm, ReducedSupport, SceneKeyDoc, TermEnergy, TermEntry, TermInput};
 use crate::fem::element::QuadPoint;
 use crate::fem::local::fibre_tension_p2;
-use crate::fsi::params::{FsiParams, Material, ParamError, range};
+use crate::fsi::params::{FsiParams, Material, ParamError, range, require_region};
 use crate::mesh::TriMesh;
 use crate::scene::Scene;
 
@@ -63,18 +63,7 @@ fn validate(params: &FsiParams, mesh: Option<&TriMesh>) -> Result<(), ParamError
         return Ok(());
     };
     for ps in &params.prestress {
-        if mesh.region_index(&ps.region).is_none() {
-            return Err(ParamError::UnknownRegion {
-                field: "prestress.region".into(),
-                name: ps.region.clone(),
-                known: mesh
-                    .regions
-                    .iter()
-                    .map(|r| r.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            });
-        }
+        require_region(mesh, "prestress.region", &ps.region)?;
         let solid = params
             .material(&ps.region)
             .is_some_and(|m| matches!(m, Material::Solid { .. }));
